@@ -1,0 +1,113 @@
+#pragma once
+// The emulated bench plant: two-level inverter + induction motor + load
+// (powder brake or ideal torque) + sensors + protections, stepped once per
+// control period. Used identically by drivebench-plant and by `drivebench sim`.
+#include <array>
+#include <cstdint>
+#include <memory>
+
+#include "drivebench/core/motor_parameters.hpp"
+#include "drivebench/core/types.hpp"
+
+namespace drivebench::core {
+
+/// What the controller asks of the inverter for one control period.
+struct InverterCommand {
+  enum class Kind : std::uint8_t { Duty = 0, Switching = 1 };
+  bool enable = false;
+  Kind kind = Kind::Duty;
+  Abc duty = Abc::Constant(0.5);            ///< per-leg duty cycle in [0, 1] (Kind::Duty)
+  std::array<std::uint8_t, 3> switches{};  ///< upper switch of leg a, b, c on = 1 (Kind::Switching)
+};
+
+struct PlantInput {
+  InverterCommand inverter;
+  double load_torque = 0.0;  ///< load command, N m (brake: magnitude demand; ideal: signed, opposing positive speed)
+  bool fault_reset = false;  ///< clears a latched trip
+};
+
+/// What the sensors of the bench report at the sampling instant t_k.
+struct PlantMeasurement {
+  Abc i_abc = Abc::Zero();    ///< phase currents, A
+  Abc v_abc = Abc::Zero();    ///< phase-to-neutral voltages (voltage sensors), V
+  double v_dc = 0.0;          ///< DC-link voltage, V
+  std::int64_t encoder_count = 0;  ///< quadrature count (4 x pulses per revolution)
+  double encoder_speed = 0.0;      ///< mechanical rad/s, from the encoder
+  bool inverter_enabled = false;
+  std::uint32_t faults = 0;        ///< PlantFault bits, latched
+};
+
+enum PlantFault : std::uint32_t {
+  kFaultOverCurrent = 1u << 0,
+  kFaultOverSpeed = 1u << 1,
+  kFaultCommandTimeout = 1u << 2,
+  kFaultBadCommand = 1u << 3,
+};
+
+/// What only an emulator knows, for scoring estimators and controllers.
+struct PlantTruth {
+  double omega_m = 0.0;  ///< mechanical speed, rad/s
+  double theta_m = 0.0;  ///< mechanical angle, rad (unwrapped)
+  double te = 0.0;       ///< electromagnetic torque, N m
+  double t_load = 0.0;   ///< load torque applied to the shaft, N m (positive opposes positive speed)
+  AlphaBeta psi_s = AlphaBeta::Zero();  ///< stator flux linkage, Wb
+  AlphaBeta psi_r = AlphaBeta::Zero();  ///< rotor flux linkage, Wb
+  AlphaBeta i_s = AlphaBeta::Zero();    ///< stator current, A
+  AlphaBeta v_s = AlphaBeta::Zero();    ///< stator voltage averaged over the last period, V
+};
+
+struct InverterConfig {
+  enum class Model : std::uint8_t { Averaged = 0, Switching = 1, CarrierPwm = 2 };
+  Model model = Model::Averaged;
+  double vdc = 560.0;            ///< DC-link voltage, V
+  double carrier_frequency = 10000.0;  ///< Hz (CarrierPwm)
+  double dead_time = 0.0;        ///< s
+  double device_drop = 0.0;      ///< V per conducting device
+};
+
+struct EncoderConfig {
+  int pulses_per_rev = 4096;     ///< quadrature decoding gives 4x counts
+  double speed_window = 0.002;   ///< s, M-method counting window
+};
+
+struct LoadModelConfig {
+  enum class Kind : std::uint8_t { PowderBrake = 0, Ideal = 1 };
+  Kind kind = Kind::PowderBrake;
+  double max_torque = 10.0;      ///< N m, brake bound
+  double time_constant = 0.01;   ///< s, first-order lag of the torque control unit
+};
+
+struct ProtectionConfig {
+  double max_current = 10.0;     ///< A peak, over-current trip
+  double max_speed = 400.0;      ///< mechanical rad/s, over-speed trip
+};
+
+struct PlantConfig {
+  MotorParameters motor;
+  int substeps = 4;              ///< RK4 sub-steps per control period
+  InverterConfig inverter;
+  EncoderConfig encoder;
+  LoadModelConfig load;
+  ProtectionConfig protection;
+};
+
+class Plant {
+ public:
+  explicit Plant(const PlantConfig& config);  ///< throws std::invalid_argument for an invalid config
+  ~Plant();
+  Plant(Plant&&) noexcept;
+  Plant& operator=(Plant&&) noexcept;
+
+  void reset();
+  PlantMeasurement measure() const;   ///< sensors at the current instant
+  PlantTruth truth() const;
+  /// Applies `input` for one control period `dt` and advances the state.
+  void step(const PlantInput& input, double dt);
+  const PlantConfig& config() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace drivebench::core

@@ -1,0 +1,59 @@
+#pragma once
+// Sensorless speed estimators behind one interface, selected by config.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "drivebench/core/motor_parameters.hpp"
+#include "drivebench/core/types.hpp"
+
+namespace drivebench::core {
+
+struct EstimatorInput {
+  Abc i_abc = Abc::Zero();    ///< measured phase currents, A
+  Abc v_abc = Abc::Zero();    ///< measured phase voltages, V
+  double v_dc = 0.0;          ///< V
+  double speed_reference = 0.0;  ///< mech rad/s; only used for the thesis' direction-from-reference option
+};
+
+struct EstimatorOutput {
+  double frequency = 0.0;     ///< unsigned FLL frequency of the current fundamental, Hz
+  double omega_s = 0.0;       ///< signed stator electrical pulsation, rad/s
+  double slip = 0.0;          ///< per-unit slip used/estimated
+  double omega_m = 0.0;       ///< estimated mechanical speed, rad/s (signed)
+  AlphaBeta i_filtered = AlphaBeta::Zero();  ///< in-phase (alpha) and quadrature (beta) SOGI outputs, A
+  double dc_offset = 0.0;     ///< estimated DC component of the current, A
+  AlphaBeta psi_s = AlphaBeta::Zero();  ///< stator flux estimate, Wb (zero if not estimated)
+  double te = 0.0;            ///< torque estimate, N m (zero if not estimated)
+  double theta = 0.0;         ///< electrical angle of the current fundamental, rad
+  int direction = 1;          ///< +1 forward, -1 reverse
+  bool valid = false;         ///< false while the input is too small / not locked
+  std::uint32_t rejected_samples = 0;  ///< NaN/inf inputs skipped so far
+};
+
+struct EstimatorConfig {
+  enum class Kind : std::uint8_t { SogiFll = 0, MesogiFll = 1, Mras = 2 };
+  enum class Direction : std::uint8_t { FromSignals = 0, FromReference = 1 };
+  Kind kind = Kind::SogiFll;
+  int phase = 0;                 ///< which phase current feeds the FLL (0 = a, 1 = b, 2 = c)
+  double k = 0.4;                ///< SOGI damping gain (chapter 3); Table 4.2 uses 0.8
+  double gamma = 40.0;           ///< normalised FLL gain Gamma, 1/s (chapter 3); Table 4.2 uses 50
+  double omega_f = 2.0 * kPi * 30.0;  ///< ESOGI DC-estimator cut-off, rad/s
+  std::vector<int> harmonics{5, 7, 11};  ///< MESOGI harmonic orders
+  double fixed_slip = 0.02;      ///< slip of the fixed-slip law (thesis eq. 3.11)
+  double f_min = 0.5, f_max = 200.0, f_init = 50.0;  ///< FLL clamps and start, Hz
+  double min_amplitude = 0.05;   ///< A, below this the FLL is frozen (gating)
+  Direction direction = Direction::FromSignals;
+};
+
+class SpeedEstimator {
+ public:
+  virtual ~SpeedEstimator() = default;
+  virtual void reset() = 0;
+  virtual EstimatorOutput step(const EstimatorInput& in, double dt) = 0;
+};
+
+/// throws std::invalid_argument for an invalid config
+std::unique_ptr<SpeedEstimator> make_speed_estimator(const EstimatorConfig& config, const MotorParameters& motor);
+
+}  // namespace drivebench::core

@@ -1,0 +1,17 @@
+include(GoogleTest)
+
+# Unit tests of the DDS-free core: one executable, one file per algorithm.
+file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
+add_executable(core_tests ${CORE_TEST_SOURCES})
+target_link_libraries(core_tests PRIVATE drivebench_core GTest::gtest_main)
+target_compile_definitions(core_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
+
+# Google Benchmark targets (numbers go in README; never timed assertions in tests).
+file(GLOB CORE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/core_*.cpp)
+add_executable(core_bench ${CORE_BENCH_SOURCES})
+target_link_libraries(core_bench PRIVATE drivebench_core benchmark::benchmark_main)
+
+if(NOT DRIVEBENCH_CORE_ONLY)
+  add_subdirectory(integration)
+endif()

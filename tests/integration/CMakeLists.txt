@@ -1,0 +1,1 @@
+# integration tests are added with the DDS layer
