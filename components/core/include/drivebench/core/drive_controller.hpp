@@ -28,11 +28,23 @@ struct ControllerOutput {
 };
 
 struct VfConfig {
-  double kp = 0.0;               ///< PI on speed error (mech rad/s) -> slip pulsation (rad/s); defaults set in the .cpp doc
-  double ki = 0.0;
-  double max_slip_pulsation = 0.0;  ///< rad/s; 0 = derived from the motor
-  double boost_voltage = 0.0;    ///< V peak at zero frequency (Rs drop compensation)
-  double max_voltage = 0.0;      ///< V peak; 0 = linear SVPWM limit Vdc/sqrt(3)
+  // Gains of the PI on the speed error (mech rad/s) whose output is the slip
+  // pulsation omega_sl* (electrical rad/s). Near synchronism the motor turns
+  // slip into torque with dTe/domega_sl ~ 3/2 p |psi_r|^2 / Rr ~ 0.26 N m s/rad
+  // (Table A.1 motor at rated V/f), so kp = 1 is a torque-equivalent gain of
+  // about 0.26 N m s/rad. The thesis' kp = 0.0024, ki = 0.0001 (section 3.5)
+  // act on differently scaled signals (its stability model treats the PI
+  // output as a torque and its bench signals are not in SI); copied literally
+  // into this SI loop they give a loop ~100x too slow to track the 2 s steps
+  // of Fig. 3.8. These defaults were tuned on the emulated thesis motor
+  // (J 0.0023, 1 N m brake): 1200/1400/1000 rpm steps settle within ~0.3 s
+  // with ~1 % overshoot; ki/kp = 10 rad/s keeps the PI zero below the
+  // ~40 rad/s mechanical pole of the loop.
+  double kp = 1.0;               ///< (rad/s slip) per (mech rad/s error), >= 0
+  double ki = 10.0;              ///< (rad/s slip) per (mech rad), >= 0
+  double max_slip_pulsation = 0.0;  ///< rad/s, >= 0; 0 = 1.5 x rated slip pulsation of the motor (~34.5 rad/s)
+  double boost_voltage = 15.0;   ///< V peak at zero frequency (Rs drop compensation, ~Rs x no-load current peak), >= 0
+  double max_voltage = 0.0;      ///< V peak, >= 0; 0 = linear limit of the modulator (Vdc/sqrt(3) SVPWM, Vdc/2 sine)
   bool space_vector = true;      ///< min-max zero-sequence injection (SVPWM) or plain sine PWM
 };
 

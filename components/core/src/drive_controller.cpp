@@ -1,0 +1,20 @@
+#include "drivebench/core/drive_controller.hpp"
+
+#include <stdexcept>
+
+#include "drivebench/core/vf_controller.hpp"
+
+namespace drivebench::core {
+
+std::unique_ptr<DriveController> make_drive_controller(const ControllerConfig& config, const MotorParameters& motor) {
+  switch (config.kind) {
+    case ControllerConfig::Kind::Vf:
+      return std::make_unique<VfController>(config, motor);
+    case ControllerConfig::Kind::Dtc:
+    case ControllerConfig::Kind::Foc:
+      throw std::invalid_argument("make_drive_controller: DTC and FOC are not implemented yet");
+  }
+  throw std::invalid_argument("make_drive_controller: unknown controller kind");
+}
+
+}  // namespace drivebench::core

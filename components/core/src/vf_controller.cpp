@@ -1,0 +1,89 @@
+#include "drivebench/core/vf_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace drivebench::core {
+
+double VfLaw::operator()(double omega_s) const { return std::min(boost + volts_per_rad * std::abs(omega_s), limit); }
+
+double default_max_slip_pulsation(const MotorParameters& motor) {
+  const double omega_rated = kTwoPi * motor.rated_frequency;
+  const double rated_slip_pulsation = omega_rated - motor.pole_pairs * motor.rated_speed;
+  return 1.5 * std::max(rated_slip_pulsation, 0.01 * omega_rated);
+}
+
+namespace {
+void check_finite_nonneg(const char* name, double v) {
+  if (!std::isfinite(v) || v < 0.0)
+    throw std::invalid_argument(std::string("VfConfig.") + name + " must be finite and >= 0 (got " +
+                                std::to_string(v) + ")");
+}
+}  // namespace
+
+VfController::VfController(const ControllerConfig& config, const MotorParameters& motor)
+    : cfg_(config.vf), motor_(motor), max_current_(config.max_current) {
+  const auto errors = validate(motor);
+  if (!errors.empty()) throw std::invalid_argument("VfController: invalid motor: " + errors.front());
+  check_finite_nonneg("kp", cfg_.kp);
+  check_finite_nonneg("ki", cfg_.ki);
+  check_finite_nonneg("max_slip_pulsation", cfg_.max_slip_pulsation);
+  check_finite_nonneg("boost_voltage", cfg_.boost_voltage);
+  check_finite_nonneg("max_voltage", cfg_.max_voltage);
+  if (!(config.max_current > 0.0) || !std::isfinite(config.max_current))
+    throw std::invalid_argument("ControllerConfig.max_current must be finite and > 0");
+  max_slip_ = cfg_.max_slip_pulsation > 0.0 ? cfg_.max_slip_pulsation : default_max_slip_pulsation(motor);
+  volts_per_rad_ = std::sqrt(2.0) * motor.rated_voltage / (kTwoPi * motor.rated_frequency);
+  PiConfig pc;
+  pc.kp = cfg_.kp;
+  pc.ki = cfg_.ki;
+  pc.out_min = -max_slip_;
+  pc.out_max = max_slip_;
+  pi_ = PiController(pc);
+  reset();
+}
+
+void VfController::reset() {
+  pi_.reset();
+  theta_ = 0.0;
+}
+
+double VfController::slip_limit(double /*omega_s_estimate*/) const { return max_slip_; }
+
+ControllerOutput VfController::step(const ControllerInput& in, double dt) {
+  ControllerOutput out;
+  out.command.kind = InverterCommand::Kind::Duty;
+  if (!in.run) {
+    reset();
+    out.command.enable = false;
+    return out;
+  }
+  const int p = motor_.pole_pairs;
+  const double omega_sl = pi_.step(in.speed_reference - in.speed_feedback, dt);
+  const double omega_s = p * in.speed_feedback + omega_sl;
+
+  const PwmMode mode = cfg_.space_vector ? PwmMode::SpaceVector : PwmMode::Sine;
+  const double v_dc = in.v_dc > 0.0 ? in.v_dc : 0.0;
+  VfLaw law{cfg_.boost_voltage, volts_per_rad_,
+            cfg_.max_voltage > 0.0 ? cfg_.max_voltage : linear_voltage_limit(v_dc, mode)};
+  const double v = law(omega_s);
+
+  // The duties act over the coming period: evaluate the reference at its
+  // middle so the applied fundamental is not delayed by half a period.
+  const double theta_mid = theta_ + 0.5 * omega_s * dt;
+  theta_ = wrap_angle(theta_ + omega_s * dt);
+  constexpr double kShift = kTwoPi / 3.0;
+  const Abc v_abc{v * std::cos(theta_mid), v * std::cos(theta_mid - kShift), v * std::cos(theta_mid + kShift)};
+
+  out.command.enable = v_dc > 0.0;
+  out.command.duty = modulate(v_abc, v_dc, mode);
+  out.omega_s = omega_s;
+  out.slip_pulsation = omega_sl;
+  out.voltage_amplitude = v;
+  out.flux_reference = volts_per_rad_;
+  return out;
+}
+
+}  // namespace drivebench::core
