@@ -1,0 +1,113 @@
+#pragma once
+// Second-order generalised integrator (SOGI) and the SOGI frequency-locked
+// loop (SOGI-FLL) of thesis chapter 3, on one phase signal.
+//
+//   alpha(s)/v(s) = k w s / (s^2 + k w s + w^2)   (band-pass, in phase at w)
+//   beta(s)/v(s)  = k w^2 / (s^2 + k w s + w^2)   (low-pass, 90 deg lag at w)
+//   FLL: dw/dt = -gamma e beta, e = v - alpha, gamma = k w Gamma / |v_ab|^2
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "drivebench/core/types.hpp"
+
+namespace drivebench::core {
+
+/// One SOGI unit with an externally supplied centre pulsation.
+///
+/// Discretisation: Tustin (trapezoidal) of the 2x2 state equations
+///   d alpha/dt = w (k (v - alpha) - beta),  d beta/dt = w alpha
+/// with frequency pre-warping (w T/2 -> tan(w T/2)). Pre-warping puts the
+/// discrete resonance exactly at w and makes beta/alpha = -j exactly at the
+/// centre frequency, so the quadrature output keeps unit gain and 90 deg at
+/// any w below Nyquist (forward Euler or an unwarped Tustin would be off by
+/// about (wT)^2/12, i.e. 0.3 % at 100 Hz and 10 kHz, plus a phase error).
+/// The output at sample n uses v[n] (no one-sample delay).
+class Sogi {
+ public:
+  struct Coefficients {
+    double m11, m12, m21, m22;  ///< state transition
+    double n1, n2;              ///< gains on (v[n] + v[n-1])
+  };
+
+  explicit Sogi(double k = 0.8) : k_(k) {}
+  double k() const { return k_; }
+  void set_k(double k) { k_ = k; }
+  void reset() { alpha_ = beta_ = v_prev_ = 0.0; }
+
+  /// Coefficients for pulsation w (rad/s) and step dt (s); w*dt is capped below Nyquist.
+  Coefficients coefficients(double w, double dt) const;
+  /// Advances with the given coefficients (lets several units share one tan()).
+  AlphaBeta step(double v, const Coefficients& c) {
+    const double u = v + v_prev_;
+    const double a = c.m11 * alpha_ + c.m12 * beta_ + c.n1 * u;
+    const double b = c.m21 * alpha_ + c.m22 * beta_ + c.n2 * u;
+    alpha_ = a;
+    beta_ = b;
+    v_prev_ = v;
+    return {a, b};
+  }
+  AlphaBeta step(double v, double w, double dt) { return step(v, coefficients(w, dt)); }
+
+  /// Part of the next alpha that does not depend on the next input v[n]:
+  /// alpha[n] = free_alpha(c) + c.n1 * v[n]. Used to solve the decoupling
+  /// network of MESOGI without a one-sample delay.
+  double free_alpha(const Coefficients& c) const { return c.m11 * alpha_ + c.m12 * beta_ + c.n1 * v_prev_; }
+
+  double alpha() const { return alpha_; }
+  double beta() const { return beta_; }
+  double previous_input() const { return v_prev_; }
+
+ private:
+  double k_;
+  double alpha_ = 0.0, beta_ = 0.0, v_prev_ = 0.0;
+};
+
+struct SogiFllConfig {
+  double k = 0.4;             ///< SOGI damping gain (chapter 3: 0.4, Table 4.2: 0.8)
+  double gamma = 40.0;        ///< normalised FLL gain Gamma, 1/s (chapter 3: 40, Table 4.2: 50)
+  double f_min = 0.5;         ///< Hz, lower clamp of the FLL
+  double f_max = 200.0;       ///< Hz, upper clamp of the FLL
+  double f_init = 50.0;       ///< Hz, start frequency after reset
+  double min_amplitude = 0.05;  ///< input units; below this the FLL frequency is frozen
+};
+
+struct SogiFllOutput {
+  double alpha = 0.0;       ///< in-phase estimate of the fundamental
+  double beta = 0.0;        ///< quadrature estimate (lags alpha by 90 deg)
+  double omega = 0.0;       ///< estimated pulsation (unsigned), rad/s
+  double frequency = 0.0;   ///< omega / 2 pi, Hz
+  double amplitude = 0.0;   ///< sqrt(alpha^2 + beta^2)
+  double theta = 0.0;       ///< atan2(beta, alpha): angle of the fundamental (input = A cos theta)
+  double error = 0.0;       ///< v - alpha
+  bool gated = false;       ///< true when the FLL was frozen because amplitude < min_amplitude
+  bool rejected = false;    ///< true when this sample was non-finite and skipped
+};
+
+/// SOGI-FLL with the normalised FLL gain. The FLL integrator is forward Euler
+/// (its bandwidth Gamma is ~1/200 of the sampling rate, so Euler is exact
+/// enough and keeps the loop explicit).
+class SogiFll {
+ public:
+  /// throws std::invalid_argument for an invalid config
+  explicit SogiFll(const SogiFllConfig& config = {});
+  void reset();
+  SogiFllOutput step(double v, double dt);
+
+  const SogiFllConfig& config() const { return config_; }
+  double omega() const { return omega_; }
+  std::uint32_t rejected_samples() const { return rejected_; }
+
+ private:
+  SogiFllConfig config_;
+  Sogi sogi_;
+  double omega_ = 0.0;
+  double pending_dt_ = 0.0;  ///< time of skipped samples, added to the next good step
+  std::uint32_t rejected_ = 0;
+  SogiFllOutput last_{};
+};
+
+/// Problems with a SOGI-FLL config (empty when valid).
+std::vector<std::string> validate(const SogiFllConfig& c);
+
+}  // namespace drivebench::core

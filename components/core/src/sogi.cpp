@@ -1,0 +1,97 @@
+#include "drivebench/core/sogi.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace drivebench::core {
+
+Sogi::Coefficients Sogi::coefficients(double w, double dt) const {
+  // Pre-warped Tustin: with c = tan(w dt / 2) the matrix A dt/2 of the state
+  // equations becomes c [[-k, -1], [1, 0]]; x[n] = (I - A dt/2)^-1 ((I + A dt/2) x[n-1] + B dt/2 (v[n] + v[n-1])).
+  // w dt/2 is capped at 0.49 pi so tan() stays finite (the SOGI is meaningless
+  // that close to Nyquist anyway).
+  const double half = std::clamp(0.5 * w * dt, 0.0, 0.49 * kPi);
+  const double c = std::tan(half);
+  const double kc = k_ * c;
+  const double inv = 1.0 / (1.0 + kc + c * c);
+  return {(1.0 - kc - c * c) * inv, -2.0 * c * inv, 2.0 * c * inv, (1.0 + kc - c * c) * inv, kc * inv, kc * c * inv};
+}
+
+std::vector<std::string> validate(const SogiFllConfig& c) {
+  std::vector<std::string> errors;
+  auto check = [&](bool ok, const char* what, double v) {
+    if (!ok) {
+      std::ostringstream os;
+      os << what << " (got " << v << ")";
+      errors.push_back(os.str());
+    }
+  };
+  check(std::isfinite(c.k) && c.k > 0.0, "k must be finite and > 0", c.k);
+  check(std::isfinite(c.gamma) && c.gamma >= 0.0, "gamma must be finite and >= 0", c.gamma);
+  check(std::isfinite(c.f_min) && c.f_min > 0.0, "f_min must be finite and > 0 Hz", c.f_min);
+  check(std::isfinite(c.f_max) && c.f_max > c.f_min, "f_max must be finite and > f_min", c.f_max);
+  check(std::isfinite(c.f_init) && c.f_init >= c.f_min && c.f_init <= c.f_max, "f_init must lie in [f_min, f_max]",
+        c.f_init);
+  check(std::isfinite(c.min_amplitude) && c.min_amplitude >= 0.0, "min_amplitude must be finite and >= 0",
+        c.min_amplitude);
+  return errors;
+}
+
+SogiFll::SogiFll(const SogiFllConfig& config) : config_(config), sogi_(config.k) {
+  const auto errors = validate(config);
+  if (!errors.empty()) throw std::invalid_argument("SogiFllConfig: " + errors.front());
+  reset();
+}
+
+void SogiFll::reset() {
+  sogi_.reset();
+  omega_ = kTwoPi * config_.f_init;
+  rejected_ = 0;
+  pending_dt_ = 0.0;
+  last_ = {};
+  last_.omega = omega_;
+  last_.frequency = config_.f_init;
+  last_.gated = true;
+}
+
+SogiFllOutput SogiFll::step(double v, double dt) {
+  if (!std::isfinite(v) || !std::isfinite(dt) || !(dt > 0.0)) {
+    // Skip the sample: the filter state keeps its last good value, and the
+    // skipped time is added to the next good step so the SOGI integrates over
+    // the gap (trapezoid between the two good samples) instead of seeing a
+    // phase jump.
+    ++rejected_;
+    if (std::isfinite(dt) && dt > 0.0) pending_dt_ += dt;
+    SogiFllOutput out = last_;
+    out.rejected = true;
+    return out;
+  }
+  dt += pending_dt_;
+  pending_dt_ = 0.0;
+  const AlphaBeta ab = sogi_.step(v, sogi_.coefficients(omega_, dt));
+  const double e = v - ab[0];
+  const double amp2 = ab[0] * ab[0] + ab[1] * ab[1];
+  const double amp = std::sqrt(amp2);
+  const bool gated = amp < config_.min_amplitude;
+  if (!gated) {
+    // Normalised gain k w Gamma / |v_ab|^2 makes the linearised loop
+    // dw/dt = -Gamma (w - w_in), independent of the signal amplitude. The floor
+    // only matters if min_amplitude is 0 (then e*beta is ~0 too).
+    const double g = config_.k * omega_ * config_.gamma / std::max(amp2, 1e-12);
+    omega_ = std::clamp(omega_ - dt * g * e * ab[1], kTwoPi * config_.f_min, kTwoPi * config_.f_max);
+  }
+  last_.alpha = ab[0];
+  last_.beta = ab[1];
+  last_.omega = omega_;
+  last_.frequency = omega_ / kTwoPi;
+  last_.amplitude = amp;
+  last_.theta = std::atan2(ab[1], ab[0]);
+  last_.error = e;
+  last_.gated = gated;
+  last_.rejected = false;
+  return last_;
+}
+
+}  // namespace drivebench::core
