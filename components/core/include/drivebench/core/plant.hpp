@@ -24,6 +24,12 @@ struct PlantInput {
   InverterCommand inverter;
   double load_torque = 0.0;  ///< load command, N m (brake: magnitude demand; ideal: signed, opposing positive speed)
   bool fault_reset = false;  ///< clears a latched trip
+  /// False when the process had no new command for this period: the plant
+  /// then holds the last valid command and counts the miss (see
+  /// ProtectionConfig::command_timeout_steps).
+  bool command_fresh = true;
+  /// Mechanical rad/s; used only with MechanicsConfig::imposed_speed (dynamometer mode).
+  double imposed_speed = 0.0;
 };
 
 /// What the sensors of the bench report at the sampling instant t_k.
@@ -54,6 +60,11 @@ struct PlantTruth {
   AlphaBeta psi_r = AlphaBeta::Zero();  ///< rotor flux linkage, Wb
   AlphaBeta i_s = AlphaBeta::Zero();    ///< stator current, A
   AlphaBeta v_s = AlphaBeta::Zero();    ///< stator voltage averaged over the last period, V
+  AlphaBeta i_r = AlphaBeta::Zero();    ///< rotor current referred to the stator, A
+  double t = 0.0;                       ///< simulated time since reset, s
+  bool inverter_enabled = false;        ///< switches actually driven at the end of the period
+  std::uint64_t rejected_commands = 0;  ///< invalid commands refused since reset
+  std::uint64_t missed_commands = 0;    ///< periods without a fresh command since reset
 };
 
 struct InverterConfig {
@@ -80,6 +91,18 @@ struct LoadModelConfig {
 struct ProtectionConfig {
   double max_current = 10.0;     ///< A peak, over-current trip
   double max_speed = 400.0;      ///< mechanical rad/s, over-speed trip
+  /// Consecutive periods without a fresh command before the inverter is
+  /// disabled and kFaultCommandTimeout latched; 0 switches the check off.
+  int command_timeout_steps = 10;
+};
+
+struct MechanicsConfig {
+  /// kg m^2 added to the rotor inertia (vehicle mass reflected to the shaft,
+  /// e.g. delta m R^2 / gr^2).
+  double reflected_inertia = 0.0;
+  /// Dynamometer mode: the shaft speed is imposed by PlantInput::imposed_speed
+  /// and the load (truth t_load) is whatever torque holds it there.
+  bool imposed_speed = false;
 };
 
 struct PlantConfig {
@@ -89,6 +112,7 @@ struct PlantConfig {
   EncoderConfig encoder;
   LoadModelConfig load;
   ProtectionConfig protection;
+  MechanicsConfig mechanics;
 };
 
 class Plant {
