@@ -1,0 +1,78 @@
+#pragma once
+// Multiple enhanced SOGI with FLL (MESOGI-FLL, thesis section 4.3.1, Fig 4.7):
+// an ESOGI for the fundamental plus plain SOGIs tuned to h * w for the
+// harmonic orders h (default 5, 7, 11). Each unit's input is the measured
+// signal minus the alpha outputs of all the other units (cross-feedback
+// decoupling), so every unit sees its own component only.
+//
+// The FLL (eq. 4.14/4.15) uses the fundamental unit's error
+//   e = u_1 - i_alpha1 - i_dc,   u_1 = i - sum_h i_alpha,h
+// times the DC-free i_beta1, with the normalised gain k w Gamma / |i_ab1|^2.
+// Using u_1 (the harmonic-cleaned input) rather than the raw i is what makes
+// the frequency ripple-free under harmonics; with no harmonic units both are
+// the same signal.
+//
+// Discretisation: every unit is the pre-warped Tustin SOGI. The decoupling
+// network is an algebraic loop (each alpha[n] depends on its input at n); it
+// is solved exactly each sample (linear in the unknown sum of alphas) instead
+// of inserting a one-sample delay, so the decoupling stays exact up to the
+// 11th harmonic at 10 kHz. The FLL integrator is forward Euler.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "drivebench/core/esogi.hpp"
+#include "drivebench/core/sogi.hpp"
+
+namespace drivebench::core {
+
+struct MesogiFllConfig {
+  double k = 0.8;                      ///< gain of every SOGI unit (Table 4.2)
+  double gamma = 50.0;                 ///< normalised FLL gain Gamma, 1/s (Table 4.2)
+  double omega_f = kTwoPi * 30.0;      ///< ESOGI DC-estimator cut-off, rad/s (Table 4.2: 30 Hz)
+  std::vector<int> harmonics{5, 7, 11};  ///< harmonic orders (each >= 2, distinct)
+  double f_min = 0.5, f_max = 200.0, f_init = 50.0;  ///< Hz
+  double min_amplitude = 0.05;         ///< below this fundamental amplitude the FLL is frozen
+};
+
+struct MesogiFllOutput {
+  double alpha = 0.0;      ///< fundamental, in phase
+  double beta = 0.0;       ///< fundamental, quadrature, DC-free
+  double dc = 0.0;         ///< estimated DC offset
+  double omega = 0.0;      ///< rad/s (unsigned)
+  double frequency = 0.0;  ///< Hz
+  double amplitude = 0.0;  ///< sqrt(alpha^2 + beta^2)
+  double theta = 0.0;      ///< atan2(beta, alpha)
+  double error = 0.0;      ///< FLL error e
+  bool gated = false;
+  bool rejected = false;
+};
+
+std::vector<std::string> validate(const MesogiFllConfig& c);
+
+class MesogiFll {
+ public:
+  /// throws std::invalid_argument for an invalid config
+  explicit MesogiFll(const MesogiFllConfig& config = {});
+  void reset();
+  MesogiFllOutput step(double v, double dt);
+
+  const MesogiFllConfig& config() const { return config_; }
+  double omega() const { return omega_; }
+  std::uint32_t rejected_samples() const { return rejected_; }
+  /// alpha output of harmonic unit j (order config().harmonics[j])
+  double harmonic_alpha(std::size_t j) const { return harmonics_[j].alpha(); }
+
+ private:
+  MesogiFllConfig config_;
+  Esogi fundamental_;
+  std::vector<Sogi> harmonics_;
+  std::vector<Sogi::Coefficients> coeffs_;  ///< scratch, one per harmonic unit
+  std::vector<double> free_;                 ///< scratch
+  double omega_ = 0.0;
+  double pending_dt_ = 0.0;
+  std::uint32_t rejected_ = 0;
+  MesogiFllOutput last_{};
+};
+
+}  // namespace drivebench::core
