@@ -1,0 +1,90 @@
+// Closed-loop V/f on the emulated bench (Plant, averaged inverter, powder
+// brake, encoder feedback): the thesis' variable-speed test (Fig. 3.8) and a
+// reversal (Fig. 3.7).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+#include "drivebench/core/drive_controller.hpp"
+#include "drivebench/core/plant.hpp"
+
+using namespace drivebench::core;
+
+namespace {
+
+struct Window {
+  double t0, t1, ref_rpm;
+  double min_rpm = 1e9, max_rpm = -1e9;
+  int samples = 0;
+};
+
+struct RunResult {
+  double max_current_after_start = 0.0;  ///< peak |i_s| after the first 0.5 s, A
+  std::uint32_t faults = 0;
+};
+
+RunResult run_vf(const std::function<double(double)>& ref_rpm, double t_end, double brake_nm,
+                 std::vector<Window>& windows, ControllerConfig cfg = ControllerConfig{}) {
+  PlantConfig pc;
+  Plant plant(pc);
+  auto ctrl = make_drive_controller(cfg, pc.motor);
+  const double dt = 1e-4;
+  RunResult r;
+  const int n = static_cast<int>(std::lround(t_end / dt));
+  for (int k = 0; k < n; ++k) {
+    const double t = k * dt;
+    const PlantMeasurement m = plant.measure();
+    ControllerInput in;
+    in.speed_reference = rpm_to_rad_s(ref_rpm(t));
+    in.speed_feedback = m.encoder_speed;
+    in.i_abc = m.i_abc;
+    in.v_abc = m.v_abc;
+    in.v_dc = m.v_dc;
+    PlantInput pin;
+    pin.inverter = ctrl->step(in, dt).command;
+    pin.load_torque = brake_nm;
+    plant.step(pin, dt);
+    const PlantTruth tr = plant.truth();
+    const double rpm = rad_s_to_rpm(tr.omega_m);
+    for (auto& w : windows)
+      if (tr.t > w.t0 && tr.t <= w.t1) {
+        w.min_rpm = std::min(w.min_rpm, rpm);
+        w.max_rpm = std::max(w.max_rpm, rpm);
+        ++w.samples;
+      }
+    if (tr.t > 0.5) r.max_current_after_start = std::max(r.max_current_after_start, tr.i_s.norm());
+  }
+  r.faults = plant.measure().faults;
+  return r;
+}
+
+}  // namespace
+
+TEST(VfClosedLoop, ThesisVariableSpeedStepsTrackWithin2Percent) {
+  // Fig. 3.8: 1200 / 1400 / 1000 rpm at 0 / 2 / 4 s, 1 N m brake, encoder feedback.
+  auto ref = [](double t) { return t < 2.0 ? 1200.0 : (t < 4.0 ? 1400.0 : 1000.0); };
+  std::vector<Window> w{{1.5, 2.0, 1200.0}, {3.5, 4.0, 1400.0}, {5.5, 6.0, 1000.0}};
+  const RunResult r = run_vf(ref, 6.0, 1.0, w);
+  EXPECT_EQ(r.faults, 0u);
+  for (const auto& x : w) {
+    EXPECT_GE(x.samples, 4999);
+    EXPECT_GT(x.min_rpm, 0.98 * x.ref_rpm) << "window ending " << x.t1;
+    EXPECT_LT(x.max_rpm, 1.02 * x.ref_rpm) << "window ending " << x.t1;
+  }
+  EXPECT_LT(r.max_current_after_start, 5.0);
+}
+
+TEST(VfClosedLoop, ReversalThroughZeroSpeed) {
+  // Fig. 3.7: 1000 -> -1000 rpm at 1.5 s, lightly braked.
+  auto ref = [](double t) { return t < 1.5 ? 1000.0 : -1000.0; };
+  std::vector<Window> w{{1.0, 1.5, 1000.0}, {2.8, 3.3, -1000.0}};
+  const RunResult r = run_vf(ref, 3.3, 0.5, w);
+  EXPECT_EQ(r.faults, 0u);
+  EXPECT_GE(w[1].samples, 4999);
+  EXPECT_GT(w[0].min_rpm, 980.0);
+  EXPECT_LT(w[0].max_rpm, 1020.0);
+  EXPECT_GT(w[1].min_rpm, -1020.0);
+  EXPECT_LT(w[1].max_rpm, -980.0);
+}
