@@ -48,7 +48,8 @@ struct Plant::Impl {
         motor(with_reflected_inertia(c)),
         inverter(c.inverter),
         encoder(c.encoder.pulses_per_rev, c.encoder.speed_window),
-        brake(c.load.max_torque, c.load.time_constant) {}
+        brake(c.load.max_torque, c.load.time_constant),
+        sensors(c.sensors) {}
 
   void reset() {
     motor.reset();
@@ -65,13 +66,15 @@ struct Plant::Impl {
     last_command = InverterCommand{};
     v_s_mean = AlphaBeta::Zero();
     t_load = 0.0;
+    sensors.reset(Abc::Zero(), Abc::Zero(), config.inverter.vdc);
     update_measurement();
   }
 
   void update_measurement() {
-    meas.i_abc = inverse_clarke(motor.stator_current());
-    meas.v_abc = inverse_clarke(v_s_mean);
-    meas.v_dc = config.inverter.vdc;
+    const auto r = sensors.sample(motor.stator_current(), inverse_clarke(v_s_mean), config.inverter.vdc);
+    meas.i_abc = r.i_abc;
+    meas.v_abc = r.v_abc;
+    meas.v_dc = r.vdc;
     meas.encoder_count = encoder.count();
     meas.encoder_speed = encoder.speed();
     meas.inverter_enabled = enabled;
@@ -90,6 +93,7 @@ struct Plant::Impl {
   Inverter inverter;
   Encoder encoder;
   PowderBrake brake;
+  Sensors sensors;
   double t = 0.0;
   std::uint32_t faults = 0;
   bool enabled = false;
@@ -159,17 +163,19 @@ void Plant::Impl::step(const PlantInput& in, double dt) {
       t_load = in.load_torque;
     }
     motor.set_speed_held(hold);
+    const AlphaBeta i_s0 = motor.stator_current();
+    AlphaBeta v_s;
     if (enabled) {
-      const Abc i_abc = inverse_clarke(motor.stator_current());
-      const AlphaBeta v_s = clarke(inverter.phase_voltages(tj, h, i_abc));
+      v_s = clarke(inverter.phase_voltages(tj, h, inverse_clarke(i_s0)));
       motor.integrate(v_s, t_load, h);
-      v_sum += v_s;
     } else {
       // Open stator: the terminal voltage is the back-EMF d psi_s / dt.
       const AlphaBeta psi0 = motor.state().psi_s;
       motor.integrate_open_stator(t_load, h);
-      v_sum += (motor.state().psi_s - psi0) / h;
+      v_s = (motor.state().psi_s - psi0) / h;
     }
+    v_sum += v_s;
+    if (sensors.filtering()) sensors.advance(i_s0, inverse_clarke(v_s), config.inverter.vdc, h);
     // The brake stops the shaft but never drives it through zero speed.
     if (is_brake && !hold && w0 != 0.0 && sign(motor.state().omega_m) != sign(w0)) {
       InductionMotorState x = motor.state();

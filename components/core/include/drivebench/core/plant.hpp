@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "drivebench/core/motor_parameters.hpp"
+#include "drivebench/core/sensors.hpp"
 #include "drivebench/core/types.hpp"
 
 namespace drivebench::core {
@@ -33,6 +34,9 @@ struct PlantInput {
 };
 
 /// What the sensors of the bench report at the sampling instant t_k.
+/// Voltages: with ideal sensors, the mean phase voltage over the period just
+/// ended (the instantaneous PWM level carries no information); with an
+/// anti-alias filter, the filter output at t_k.
 struct PlantMeasurement {
   Abc i_abc = Abc::Zero();    ///< phase currents, A
   Abc v_abc = Abc::Zero();    ///< phase-to-neutral voltages (voltage sensors), V
@@ -113,6 +117,7 @@ struct PlantConfig {
   LoadModelConfig load;
   ProtectionConfig protection;
   MechanicsConfig mechanics;
+  SensorConfig sensors;          ///< ideal by default
 };
 
 class Plant {
