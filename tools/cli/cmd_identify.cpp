@@ -77,6 +77,7 @@ void run(const Options& o) {
     core::MotorParameters base = o.base_motor.empty() ? core::MotorParameters{} : config::load_motor(o.base_motor);
     auto m = r.apply_to(base);
     if (!o.name.empty()) m.name = o.name;
+    else if (!meas.name.empty()) m.name = meas.name;
     write_motor(o.out, m);
     std::printf("wrote %s\n", o.out.c_str());
   }
@@ -90,7 +91,7 @@ const bool registered = drivebench::cli::register_command(
            ->check(CLI::ExistingFile);
        app.add_option("--motor", opts->base_motor, "motor YAML whose nameplate values the output keeps");
        app.add_option("--out", opts->out, "write the identified motor YAML here");
-       app.add_option("--name", opts->name, "name of the identified motor (default: the base motor's)");
+       app.add_option("--name", opts->name, "name of the identified motor (default: the file's identification.name, else the base motor's)");
        app.callback([opts] { run(*opts); });
      }});
 

@@ -23,6 +23,7 @@ struct NoLoadPoint {
 };
 
 struct IdentificationMeasurements {
+  std::string name;  ///< name for the identified motor (optional; empty = keep the base motor's)
   // Two-phase DC test (eq. 2.17): E across two star phases in series.
   double dc_voltage = 0.0;   ///< E, V
   double dc_current = 0.0;   ///< I, A
