@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "drivebench/core/dtc.hpp"
 #include "drivebench/core/vf_controller.hpp"
 
 namespace drivebench::core {
@@ -11,8 +12,9 @@ std::unique_ptr<DriveController> make_drive_controller(const ControllerConfig& c
     case ControllerConfig::Kind::Vf:
       return std::make_unique<VfController>(config, motor);
     case ControllerConfig::Kind::Dtc:
+      return std::make_unique<DtcController>(config, motor);
     case ControllerConfig::Kind::Foc:
-      throw std::invalid_argument("make_drive_controller: DTC and FOC are not implemented yet");
+      throw std::invalid_argument("make_drive_controller: FOC is not implemented yet");
   }
   throw std::invalid_argument("make_drive_controller: unknown controller kind");
 }

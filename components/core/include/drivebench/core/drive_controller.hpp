@@ -48,10 +48,26 @@ struct VfConfig {
   bool space_vector = true;      ///< min-max zero-sequence injection (SVPWM) or plain sine PWM
 };
 
+/// Direct torque control (thesis chapter 4). Gains tuned on the thesis motor
+/// at 10 kHz; the speed PI outputs a torque (N m per mech rad/s), the
+/// thesis-scaled form of its section 3.5 loop.
+struct DtcConfig {
+  double speed_kp = 0.15;        ///< N m per mech rad/s, >= 0
+  double speed_ki = 2.0;         ///< N m per mech rad, >= 0
+  double flux_reference = 0.0;   ///< Wb (stator, amplitude-invariant); 0 = rated V/f flux of the motor, >= 0
+  double flux_band = 0.02;       ///< h_phi, Wb (eq. 4.5), > 0
+  double torque_band = 0.3;      ///< h_Te, N m (eq. 4.7), > 0
+  double max_torque = 0.0;       ///< N m; 0 = 2 x rated torque; also capped by ControllerConfig::max_current
+  double magnetisation_time = 0.2;  ///< s of flux build-up (reference ramp) before any torque, >= 0
+  double offset_bandwidth = 5.0; ///< rad/s, drift-removal loop of the flux integrator (0 = pure integrator), >= 0
+  bool measured_voltage = false; ///< flux from ControllerInput::v_abc instead of the applied switching states
+};
+
 struct ControllerConfig {
   enum class Kind : std::uint8_t { Vf = 0, Dtc = 1, Foc = 2 };
   Kind kind = Kind::Vf;
   VfConfig vf;
+  DtcConfig dtc;
   double max_current = 5.0;      ///< A peak, current limit used by the strategy
 };
 

@@ -1,0 +1,145 @@
+#pragma once
+// Direct torque control (thesis chapter 4): switching table 4.1, flux and
+// torque hysteresis comparators (eq. 4.5, 4.7), voltage-model stator flux
+// observer (eq. 4.9) and the speed-controlled DTC drive.
+//
+// Voltage vectors (upper switches a b c): V0 000, V1 100, V2 110, V3 010,
+// V4 011, V5 001, V6 101, V7 111; active vector Vk points at (k-1) x 60 deg,
+// magnitude 2/3 Vdc in the amplitude-invariant frame. Sector k (1..6) is the
+// 60-degree sector centred on Vk, so sector 1 is [-30, 30) deg around alpha.
+#include <array>
+#include <cstdint>
+
+#include "drivebench/core/drive_controller.hpp"
+#include "drivebench/core/pi_controller.hpp"
+#include "drivebench/core/types.hpp"
+
+namespace drivebench::core {
+
+using SwitchStates = std::array<std::uint8_t, 3>;
+
+class DtcSwitchingTable {
+ public:
+  /// Sector 1..6 of a stator-flux vector (sector 1 centred on the alpha axis;
+  /// each sector is half-open, [centre - 30, centre + 30) deg).
+  static int sector(const AlphaBeta& psi);
+  /// Upper-switch states of vector 0..7.
+  static SwitchStates states(int vector);
+  /// Amplitude-invariant alpha-beta voltage of vector 0..7 on a link `v_dc`.
+  static AlphaBeta voltage(int vector, double v_dc);
+  /// Table 4.1: active vector 1..6, or 0 meaning "a zero vector", for the
+  /// flux comparator state (1 increase, 0 decrease), torque state (+1, 0, -1)
+  /// and sector.
+  static int table_entry(int flux_state, int torque_state, int sector);
+  /// V0 or V7, whichever is one leg switch away from `previous` (0..7).
+  static int zero_vector_after(int previous);
+
+  void reset() { last_ = 0; }
+  /// Full selection, remembering the applied vector for the zero-vector choice.
+  int select(int flux_state, int torque_state, int sector);
+  /// Forces a vector (start-up magnetisation) while keeping the history right.
+  int apply(int vector);
+  int last_vector() const { return last_; }
+
+ private:
+  int last_ = 0;
+};
+
+/// Two-level flux comparator, eq. 4.5: 1 when dphi > h, 0 when dphi <= -h, else hold.
+class FluxHysteresis {
+ public:
+  explicit FluxHysteresis(double band = 0.02) : band_(band) {}
+  void reset() { state_ = 1; }
+  int step(double flux_error);
+  int state() const { return state_; }
+
+ private:
+  double band_;
+  int state_ = 1;
+};
+
+/// Three-level torque comparator, eq. 4.7 with memory: eq. 4.7 as printed is a
+/// memoryless dead zone; here +1 (or -1) is entered when the error leaves the
+/// band |dTe| <= h and held until the error crosses zero, then 0 is held
+/// until the error leaves the band again. The torque thus swings within h of
+/// the reference on the side of the last demand.
+class TorqueHysteresis {
+ public:
+  explicit TorqueHysteresis(double band = 0.3) : band_(band) {}
+  void reset() { state_ = 0; }
+  int step(double torque_error);
+  int state() const { return state_; }
+
+ private:
+  double band_;
+  int state_ = 0;
+};
+
+/// Voltage-model stator flux psi_s = integral(v_s - Rs i_s) (eq. 4.9).
+/// Discretisation: forward Euler with the voltage applied over the last
+/// period (exact for piecewise-constant switching states) and the Rs drop by
+/// the trapezoid rule on the currents at both ends of the period.
+/// Drift-free form: a rotating flux has no true mean, so the mean m of the
+/// estimate (low-pass 3a) is driven to zero by a PI correction
+///   psi' = v - Rs i - (a m + a^2/3 integral(m)),   m' = 3a (psi - m),
+/// whose three poles sit at -a; the integral part cancels a constant
+/// voltage/current-sensor offset exactly (a pure integrator would drift).
+/// a = min(offset_bandwidth, |omega_s|/10) and the loop runs only while the
+/// flux rotates faster than min_rotation (at standstill magnetisation the
+/// flux is DC on purpose, and a slow flux would be distorted).
+class StatorFluxObserver {
+ public:
+  StatorFluxObserver() = default;
+  StatorFluxObserver(double rs, double offset_bandwidth, double min_rotation = kTwoPi * 2.0)
+      : rs_(rs), a_(offset_bandwidth), min_rotation_(min_rotation) {}
+  void reset();
+  /// v_applied: mean stator voltage over the period just ended; i_now: current at its end.
+  const AlphaBeta& step(const AlphaBeta& v_applied, const AlphaBeta& i_now, double dt);
+  const AlphaBeta& psi() const { return psi_; }
+  double omega_s() const { return omega_; }  ///< filtered rotation speed of psi, elec rad/s
+  const AlphaBeta& mean() const { return mean_; }  ///< low-passed mean of the estimate, Wb
+  AlphaBeta voltage_offset() const;                 ///< integral correction, V (estimated offset)
+
+ private:
+  double rs_ = 0.0, a_ = 0.0, min_rotation_ = 0.0;
+  double a_eff_ = 0.0;
+  AlphaBeta psi_ = AlphaBeta::Zero();
+  AlphaBeta mean_ = AlphaBeta::Zero();
+  AlphaBeta mean_integral_ = AlphaBeta::Zero();
+  AlphaBeta i_prev_ = AlphaBeta::Zero();
+  bool first_ = true;
+  double omega_ = 0.0;
+};
+
+/// Speed-controlled DTC: speed PI -> torque reference (clamped to the torque
+/// and current limits, clamping anti-windup), flux reference = rated V/f
+/// flux (reduced above the voltage limit), start-up magnetisation along a
+/// fixed axis with a ramped flux reference before any torque is demanded.
+/// Outputs InverterCommand::Kind::Switching.
+class DtcController final : public DriveController {
+ public:
+  DtcController(const ControllerConfig& config, const MotorParameters& motor);  ///< throws std::invalid_argument
+  void reset() override;
+  ControllerOutput step(const ControllerInput& in, double dt) override;
+
+  const StatorFluxObserver& observer() const { return observer_; }
+  double torque_estimate() const { return te_; }
+  double torque_limit() const { return torque_limit_; }
+
+ private:
+  DtcConfig cfg_;
+  MotorParameters motor_;
+  double flux_rated_;
+  double torque_limit_;
+  PiController speed_pi_;
+  StatorFluxObserver observer_;
+  FluxHysteresis flux_hyst_;
+  TorqueHysteresis torque_hyst_;
+  DtcSwitchingTable table_;
+  double t_ = 0.0;
+  double te_ = 0.0;
+  double v_dc_prev_ = 0.0;
+  bool applied_ = false;  ///< an active command was sent last period
+};
+
+}  // namespace drivebench::core

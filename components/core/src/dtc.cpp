@@ -1,0 +1,214 @@
+#include "drivebench/core/dtc.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace drivebench::core {
+
+// ---------------------------------------------------------------- table 4.1
+int DtcSwitchingTable::sector(const AlphaBeta& psi) {
+  const double theta = std::atan2(psi[1], psi[0]);  // (-pi, pi]
+  int k = static_cast<int>(std::floor((theta + kPi / 6.0) / (kPi / 3.0)));
+  k = ((k % 6) + 6) % 6;
+  return k + 1;
+}
+
+SwitchStates DtcSwitchingTable::states(int vector) {
+  static constexpr SwitchStates kStates[8] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                                              {0, 1, 1}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}};
+  return kStates[std::clamp(vector, 0, 7)];
+}
+
+AlphaBeta DtcSwitchingTable::voltage(int vector, double v_dc) {
+  const SwitchStates s = states(vector);
+  return clarke(Abc{double(s[0]), double(s[1]), double(s[2])} * v_dc);
+}
+
+int DtcSwitchingTable::table_entry(int flux_state, int torque_state, int sector) {
+  if (torque_state == 0) return 0;
+  const int shift = (flux_state ? 1 : 2) * (torque_state > 0 ? 1 : -1);
+  return ((sector - 1 + shift) % 6 + 6) % 6 + 1;
+}
+
+int DtcSwitchingTable::zero_vector_after(int previous) {
+  if (previous == 0 || previous == 7) return previous;
+  // V1, V3, V5 have one upper switch on (-> V0), V2, V4, V6 two (-> V7).
+  return (previous % 2 == 1) ? 0 : 7;
+}
+
+int DtcSwitchingTable::select(int flux_state, int torque_state, int sector) {
+  const int v = table_entry(flux_state, torque_state, sector);
+  return apply(v == 0 ? zero_vector_after(last_) : v);
+}
+
+int DtcSwitchingTable::apply(int vector) {
+  last_ = std::clamp(vector, 0, 7);
+  return last_;
+}
+
+// -------------------------------------------------------------- comparators
+int FluxHysteresis::step(double e) {
+  if (e > band_) state_ = 1;
+  else if (e <= -band_) state_ = 0;
+  return state_;
+}
+
+int TorqueHysteresis::step(double e) {
+  if (e > band_) state_ = 1;
+  else if (e < -band_) state_ = -1;
+  else if ((state_ == 1 && e < 0.0) || (state_ == -1 && e > 0.0)) state_ = 0;
+  return state_;
+}
+
+// ------------------------------------------------------------ flux observer
+void StatorFluxObserver::reset() {
+  psi_.setZero();
+  mean_.setZero();
+  mean_integral_.setZero();
+  i_prev_.setZero();
+  first_ = true;
+  omega_ = 0.0;
+  a_eff_ = 0.0;
+}
+
+AlphaBeta StatorFluxObserver::voltage_offset() const { return a_eff_ * a_eff_ / 3.0 * mean_integral_; }
+
+const AlphaBeta& StatorFluxObserver::step(const AlphaBeta& v, const AlphaBeta& i, double dt) {
+  if (first_) {
+    i_prev_ = i;
+    first_ = false;
+  }
+  const AlphaBeta prev = psi_;
+  AlphaBeta correction = AlphaBeta::Zero();
+  if (a_ > 0.0 && std::abs(omega_) > min_rotation_) {
+    a_eff_ = std::min(a_, 0.1 * std::abs(omega_));
+    correction = a_eff_ * mean_ + a_eff_ * a_eff_ / 3.0 * mean_integral_;
+  }
+  psi_ += dt * (v - 0.5 * rs_ * (i + i_prev_) - correction);
+  i_prev_ = i;
+  if (a_eff_ > 0.0 && std::abs(omega_) > min_rotation_) {
+    mean_ += std::min(1.0, 3.0 * a_eff_ * dt) * (psi_ - mean_);
+    mean_integral_ += dt * mean_;
+  }
+  // Rotation speed of the flux vector, low-passed at 200 rad/s (gating,
+  // field weakening and display only).
+  if (prev.squaredNorm() > 1e-6 && psi_.squaredNorm() > 1e-6) {
+    const double dtheta = std::atan2(cross(prev, psi_), prev.dot(psi_));
+    omega_ += std::min(1.0, 200.0 * dt) * (dtheta / dt - omega_);
+  }
+  return psi_;
+}
+
+// ----------------------------------------------------------- DTC controller
+namespace {
+void nonneg(const char* name, double v) {
+  if (!std::isfinite(v) || v < 0.0)
+    throw std::invalid_argument(std::string("DtcConfig.") + name + " must be finite and >= 0 (got " +
+                                std::to_string(v) + ")");
+}
+}  // namespace
+
+DtcController::DtcController(const ControllerConfig& config, const MotorParameters& motor)
+    : cfg_(config.dtc), motor_(motor) {
+  const auto errors = validate(motor);
+  if (!errors.empty()) throw std::invalid_argument("DtcController: invalid motor: " + errors.front());
+  nonneg("speed_kp", cfg_.speed_kp);
+  nonneg("speed_ki", cfg_.speed_ki);
+  nonneg("flux_reference", cfg_.flux_reference);
+  nonneg("max_torque", cfg_.max_torque);
+  nonneg("magnetisation_time", cfg_.magnetisation_time);
+  nonneg("offset_bandwidth", cfg_.offset_bandwidth);
+  if (!(cfg_.flux_band > 0.0) || !std::isfinite(cfg_.flux_band))
+    throw std::invalid_argument("DtcConfig.flux_band must be finite and > 0");
+  if (!(cfg_.torque_band > 0.0) || !std::isfinite(cfg_.torque_band))
+    throw std::invalid_argument("DtcConfig.torque_band must be finite and > 0");
+  if (!(config.max_current > 0.0) || !std::isfinite(config.max_current))
+    throw std::invalid_argument("ControllerConfig.max_current must be finite and > 0");
+  flux_rated_ = cfg_.flux_reference > 0.0 ? cfg_.flux_reference : motor.rated_flux();
+  const double rated_torque = motor.rated_power / motor.rated_speed;
+  const double t_max = cfg_.max_torque > 0.0 ? cfg_.max_torque : 2.0 * rated_torque;
+  // Current limit as a torque bound: Te = 3/2 p |psi_s| i_perp, with the
+  // magnetising part of i_s about psi_s / Ls (steady state).
+  const double i_mag = flux_rated_ / motor.Ls;
+  const double i_perp = config.max_current > i_mag ? std::sqrt(config.max_current * config.max_current - i_mag * i_mag) : 0.0;
+  torque_limit_ = std::min(t_max, 1.5 * motor.pole_pairs * flux_rated_ * i_perp);
+  PiConfig pc;
+  pc.kp = cfg_.speed_kp;
+  pc.ki = cfg_.speed_ki;
+  pc.out_min = -torque_limit_;
+  pc.out_max = torque_limit_;
+  speed_pi_ = PiController(pc);
+  observer_ = StatorFluxObserver(motor.Rs, cfg_.offset_bandwidth);
+  flux_hyst_ = FluxHysteresis(cfg_.flux_band);
+  torque_hyst_ = TorqueHysteresis(cfg_.torque_band);
+  reset();
+}
+
+void DtcController::reset() {
+  speed_pi_.reset();
+  observer_.reset();
+  flux_hyst_.reset();
+  torque_hyst_.reset();
+  table_.reset();
+  t_ = 0.0;
+  te_ = 0.0;
+  v_dc_prev_ = 0.0;
+  applied_ = false;
+}
+
+ControllerOutput DtcController::step(const ControllerInput& in, double dt) {
+  ControllerOutput out;
+  out.command.kind = InverterCommand::Kind::Switching;
+  if (!in.run) {
+    reset();
+    out.command.enable = false;
+    return out;
+  }
+  const AlphaBeta i_s = clarke(in.i_abc);
+  AlphaBeta v_s = AlphaBeta::Zero();
+  if (cfg_.measured_voltage) v_s = clarke(in.v_abc);
+  else if (applied_) v_s = DtcSwitchingTable::voltage(table_.last_vector(), v_dc_prev_);
+  const AlphaBeta& psi = observer_.step(v_s, i_s, dt);
+  te_ = 1.5 * motor_.pole_pairs * cross(psi, i_s);
+  t_ += dt;
+
+  // Flux reference: rated V/f flux, lowered where the linear voltage limit
+  // cannot sustain it at the present stator pulsation.
+  const double v_lim = in.v_dc / kSqrt3;
+  const double w_s = std::abs(observer_.omega_s());
+  double psi_ref = flux_rated_;
+  if (w_s * flux_rated_ > v_lim && w_s > 0.0) psi_ref = v_lim / w_s;
+
+  int vector;
+  double te_ref = 0.0;
+  const bool magnetising = t_ <= cfg_.magnetisation_time;
+  if (magnetising) {
+    // Build the flux along the sector's own vector (radial, no torque) with
+    // a ramped reference so the current stays near the magnetising current.
+    psi_ref *= std::max(t_ / std::max(cfg_.magnetisation_time, dt), 0.05);
+    speed_pi_.reset();
+    torque_hyst_.reset();
+    const int s_phi = flux_hyst_.step(psi_ref - psi.norm());
+    const int sec = DtcSwitchingTable::sector(psi);
+    vector = table_.apply(s_phi ? sec : DtcSwitchingTable::zero_vector_after(table_.last_vector()));
+  } else {
+    te_ref = speed_pi_.step(in.speed_reference - in.speed_feedback, dt);
+    const int s_phi = flux_hyst_.step(psi_ref - psi.norm());
+    const int s_te = torque_hyst_.step(te_ref - te_);
+    vector = table_.select(s_phi, s_te, DtcSwitchingTable::sector(psi));
+  }
+  applied_ = in.v_dc > 0.0;
+  v_dc_prev_ = in.v_dc;
+  out.command.enable = applied_;
+  out.command.switches = DtcSwitchingTable::states(vector);
+  out.omega_s = observer_.omega_s();
+  out.slip_pulsation = observer_.omega_s() - motor_.pole_pairs * in.speed_feedback;
+  out.voltage_amplitude = 2.0 / 3.0 * in.v_dc;
+  out.torque_reference = te_ref;
+  out.flux_reference = psi_ref;
+  return out;
+}
+
+}  // namespace drivebench::core
