@@ -6,7 +6,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "drivebench/core/flux_estimator.hpp"
+#include "drivebench/core/mesogi_fll.hpp"
+#include "drivebench/core/mras.hpp"
 #include "drivebench/core/rotation_direction.hpp"
+#include "drivebench/core/slip_estimator.hpp"
 #include "drivebench/core/sogi.hpp"
 
 namespace drivebench::core {
@@ -21,6 +25,11 @@ void validate_common(const EstimatorConfig& c, const MotorParameters& motor) {
   require(motor_errors.empty(), motor_errors.empty() ? std::string{} : "motor: " + motor_errors.front());
   require(c.phase >= 0 && c.phase <= 2, "phase must be 0, 1 or 2 (got " + std::to_string(c.phase) + ")");
   require(std::isfinite(c.fixed_slip) && c.fixed_slip >= 0.0 && c.fixed_slip < 1.0, "fixed_slip must lie in [0, 1)");
+  require(std::isfinite(c.flux_k) && c.flux_k > 0.0, "flux_k must be finite and > 0");
+  require(std::isfinite(c.torque_filter_tau) && c.torque_filter_tau >= 0.0, "torque_filter_tau must be >= 0");
+  require(std::isfinite(c.mras_kp) && c.mras_kp >= 0.0, "mras_kp must be >= 0");
+  require(std::isfinite(c.mras_ki) && c.mras_ki >= 0.0, "mras_ki must be >= 0");
+  require(std::isfinite(c.direction_tau) && c.direction_tau > 0.0, "direction_tau must be > 0");
 }
 
 SogiFllConfig sogi_fll_config(const EstimatorConfig& c) {
@@ -34,21 +43,69 @@ SogiFllConfig sogi_fll_config(const EstimatorConfig& c) {
   return s;
 }
 
-bool finite(const Abc& x) { return x.allFinite(); }
+MesogiFllConfig mesogi_fll_config(const EstimatorConfig& c) {
+  MesogiFllConfig m;
+  m.k = c.k;
+  m.gamma = c.gamma;
+  m.omega_f = c.omega_f;
+  m.harmonics = c.harmonics;
+  m.f_min = c.f_min;
+  m.f_max = c.f_max;
+  m.f_init = c.f_init;
+  m.min_amplitude = c.min_amplitude;
+  return m;
+}
 
-/// Chapter 3 estimator: SOGI-FLL on one phase current, fixed-slip speed law
-/// (thesis eq. 3.11, N = (1 - s) 60 f_s / p, i.e. omega_m = (1 - s) omega_s / p).
-class SogiFllSpeedEstimator final : public SpeedEstimator {
+/// Direction of rotation by the configured rule: phase sequence of the
+/// currents (FromSignals) or the sign of the speed reference (thesis).
+class DirectionRule {
  public:
-  SogiFllSpeedEstimator(const EstimatorConfig& config, const MotorParameters& motor)
-      : config_(config), pole_pairs_(motor.pole_pairs), fll_(sogi_fll_config(config)) {
-    // The FLL settles in about 4/Gamma (linearised loop dw/dt = -Gamma (w - w_in)).
+  explicit DirectionRule(const EstimatorConfig& c) : config_(c), detector_(RotationDirectionConfig{c.direction_tau}) {}
+  void reset() {
+    detector_.reset();
+    direction_ = 1;
+  }
+  bool from_signals() const { return config_.direction == EstimatorConfig::Direction::FromSignals; }
+  int step(const EstimatorInput& in, double beta, double amplitude, double dt) {
+    if (from_signals()) {
+      direction_ = detector_.step(in.i_abc, config_.phase, beta, amplitude, config_.min_amplitude, dt);
+    } else if (in.speed_reference != 0.0) {
+      direction_ = in.speed_reference > 0.0 ? 1 : -1;
+    }
+    return direction_;
+  }
+  int direction() const { return direction_; }
+
+ private:
+  EstimatorConfig config_;
+  RotationDirection detector_;
+  int direction_ = 1;
+};
+
+/// Base of the three estimators: input screening (non-finite samples are
+/// skipped and counted), validity timing, direction.
+class EstimatorBase : public SpeedEstimator {
+ public:
+  EstimatorBase(const EstimatorConfig& config, const MotorParameters& motor, bool needs_all_signals)
+      : config_(config), motor_(motor), direction_(config), needs_all_(needs_all_signals) {
+    // An FLL settles in about 4/Gamma (linearised loop dw/dt = -Gamma (w - w_in)).
     settle_time_ = config.gamma > 0.0 ? 4.0 / config.gamma : 0.0;
-    reset();
   }
 
-  void reset() override {
-    fll_.reset();
+ protected:
+  /// True if the sample can be used; otherwise counts it.
+  bool accept(const EstimatorInput& in, double dt) {
+    bool ok = std::isfinite(dt) && dt > 0.0 && std::isfinite(in.i_abc[config_.phase]);
+    if (needs_all_ || direction_.from_signals()) ok = ok && in.i_abc.allFinite();
+    if (needs_all_) ok = ok && in.v_abc.allFinite();
+    if (!direction_.from_signals()) ok = ok && std::isfinite(in.speed_reference);
+    if (!ok) {
+      ++rejected_;
+      out_.rejected_samples = rejected_;
+    }
+    return ok;
+  }
+  void reset_base() {
     direction_.reset();
     ungated_time_ = 0.0;
     rejected_ = 0;
@@ -56,50 +113,162 @@ class SogiFllSpeedEstimator final : public SpeedEstimator {
     out_.frequency = config_.f_init;
     out_.slip = config_.fixed_slip;
   }
+  bool update_valid(bool gated, double dt) {
+    ungated_time_ = gated ? 0.0 : ungated_time_ + dt;
+    return !gated && ungated_time_ >= settle_time_;
+  }
+  double filter(double& state, double x, double dt) const {
+    if (config_.torque_filter_tau <= 0.0) return state = x;
+    const double a = 1.0 - std::exp(-dt / config_.torque_filter_tau);  // exact first-order step
+    return state += a * (x - state);
+  }
 
+  EstimatorConfig config_;
+  MotorParameters motor_;
+  DirectionRule direction_;
+  bool needs_all_;
+  double settle_time_ = 0.0;
+  double ungated_time_ = 0.0;
+  std::uint32_t rejected_ = 0;
+  EstimatorOutput out_{};
+};
+
+/// Chapter 3 estimator: SOGI-FLL on one phase current, fixed-slip speed law
+/// (thesis eq. 3.11, N = (1 - s) 60 f_s / p, i.e. omega_m = (1 - s) omega_s / p).
+class SogiFllSpeedEstimator final : public EstimatorBase {
+ public:
+  SogiFllSpeedEstimator(const EstimatorConfig& config, const MotorParameters& motor)
+      : EstimatorBase(config, motor, false), fll_(sogi_fll_config(config)) {
+    reset();
+  }
+  void reset() override {
+    fll_.reset();
+    reset_base();
+  }
   EstimatorOutput step(const EstimatorInput& in, double dt) override {
-    const bool need_others = config_.direction == EstimatorConfig::Direction::FromSignals;
-    const double v = in.i_abc[config_.phase];
-    if (!std::isfinite(v) || (need_others && !finite(in.i_abc)) || !std::isfinite(dt) || !(dt > 0.0) ||
-        (!need_others && !std::isfinite(in.speed_reference))) {
-      ++rejected_;
-      // Let the FLL know the time passed so it integrates over the gap.
-      fll_.step(std::numeric_limits<double>::quiet_NaN(), dt);
-      out_.rejected_samples = rejected_;
+    if (!accept(in, dt)) {
+      fll_.step(std::numeric_limits<double>::quiet_NaN(), dt);  // lets the FLL integrate over the gap
       return out_;
     }
-    const SogiFllOutput f = fll_.step(v, dt);
-    ungated_time_ = f.gated ? 0.0 : ungated_time_ + dt;
-
-    int dir = out_.direction;
-    if (need_others) {
-      dir = direction_.step(in.i_abc, config_.phase, f.beta, f.amplitude, config_.min_amplitude, dt);
-    } else if (in.speed_reference != 0.0) {
-      dir = in.speed_reference > 0.0 ? 1 : -1;  // thesis: sign of the speed reference
-    }
-
+    const SogiFllOutput f = fll_.step(in.i_abc[config_.phase], dt);
+    const int dir = direction_.step(in, f.beta, f.amplitude, dt);
     out_.frequency = f.frequency;
     out_.omega_s = dir * f.omega;
     out_.slip = config_.fixed_slip;
-    out_.omega_m = (1.0 - config_.fixed_slip) * out_.omega_s / pole_pairs_;
+    out_.omega_m = (1.0 - config_.fixed_slip) * out_.omega_s / motor_.pole_pairs;
     out_.i_filtered = {f.alpha, f.beta};
     out_.dc_offset = 0.0;
     out_.theta = f.theta;
     out_.direction = dir;
-    out_.valid = !f.gated && ungated_time_ >= settle_time_;
+    out_.valid = update_valid(f.gated, dt);
     out_.rejected_samples = rejected_;
     return out_;
   }
 
  private:
-  EstimatorConfig config_;
-  int pole_pairs_;
   SogiFll fll_;
-  RotationDirection direction_;
-  double settle_time_ = 0.0;
-  double ungated_time_ = 0.0;
-  std::uint32_t rejected_ = 0;
-  EstimatorOutput out_{};
+};
+
+/// Chapter 4 estimator: MESOGI-FLL on one phase current for w_s, voltage-model
+/// stator flux and torque from both alpha-beta signals, slip from torque
+/// (eq. 4.17-4.22, amplitude-invariant), speed by eq. 4.24.
+class MesogiFllSpeedEstimator final : public EstimatorBase {
+ public:
+  MesogiFllSpeedEstimator(const EstimatorConfig& config, const MotorParameters& motor)
+      : EstimatorBase(config, motor, true),
+        fll_(mesogi_fll_config(config)),
+        flux_(motor, config.flux_k, config.omega_f),
+        slip_(motor) {
+    reset();
+  }
+  void reset() override {
+    fll_.reset();
+    flux_.reset();
+    te_f_ = psi_f_ = 0.0;
+    reset_base();
+    out_.slip = 0.0;
+  }
+  EstimatorOutput step(const EstimatorInput& in, double dt) override {
+    if (!accept(in, dt)) {
+      fll_.step(std::numeric_limits<double>::quiet_NaN(), dt);
+      return out_;
+    }
+    const MesogiFllOutput f = fll_.step(in.i_abc[config_.phase], dt);
+    const int dir = direction_.step(in, f.beta, f.amplitude, dt);
+    const AlphaBeta i_s = clarke(in.i_abc);
+    const StatorFluxOutput fl = flux_.step(clarke(in.v_abc), i_s, f.omega, dt);
+    const double te = filter(te_f_, fl.te, dt);
+    const double psi = filter(psi_f_, fl.magnitude, dt);
+    const double omega_s = dir * f.omega;
+    const SlipEstimate s = slip_.estimate(te, psi, omega_s);
+    out_.frequency = f.frequency;
+    out_.omega_s = omega_s;
+    out_.slip = s.slip;
+    out_.omega_m = s.omega_m;
+    out_.i_filtered = {f.alpha, f.beta};
+    out_.dc_offset = f.dc;
+    out_.psi_s = fl.psi_s;
+    out_.te = fl.te;
+    out_.theta = f.theta;
+    out_.direction = dir;
+    out_.valid = update_valid(f.gated, dt) && psi > 0.0;
+    out_.rejected_samples = rejected_;
+    return out_;
+  }
+
+ private:
+  MesogiFll fll_;
+  StatorFluxEstimator flux_;
+  SlipEstimator slip_;
+  double te_f_ = 0.0, psi_f_ = 0.0;
+};
+
+/// Baseline: rotor-flux MRAS. A SOGI-FLL on one current only tunes the
+/// drift-free flux integrator and gives omega_s; the speed is the MRAS's own.
+class MrasSpeedEstimator final : public EstimatorBase {
+ public:
+  MrasSpeedEstimator(const EstimatorConfig& config, const MotorParameters& motor)
+      : EstimatorBase(config, motor, true),
+        fll_(sogi_fll_config(config)),
+        flux_(motor, config.flux_k, config.omega_f),
+        mras_(motor, MrasConfig{config.mras_kp, config.mras_ki}) {
+    reset();
+  }
+  void reset() override {
+    fll_.reset();
+    flux_.reset();
+    mras_.reset();
+    reset_base();
+    out_.slip = 0.0;
+  }
+  EstimatorOutput step(const EstimatorInput& in, double dt) override {
+    if (!accept(in, dt)) {
+      fll_.step(std::numeric_limits<double>::quiet_NaN(), dt);
+      return out_;
+    }
+    const SogiFllOutput f = fll_.step(in.i_abc[config_.phase], dt);
+    const int dir = direction_.step(in, f.beta, f.amplitude, dt);
+    const AlphaBeta i_s = clarke(in.i_abc);
+    const StatorFluxOutput fl = flux_.step(clarke(in.v_abc), i_s, f.omega, dt);
+    const MrasOutput m = mras_.step(fl.psi_s, i_s, dt);
+    out_.frequency = f.frequency;
+    out_.omega_s = dir * f.omega;
+    out_.omega_m = m.omega_m;
+    out_.slip = out_.omega_s != 0.0 ? (out_.omega_s - m.omega_r) / out_.omega_s : 0.0;
+    out_.i_filtered = {f.alpha, f.beta};
+    out_.psi_s = fl.psi_s;
+    out_.te = fl.te;
+    out_.theta = f.theta;
+    out_.direction = dir;
+    out_.valid = update_valid(f.gated, dt);
+    out_.rejected_samples = rejected_;
+    return out_;
+  }
+
+ private:
+  SogiFll fll_;
+  StatorFluxEstimator flux_;
+  Mras mras_;
 };
 
 }  // namespace
@@ -110,11 +279,12 @@ std::unique_ptr<SpeedEstimator> make_speed_estimator(const EstimatorConfig& conf
     case EstimatorConfig::Kind::SogiFll:
       return std::make_unique<SogiFllSpeedEstimator>(config, motor);
     case EstimatorConfig::Kind::MesogiFll:
+      return std::make_unique<MesogiFllSpeedEstimator>(config, motor);
     case EstimatorConfig::Kind::Mras:
-      break;
+      return std::make_unique<MrasSpeedEstimator>(config, motor);
   }
-  throw std::invalid_argument("EstimatorConfig: estimator kind " + std::to_string(static_cast<int>(config.kind)) +
-                              " is not implemented");
+  throw std::invalid_argument("EstimatorConfig: unknown estimator kind " +
+                              std::to_string(static_cast<int>(config.kind)));
 }
 
 }  // namespace drivebench::core

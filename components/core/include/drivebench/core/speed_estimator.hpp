@@ -44,6 +44,12 @@ struct EstimatorConfig {
   double f_min = 0.5, f_max = 200.0, f_init = 50.0;  ///< FLL clamps and start, Hz
   double min_amplitude = 0.05;   ///< A, below this the FLL is frozen (gating)
   Direction direction = Direction::FromSignals;
+  // Added for Kind::MesogiFll and Kind::Mras (flux, torque, slip, MRAS):
+  double flux_k = 1.0;             ///< gain of the flux-integrating ESOGIs (> 0)
+  double torque_filter_tau = 0.01; ///< s, low-pass of Te and |psi_s| feeding the slip estimator (>= 0; 0 = none)
+  double mras_kp = 100.0;          ///< MRAS adaptation P gain, rad/s per unit error (>= 0)
+  double mras_ki = 20000.0;        ///< MRAS adaptation I gain, rad/s^2 per unit error (>= 0)
+  double direction_tau = 0.02;     ///< s, filter of the phase-sequence direction detector (> 0)
 };
 
 class SpeedEstimator {
