@@ -23,8 +23,8 @@ CharacteristicResult characteristic(const MotorParameters& motor, const Characte
   // when the range is not a whole number of steps.
   const long n = static_cast<long>(std::floor(span + 1e-9));
   out.points.reserve(static_cast<std::size_t>(n) + 2);
-  for (long k = 0; k <= n; ++k) out.points.push_back(ec.at_speed(r.v_rms, r.frequency, r.speed_from + k * r.speed_step));
-  const double last = r.speed_from + n * r.speed_step;
+  for (long k = 0; k <= n; ++k) out.points.push_back(ec.at_speed(r.v_rms, r.frequency, r.speed_from + static_cast<double>(k) * r.speed_step));
+  const double last = r.speed_from + static_cast<double>(n) * r.speed_step;
   if (r.speed_to - last > 1e-9 * std::max(1.0, std::fabs(r.speed_to)))
     out.points.push_back(ec.at_speed(r.v_rms, r.frequency, r.speed_to));
   out.synchronous_speed = kTwoPi * r.frequency / motor.pole_pairs;

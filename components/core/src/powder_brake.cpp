@@ -22,7 +22,11 @@ void PowderBrake::update(double demand, double h) {
     magnitude_ = target;
     return;
   }
-  magnitude_ += (1.0 - std::exp(-h / time_constant_)) * (target - magnitude_);
+  if (h != cached_h_) {  // the sub-step is constant in a run: one exp per run, not per sub-step
+    cached_h_ = h;
+    cached_gain_ = 1.0 - std::exp(-h / time_constant_);
+  }
+  magnitude_ += cached_gain_ * (target - magnitude_);
 }
 
 double PowderBrake::torque(double omega, double drive_torque) const {

@@ -26,6 +26,7 @@ class PowderBrake {
   double max_torque_;
   double time_constant_;
   double magnitude_ = 0.0;
+  double cached_h_ = -1.0, cached_gain_ = 0.0;
 };
 
 }  // namespace drivebench::core
