@@ -100,3 +100,22 @@ TEST(MesogiFll, InvalidConfigThrows) {
   c.omega_f = 0.0;
   EXPECT_THROW(MesogiFll{c}, std::invalid_argument);
 }
+
+TEST(MesogiFll, HarmonicUnitsAboveNyquistAreSwitchedOff) {
+  // 200 Hz at 4 kHz sampling: the 11th (2.2 kHz) is above Nyquist, the 7th (1.4 kHz) is not.
+  MesogiFllConfig c;
+  c.f_init = 190.0;
+  c.f_max = 250.0;
+  MesogiFll m(c);
+  const double dt = 1.0 / 4000.0;
+  double theta = 0.0;
+  MesogiFllOutput o;
+  for (int n = 0; n < 4000; ++n) {
+    theta += kTwoPi * 200.0 * dt;
+    o = m.step(std::cos(theta) + 0.1 * std::cos(7 * theta), dt);
+  }
+  EXPECT_TRUE(m.harmonic_active(1));
+  EXPECT_FALSE(m.harmonic_active(2));
+  EXPECT_NEAR(o.frequency, 200.0, 0.01);
+  EXPECT_NEAR(o.amplitude, 1.0, 1e-3);
+}

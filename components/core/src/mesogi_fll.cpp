@@ -34,6 +34,7 @@ MesogiFll::MesogiFll(const MesogiFllConfig& config)
   harmonics_.assign(config.harmonics.size(), Sogi(config.k));
   coeffs_.resize(config.harmonics.size());
   free_.resize(config.harmonics.size());
+  active_.assign(config.harmonics.size(), 1);
   reset();
 }
 
@@ -70,7 +71,15 @@ MesogiFllOutput MesogiFll::step(double v, double dt) {
   double num = (p1 + c1.n1 * v) / (1.0 - c1.n1);
   double den = 1.0 + c1.n1 / (1.0 - c1.n1);
   for (std::size_t j = 0; j < harmonics_.size(); ++j) {
-    coeffs_[j] = harmonics_[j].coefficients(config_.harmonics[j] * omega_, dt);
+    const double wh = config_.harmonics[j] * omega_;
+    // A harmonic at or near Nyquist cannot be tracked (it aliases): such a
+    // unit is switched off and cleared until the frequency comes back down.
+    active_[j] = wh * dt < 0.9 * kPi;
+    if (!active_[j]) {
+      harmonics_[j].reset();
+      continue;
+    }
+    coeffs_[j] = harmonics_[j].coefficients(wh, dt);
     free_[j] = harmonics_[j].free_alpha(coeffs_[j]);
     const double g = coeffs_[j].n1;
     num += (free_[j] + g * v) / (1.0 - g);
@@ -78,6 +87,7 @@ MesogiFllOutput MesogiFll::step(double v, double dt) {
   }
   const double sum = num / den;
   for (std::size_t j = 0; j < harmonics_.size(); ++j) {
+    if (!active_[j]) continue;
     const double g = coeffs_[j].n1;
     const double a = (free_[j] + g * (v - sum)) / (1.0 - g);
     harmonics_[j].step(v - sum + a, coeffs_[j]);

@@ -62,6 +62,8 @@ class MesogiFll {
   std::uint32_t rejected_samples() const { return rejected_; }
   /// alpha output of harmonic unit j (order config().harmonics[j])
   double harmonic_alpha(std::size_t j) const { return harmonics_[j].alpha(); }
+  /// false while harmonic unit j is switched off (its order times the frequency is too close to Nyquist)
+  bool harmonic_active(std::size_t j) const { return active_[j] != 0; }
 
  private:
   MesogiFllConfig config_;
@@ -69,6 +71,7 @@ class MesogiFll {
   std::vector<Sogi> harmonics_;
   std::vector<Sogi::Coefficients> coeffs_;  ///< scratch, one per harmonic unit
   std::vector<double> free_;                 ///< scratch
+  std::vector<unsigned char> active_;        ///< unit below Nyquist this sample
   double omega_ = 0.0;
   double pending_dt_ = 0.0;
   std::uint32_t rejected_ = 0;
