@@ -9,6 +9,7 @@
 
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/plant.hpp"
+#include "drivebench/core/vf_controller.hpp"
 
 using namespace drivebench::core;
 
@@ -87,4 +88,56 @@ TEST(VfClosedLoop, ReversalThroughZeroSpeed) {
   EXPECT_LT(w[0].max_rpm, 1020.0);
   EXPECT_GT(w[1].min_rpm, -1020.0);
   EXPECT_LT(w[1].max_rpm, -980.0);
+}
+
+TEST(VfAdaptiveSlipLimit, BoundsPredictedCurrentAtReducedSpeed) {
+  // Thesis 3.6.2.4 (Fig. 3.14: ~5 A at 700 rpm): a slip limit fixed for rated
+  // conditions allows about twice the rated current at reduced speed. With a
+  // saturated speed PI at 700 rpm the fixed limit commands a slip whose
+  // steady-state current exceeds 2 x rated; the adaptive limit does not.
+  // (On the emulated bench with encoder feedback the brake stalls the motor
+  // before this current is reached, so the check is on the operating point.)
+  const MotorParameters m;
+  const double rated_peak = std::sqrt(2.0) * m.rated_current;
+  // Slip range 3 x rated slip pulsation (still below breakdown), as a
+  // rated-speed tuning would allow.
+  ControllerConfig fixed_cfg;
+  fixed_cfg.vf.max_slip_pulsation = 2.0 * default_max_slip_pulsation(m);
+  ControllerConfig adaptive_cfg = fixed_cfg;
+  fixed_cfg.vf.adaptive_slip_limit = false;
+  VfController fixed(fixed_cfg, m), adaptive(adaptive_cfg, m);
+  ControllerInput in;
+  in.speed_feedback = rpm_to_rad_s(700.0);
+  in.speed_reference = rpm_to_rad_s(1400.0);
+  ControllerOutput of, oa;
+  for (int k = 0; k < 10; ++k) of = fixed.step(in, 1e-4), oa = adaptive.step(in, 1e-4);
+  const double i_fixed = adaptive.predicted_current(of.omega_s, of.slip_pulsation, of.voltage_amplitude);
+  const double i_adapt = adaptive.predicted_current(oa.omega_s, oa.slip_pulsation, oa.voltage_amplitude);
+  EXPECT_GT(i_fixed, 2.0 * rated_peak);
+  EXPECT_LE(i_adapt, adaptive.current_limit() * (1.0 + 1e-6));
+  EXPECT_GT(i_adapt, 0.99 * adaptive.current_limit());  // the limit is used, not over-restricted
+  EXPECT_LT(oa.slip_pulsation, of.slip_pulsation);
+}
+
+TEST(VfAdaptiveSlipLimit, PredictedCurrentMatchesThePlant) {
+  // The equivalent-circuit prediction the limit relies on, checked against
+  // the emulated motor in steady state (1000 rpm, 1 N m brake).
+  PlantConfig pc;
+  Plant plant(pc);
+  VfController c(ControllerConfig{}, pc.motor);
+  ControllerOutput out;
+  for (int k = 0; k < 15000; ++k) {
+    const PlantMeasurement m = plant.measure();
+    ControllerInput in;
+    in.speed_reference = rpm_to_rad_s(1000.0);
+    in.speed_feedback = m.encoder_speed;
+    in.v_dc = m.v_dc;
+    out = c.step(in, 1e-4);
+    PlantInput pin;
+    pin.inverter = out.command;
+    pin.load_torque = 1.0;
+    plant.step(pin, 1e-4);
+  }
+  const double predicted = c.predicted_current(out.omega_s, out.slip_pulsation, out.voltage_amplitude);
+  EXPECT_NEAR(predicted, plant.truth().i_s.norm(), 0.05 * predicted);
 }

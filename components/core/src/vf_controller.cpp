@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <stdexcept>
 #include <string>
 
@@ -36,6 +37,9 @@ VfController::VfController(const ControllerConfig& config, const MotorParameters
     throw std::invalid_argument("ControllerConfig.max_current must be finite and > 0");
   max_slip_ = cfg_.max_slip_pulsation > 0.0 ? cfg_.max_slip_pulsation : default_max_slip_pulsation(motor);
   volts_per_rad_ = std::sqrt(2.0) * motor.rated_voltage / (kTwoPi * motor.rated_frequency);
+  check_finite_nonneg("current_limit", cfg_.current_limit);
+  current_limit_ = std::min(cfg_.current_limit > 0.0 ? cfg_.current_limit : 1.5 * std::sqrt(2.0) * motor.rated_current,
+                            config.max_current);
   PiConfig pc;
   pc.kp = cfg_.kp;
   pc.ki = cfg_.ki;
@@ -46,11 +50,46 @@ VfController::VfController(const ControllerConfig& config, const MotorParameters
 }
 
 void VfController::reset() {
+  pi_.set_limits(-max_slip_, max_slip_);
   pi_.reset();
   theta_ = 0.0;
 }
 
-double VfController::slip_limit(double /*omega_s_estimate*/) const { return max_slip_; }
+double VfController::predicted_current(double omega_s, double omega_sl, double v) const {
+  // Per-phase T-equivalent circuit at pulsation omega_s (the rotor branch
+  // Rr omega_s/omega_sl = Rr/s); negative pulsations give the conjugate.
+  using C = std::complex<double>;
+  if (std::abs(omega_s) < 1e-6) return v / motor_.Rs;
+  const C zm(0.0, omega_s * motor_.M);
+  C z(motor_.Rs, omega_s * (motor_.Ls - motor_.M));
+  if (std::abs(omega_sl) < 1e-9) {
+    z += zm;
+  } else {
+    const C zr(motor_.Rr * omega_s / omega_sl, omega_s * (motor_.Lr - motor_.M));
+    z += zm * zr / (zm + zr);
+  }
+  return v / std::abs(z);
+}
+
+double VfController::slip_limit(double omega_r, double sign, double v_dc) const {
+  const PwmMode mode = cfg_.space_vector ? PwmMode::SpaceVector : PwmMode::Sine;
+  const VfLaw law{cfg_.boost_voltage, volts_per_rad_,
+                  cfg_.max_voltage > 0.0 ? cfg_.max_voltage : linear_voltage_limit(v_dc, mode)};
+  auto current = [&](double x) {
+    const double w_sl = sign * x, w_s = omega_r + w_sl;
+    return predicted_current(w_s, w_sl, law(w_s));
+  };
+  if (current(max_slip_) <= current_limit_) return max_slip_;
+  // Below breakdown the current grows with |slip|: bisect for the limit
+  // (fixed 20 iterations: resolution max_slip / 2^20, allocation-free).
+  double lo = 0.0, hi = max_slip_;
+  for (int k = 0; k < 20; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (current(mid) <= current_limit_ ? lo : hi) = mid;
+  }
+  // Keep a little slip so the drive can always produce some torque.
+  return std::max(lo, 0.02 * max_slip_);
+}
 
 ControllerOutput VfController::step(const ControllerInput& in, double dt) {
   ControllerOutput out;
@@ -61,11 +100,15 @@ ControllerOutput VfController::step(const ControllerInput& in, double dt) {
     return out;
   }
   const int p = motor_.pole_pairs;
+  const double v_dc = in.v_dc > 0.0 ? in.v_dc : 0.0;
+  if (cfg_.adaptive_slip_limit) {
+    const double omega_r = p * in.speed_feedback;
+    pi_.set_limits(-slip_limit(omega_r, -1.0, v_dc), slip_limit(omega_r, 1.0, v_dc));
+  }
   const double omega_sl = pi_.step(in.speed_reference - in.speed_feedback, dt);
   const double omega_s = p * in.speed_feedback + omega_sl;
 
   const PwmMode mode = cfg_.space_vector ? PwmMode::SpaceVector : PwmMode::Sine;
-  const double v_dc = in.v_dc > 0.0 ? in.v_dc : 0.0;
   VfLaw law{cfg_.boost_voltage, volts_per_rad_,
             cfg_.max_voltage > 0.0 ? cfg_.max_voltage : linear_voltage_limit(v_dc, mode)};
   const double v = law(omega_s);

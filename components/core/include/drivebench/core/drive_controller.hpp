@@ -46,6 +46,11 @@ struct VfConfig {
   double boost_voltage = 15.0;   ///< V peak at zero frequency (Rs drop compensation, ~Rs x no-load current peak), >= 0
   double max_voltage = 0.0;      ///< V peak, >= 0; 0 = linear limit of the modulator (Vdc/sqrt(3) SVPWM, Vdc/2 sine)
   bool space_vector = true;      ///< min-max zero-sequence injection (SVPWM) or plain sine PWM
+  /// Speed-adaptive slip limit (thesis 3.6.2.4): at each step the slip range
+  /// is narrowed to where the steady-state stator current predicted by the
+  /// equivalent circuit at the commanded V/f point stays <= current_limit.
+  bool adaptive_slip_limit = true;
+  double current_limit = 0.0;    ///< A peak, >= 0; 0 = 1.5 x rated current peak (~3.0 A), never above max_current
 };
 
 /// Direct torque control (thesis chapter 4). Gains tuned on the thesis motor

@@ -34,16 +34,22 @@ class VfController final : public DriveController {
 
   double stator_angle() const { return theta_; }
   double max_slip_pulsation() const { return max_slip_; }
+  double current_limit() const { return current_limit_; }
+  /// Steady-state stator current peak (equivalent circuit, amplitude-invariant)
+  /// at stator pulsation omega_s, slip pulsation omega_sl and phase peak v.
+  double predicted_current(double omega_s, double omega_sl, double v) const;
 
  private:
-  /// Slip limit that keeps the stator current near max_current at this speed (see .cpp).
-  double slip_limit(double omega_s_estimate) const;
+  /// Largest |slip| (<= max_slip) in the direction `sign` at rotor electrical
+  /// speed omega_r whose predicted current stays within the current limit.
+  double slip_limit(double omega_r, double sign, double v_dc) const;
 
   VfConfig cfg_;
   MotorParameters motor_;
   double max_current_;
   double max_slip_;
   double volts_per_rad_;
+  double current_limit_;
   PiController pi_;
   double theta_ = 0.0;
 };
