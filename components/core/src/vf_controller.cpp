@@ -81,9 +81,9 @@ double VfController::slip_limit(double omega_r, double sign, double v_dc) const 
   };
   if (current(max_slip_) <= current_limit_) return max_slip_;
   // Below breakdown the current grows with |slip|: bisect for the limit
-  // (fixed 20 iterations: resolution max_slip / 2^20, allocation-free).
+  // (fixed 12 iterations: resolution max_slip / 4096, allocation-free).
   double lo = 0.0, hi = max_slip_;
-  for (int k = 0; k < 20; ++k) {
+  for (int k = 0; k < 12; ++k) {
     const double mid = 0.5 * (lo + hi);
     (current(mid) <= current_limit_ ? lo : hi) = mid;
   }
