@@ -1,0 +1,50 @@
+#pragma once
+// AsyncRecorder: lets DDS callbacks (several threads) hand rows to one H5Writer without ever
+// blocking: push() copies the row into a bounded lock-free queue (Vyukov MPMC ring) or, when the
+// queue is full, counts a drop and returns false. One writer thread drains the queue into the
+// H5Writer and flushes every flush_interval, so a SIGKILL loses at most the last interval.
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "drivebench/record/h5_writer.hpp"
+
+namespace drivebench::record {
+
+class AsyncRecorder {
+ public:
+  /// Takes the writer (its tables must be added; start() is called here if not done yet).
+  /// queue_rows >= 1 rows of the widest table are preallocated.
+  AsyncRecorder(H5Writer writer, std::size_t queue_rows,
+                std::chrono::milliseconds flush_interval = std::chrono::milliseconds{1000});
+  ~AsyncRecorder();  ///< stop(), errors swallowed
+  AsyncRecorder(const AsyncRecorder&) = delete;
+  AsyncRecorder& operator=(const AsyncRecorder&) = delete;
+
+  /// Copies the row; false (and a counted drop) if the queue is full, the recorder is stopped
+  /// or the writer failed; false (counted in `rejected`) for a bad table index or row width.
+  /// Lock-free, safe from several producer threads.
+  bool push(int table, std::span<const Cell> row) noexcept;
+
+  struct Stats {
+    std::vector<std::uint64_t> written;  ///< per table: rows handed to the H5Writer
+    std::vector<std::uint64_t> dropped;  ///< per table: rows refused (queue full / stopped / failed)
+    std::uint64_t rejected = 0;          ///< pushes with a bad table index or row width
+    std::string error;                   ///< first writer error, empty if none
+  };
+  Stats stats() const;
+
+  /// Drains everything queued, flushes, closes the file. Idempotent. Throws RecordError if the
+  /// writer failed at any time (the file holds the rows written before the failure).
+  void stop();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace drivebench::record

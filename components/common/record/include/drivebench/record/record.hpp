@@ -1,0 +1,7 @@
+#pragma once
+// Umbrella header of the drivebench HDF5 recording library (no DDS).
+#include "drivebench/record/async_recorder.hpp"
+#include "drivebench/record/export_csv.hpp"
+#include "drivebench/record/h5_reader.hpp"
+#include "drivebench/record/h5_writer.hpp"
+#include "drivebench/record/schema.hpp"

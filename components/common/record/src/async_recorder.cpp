@@ -1,0 +1,222 @@
+#include "drivebench/record/async_recorder.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+namespace drivebench::record {
+
+namespace {
+
+// Vyukov's bounded MPMC queue: each slot's sequence number says whether it is free for the
+// producer at position p (seq == p) or holds the row for the consumer at p (seq == p + 1).
+// Producers claim a position with one CAS and never wait for each other or the consumer.
+struct Slot {
+  std::atomic<std::size_t> seq{0};
+  int table = 0;
+};
+
+}  // namespace
+
+struct AsyncRecorder::Impl {
+  H5Writer writer;
+  std::chrono::milliseconds flush_interval;
+  std::size_t capacity = 0;
+  std::size_t width = 0;  // cells per slot = widest table
+  std::vector<std::size_t> table_width;
+  std::unique_ptr<Slot[]> slots;
+  std::unique_ptr<Cell[]> cells;
+
+  alignas(64) std::atomic<std::size_t> enqueue_pos{0};
+  alignas(64) std::size_t dequeue_pos = 0;  // consumer thread only
+
+  std::unique_ptr<std::atomic<std::uint64_t>[]> written;
+  std::unique_ptr<std::atomic<std::uint64_t>[]> dropped;
+  std::atomic<std::uint64_t> rejected{0};
+
+  std::atomic<bool> accepting{true};
+  std::atomic<int> active_producers{0};
+  std::atomic<bool> failed{false};
+  mutable std::mutex error_mutex;
+  std::string error;
+
+  std::mutex wake_mutex;
+  std::condition_variable wake;
+  bool stopping = false;  // guarded by wake_mutex
+  std::thread thread;
+  bool stopped = false;   // stop() ran (caller side)
+
+  explicit Impl(H5Writer w) : writer(std::move(w)) {}
+
+  void set_error(const std::string& what) {
+    std::lock_guard<std::mutex> lock(error_mutex);
+    if (error.empty()) error = what;
+    failed.store(true, std::memory_order_release);
+  }
+
+  /// Moves every queued row to the writer; returns how many were taken.
+  std::size_t drain() {
+    std::size_t taken = 0;
+    for (;;) {
+      Slot& slot = slots[dequeue_pos % capacity];
+      const std::size_t seq = slot.seq.load(std::memory_order_acquire);
+      if (seq != dequeue_pos + 1) return taken;  // empty (or producer still copying)
+      const auto t = static_cast<std::size_t>(slot.table);
+      const Cell* row = &cells[(dequeue_pos % capacity) * width];
+      if (failed.load(std::memory_order_acquire)) {
+        dropped[t].fetch_add(1, std::memory_order_relaxed);
+      } else {
+        try {
+          writer.append(slot.table, std::span<const Cell>(row, table_width[t]));
+          written[t].fetch_add(1, std::memory_order_relaxed);
+        } catch (const std::exception& e) {
+          set_error(e.what());
+          dropped[t].fetch_add(1, std::memory_order_relaxed);
+        }
+      }
+      slot.seq.store(dequeue_pos + capacity, std::memory_order_release);
+      ++dequeue_pos;
+      ++taken;
+    }
+  }
+
+  void flush() {
+    if (failed.load(std::memory_order_acquire)) return;
+    try {
+      writer.flush();
+    } catch (const std::exception& e) {
+      set_error(e.what());
+    }
+  }
+
+  void run() {
+    auto last_flush = std::chrono::steady_clock::now();
+    for (;;) {
+      const std::size_t taken = drain();
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last_flush >= flush_interval) {
+        flush();
+        last_flush = now;
+      }
+      if (taken == 0) {
+        std::unique_lock<std::mutex> lock(wake_mutex);
+        if (stopping) break;
+        // Polling keeps push() free of any syscall; 1 ms of rows fits any sane queue.
+        wake.wait_for(lock, std::chrono::milliseconds(1), [this] { return stopping; });
+      }
+    }
+    drain();  // producers are gone (stop() waited for them): this empties the queue
+    try {
+      writer.close();
+    } catch (const std::exception& e) {
+      set_error(e.what());
+    }
+  }
+};
+
+AsyncRecorder::AsyncRecorder(H5Writer writer, std::size_t queue_rows,
+                             std::chrono::milliseconds flush_interval)
+    : impl_(std::make_unique<Impl>(std::move(writer))) {
+  Impl& r = *impl_;
+  if (queue_rows == 0) throw RecordError("AsyncRecorder: queue_rows must be >= 1");
+  if (r.writer.table_count() == 0) throw RecordError("AsyncRecorder(" + r.writer.path() + "): writer has no tables");
+  r.writer.start();
+  r.flush_interval = flush_interval;
+  r.capacity = queue_rows;
+  const std::size_t ntables = r.writer.table_count();
+  for (std::size_t t = 0; t < ntables; ++t) {
+    r.table_width.push_back(r.writer.table(static_cast<int>(t)).fields.size());
+    r.width = std::max(r.width, r.table_width.back());
+  }
+  r.slots = std::make_unique<Slot[]>(r.capacity);
+  for (std::size_t i = 0; i < r.capacity; ++i) r.slots[i].seq.store(i, std::memory_order_relaxed);
+  r.cells = std::make_unique<Cell[]>(r.capacity * r.width);
+  r.written = std::make_unique<std::atomic<std::uint64_t>[]>(ntables);
+  r.dropped = std::make_unique<std::atomic<std::uint64_t>[]>(ntables);
+  for (std::size_t t = 0; t < ntables; ++t) {
+    r.written[t].store(0);
+    r.dropped[t].store(0);
+  }
+  r.thread = std::thread([this] { impl_->run(); });
+}
+
+AsyncRecorder::~AsyncRecorder() {
+  try {
+    stop();
+  } catch (...) {
+    // stop() reports writer errors; a destructor cannot.
+  }
+}
+
+bool AsyncRecorder::push(int table, std::span<const Cell> row) noexcept {
+  Impl& r = *impl_;
+  if (table < 0 || static_cast<std::size_t>(table) >= r.table_width.size() ||
+      row.size() != r.table_width[static_cast<std::size_t>(table)]) {
+    r.rejected.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  const auto t = static_cast<std::size_t>(table);
+  // Announce ourselves before checking `accepting`, so stop() can wait until no producer
+  // is between the check and the publication of its row.
+  r.active_producers.fetch_add(1, std::memory_order_seq_cst);
+  if (!r.accepting.load(std::memory_order_seq_cst) || r.failed.load(std::memory_order_acquire)) {
+    r.active_producers.fetch_sub(1, std::memory_order_release);
+    r.dropped[t].fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  std::size_t pos = r.enqueue_pos.load(std::memory_order_relaxed);
+  Slot* slot = nullptr;
+  for (;;) {
+    slot = &r.slots[pos % r.capacity];
+    const std::size_t seq = slot->seq.load(std::memory_order_acquire);
+    const auto diff = static_cast<std::ptrdiff_t>(seq) - static_cast<std::ptrdiff_t>(pos);
+    if (diff == 0) {
+      if (r.enqueue_pos.compare_exchange_weak(pos, pos + 1, std::memory_order_relaxed)) break;
+    } else if (diff < 0) {  // the consumer has not freed this slot yet: full
+      r.active_producers.fetch_sub(1, std::memory_order_release);
+      r.dropped[t].fetch_add(1, std::memory_order_relaxed);
+      return false;
+    } else {
+      pos = r.enqueue_pos.load(std::memory_order_relaxed);
+    }
+  }
+  slot->table = table;
+  std::copy(row.begin(), row.end(), &r.cells[(pos % r.capacity) * r.width]);
+  slot->seq.store(pos + 1, std::memory_order_release);
+  r.active_producers.fetch_sub(1, std::memory_order_release);
+  return true;
+}
+
+AsyncRecorder::Stats AsyncRecorder::stats() const {
+  const Impl& r = *impl_;
+  Stats s;
+  for (std::size_t t = 0; t < r.table_width.size(); ++t) {
+    s.written.push_back(r.written[t].load(std::memory_order_relaxed));
+    s.dropped.push_back(r.dropped[t].load(std::memory_order_relaxed));
+  }
+  s.rejected = r.rejected.load(std::memory_order_relaxed);
+  std::lock_guard<std::mutex> lock(r.error_mutex);
+  s.error = r.error;
+  return s;
+}
+
+void AsyncRecorder::stop() {
+  Impl& r = *impl_;
+  if (!r.stopped) {
+    r.stopped = true;
+    r.accepting.store(false, std::memory_order_seq_cst);
+    while (r.active_producers.load(std::memory_order_acquire) != 0) std::this_thread::yield();
+    {
+      std::lock_guard<std::mutex> lock(r.wake_mutex);
+      r.stopping = true;
+    }
+    r.wake.notify_one();
+    if (r.thread.joinable()) r.thread.join();
+  }
+  std::lock_guard<std::mutex> lock(r.error_mutex);
+  if (!r.error.empty()) throw RecordError("AsyncRecorder(" + r.writer.path() + "): " + r.error);
+}
+
+}  // namespace drivebench::record

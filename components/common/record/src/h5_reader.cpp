@@ -1,0 +1,445 @@
+#include "drivebench/record/h5_reader.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
+#include <filesystem>
+#include <set>
+#include <system_error>
+
+#include "hdf5_handle.hpp"
+
+extern char** environ;
+
+namespace drivebench::record {
+
+using detail::check;
+using detail::check_id;
+using detail::Handle;
+
+namespace {
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out.empty() ? "none" : out;
+}
+
+std::string format_double(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+/// Reads a scalar or small 1-D attribute as text: strings as they are, numbers formatted,
+/// arrays joined with ','. Returns false for types it does not understand.
+bool read_attribute_text(hid_t attr, std::string& out) {
+  Handle type(H5Aget_type(attr), H5Tclose);
+  Handle space(H5Aget_space(attr), H5Sclose);
+  if (!type || !space) return false;
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n < 0) return false;
+  const H5T_class_t cls = H5Tget_class(type.get());
+  if (cls == H5T_STRING) {
+    if (n != 1) return false;
+    if (H5Tis_variable_str(type.get()) > 0) {
+      Handle mem = detail::vlen_string_type();
+      char* text = nullptr;
+      if (H5Aread(attr, mem.get(), &text) < 0) return false;
+      out = text != nullptr ? text : "";
+      H5Dvlen_reclaim(mem.get(), space.get(), H5P_DEFAULT, &text);
+      return true;
+    }
+    const std::size_t size = H5Tget_size(type.get());
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.get(), size);
+    std::string buf(size, '\0');
+    if (H5Aread(attr, mem.get(), buf.data()) < 0) return false;
+    buf.resize(buf.find('\0') == std::string::npos ? size : buf.find('\0'));
+    out = buf;
+    return true;
+  }
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT) return false;
+  out.clear();
+  if (cls == H5T_FLOAT) {
+    std::vector<double> values(static_cast<std::size_t>(n));
+    if (H5Aread(attr, H5T_NATIVE_DOUBLE, values.data()) < 0) return false;
+    for (double v : values) out += (out.empty() ? "" : ",") + format_double(v);
+  } else if (H5Tget_sign(type.get()) == H5T_SGN_NONE) {
+    std::vector<std::uint64_t> values(static_cast<std::size_t>(n));
+    if (H5Aread(attr, H5T_NATIVE_UINT64, values.data()) < 0) return false;
+    for (auto v : values) out += (out.empty() ? "" : ",") + std::to_string(v);
+  } else {
+    std::vector<std::int64_t> values(static_cast<std::size_t>(n));
+    if (H5Aread(attr, H5T_NATIVE_INT64, values.data()) < 0) return false;
+    for (auto v : values) out += (out.empty() ? "" : ",") + std::to_string(v);
+  }
+  return true;
+}
+
+std::map<std::string, std::string> all_attributes(hid_t obj) {
+  std::map<std::string, std::string> out;
+  hsize_t idx = 0;
+  H5Aiterate2(
+      obj, H5_INDEX_NAME, H5_ITER_INC, &idx,
+      [](hid_t loc, const char* name, const H5A_info_t*, void* data) -> herr_t {
+        auto* m = static_cast<std::map<std::string, std::string>*>(data);
+        Handle attr(H5Aopen(loc, name, H5P_DEFAULT), H5Aclose);
+        std::string text;
+        if (attr && read_attribute_text(attr.get(), text)) (*m)[name] = text;
+        return 0;
+      },
+      &out);
+  H5Eclear2(H5E_DEFAULT);
+  return out;
+}
+
+/// Field type of a 1-D dataset, false if not one of ours.
+bool field_type_of(hid_t dset, FieldType& out) {
+  Handle type(H5Dget_type(dset), H5Tclose);
+  Handle space(H5Dget_space(dset), H5Sclose);
+  if (!type || !space || H5Sget_simple_extent_ndims(space.get()) != 1) return false;
+  const std::size_t size = H5Tget_size(type.get());
+  switch (H5Tget_class(type.get())) {
+    case H5T_FLOAT:
+      if (size != 8) return false;
+      out = FieldType::Float64;
+      return true;
+    case H5T_INTEGER: {
+      const bool is_signed = H5Tget_sign(type.get()) == H5T_SGN_2;
+      if (size == 8) {
+        out = is_signed ? FieldType::Int64 : FieldType::UInt64;
+        return true;
+      }
+      if (size == 1 && !is_signed) {
+        out = FieldType::UInt8;
+        return true;
+      }
+      return false;
+    }
+    default: return false;
+  }
+}
+
+/// Runs `h5clear -s file`; returns "" on success, else why not.
+std::string run_h5clear(const std::string& file) {
+#ifdef DRIVEBENCH_H5CLEAR
+  const char* program = DRIVEBENCH_H5CLEAR;
+#else
+  const char* program = "h5clear";
+#endif
+  std::string prog(program), flag("-s"), arg(file);
+  char* argv[] = {prog.data(), flag.data(), arg.data(), nullptr};
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, program, &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0)
+    return std::string("cannot run ") + program + " (install hdf5-tools): " +
+           std::generic_category().message(rc);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return std::string(program) + " -s failed (status " + std::to_string(status) + ")";
+  return "";
+}
+
+}  // namespace
+
+struct H5Reader::Impl {
+  std::string path;
+  Handle file;
+  bool swmr = false;
+  std::string note;
+
+  std::string context() const { return "H5Reader(" + path + ")"; }
+
+  std::vector<std::string> table_list() const {
+    std::vector<std::string> links;
+    H5Lvisit(
+        file.get(), H5_INDEX_NAME, H5_ITER_INC,
+        [](hid_t, const char* name, const H5L_info_t* info, void* data) -> herr_t {
+          if (info->type == H5L_TYPE_HARD) static_cast<std::vector<std::string>*>(data)->push_back(name);
+          return 0;
+        },
+        &links);
+    std::set<std::string> tables;
+    for (const auto& link : links) {
+      const auto slash = link.rfind('/');
+      if (slash == std::string::npos) continue;  // datasets at the root are no table
+      Handle obj(H5Oopen(file.get(), link.c_str(), H5P_DEFAULT), H5Oclose);
+      if (!obj || H5Iget_type(obj.get()) != H5I_DATASET) continue;
+      FieldType ft;
+      if (field_type_of(obj.get(), ft)) tables.insert(link.substr(0, slash));
+    }
+    H5Eclear2(H5E_DEFAULT);
+    return {tables.begin(), tables.end()};
+  }
+
+  Handle open_table(const std::string& table) const {
+    const auto tables = table_list();
+    bool known = false;
+    for (const auto& t : tables) known = known || t == table;
+    if (!known)
+      throw RecordError(context() + ": unknown table '" + table + "' (tables: " + join(tables) +
+                        ")");
+    return Handle(check_id(H5Gopen2(file.get(), table.c_str(), H5P_DEFAULT),
+                           context() + ": cannot open table '" + table + "'"),
+                  H5Gclose);
+  }
+
+  struct Field {
+    FieldSpec spec;
+    Handle dataset;
+  };
+
+  std::vector<Field> field_list(const std::string& table) const {
+    Handle group = open_table(table);
+    // Declared order when the writer tracked creation order (drivebench files do).
+    Handle gcpl(H5Gget_create_plist(group.get()), H5Pclose);
+    unsigned crt = 0;
+    if (gcpl) H5Pget_link_creation_order(gcpl.get(), &crt);
+    const H5_index_t order = (crt & H5P_CRT_ORDER_INDEXED) ? H5_INDEX_CRT_ORDER : H5_INDEX_NAME;
+    std::vector<std::string> names;
+    hsize_t idx = 0;
+    H5Literate(
+        group.get(), order, H5_ITER_INC, &idx,
+        [](hid_t, const char* name, const H5L_info_t* info, void* data) -> herr_t {
+          if (info->type == H5L_TYPE_HARD) static_cast<std::vector<std::string>*>(data)->push_back(name);
+          return 0;
+        },
+        &names);
+    std::vector<Field> fields;
+    for (const auto& name : names) {
+      Handle obj(H5Oopen(group.get(), name.c_str(), H5P_DEFAULT), H5Oclose);
+      if (!obj || H5Iget_type(obj.get()) != H5I_DATASET) continue;
+      Field f;
+      f.spec.name = name;
+      if (!field_type_of(obj.get(), f.spec.type)) continue;
+      auto attrs = all_attributes(obj.get());
+      f.spec.unit = attrs["unit"];
+      f.spec.description = attrs["description"];
+      // See rows a live SWMR writer flushed since. The dataset must be open through this one
+      // id only: HDF5 1.10.8's H5Drefresh with a second open id of the same dataset corrupts
+      // the cached chunk index (every chunk then reads back as the first one).
+      if (swmr) H5Drefresh(obj.get());
+      f.dataset = std::move(obj);
+      fields.push_back(std::move(f));
+    }
+    H5Eclear2(H5E_DEFAULT);
+    return fields;
+  }
+
+  static std::uint64_t length(hid_t dset) {
+    Handle space(H5Dget_space(dset), H5Sclose);
+    hsize_t n = 0;
+    if (!space || H5Sget_simple_extent_dims(space.get(), &n, nullptr) != 1) return 0;
+    return n;
+  }
+
+  static std::uint64_t row_count(const std::vector<Field>& fields) {
+    if (fields.empty()) return 0;
+    std::uint64_t n = UINT64_MAX;
+    for (const auto& f : fields) n = std::min(n, length(f.dataset.get()));
+    return n;
+  }
+
+  template <class T>
+  std::vector<T> read(const std::string& table, const std::string& field, std::uint64_t first,
+                      std::uint64_t count, hid_t memtype, std::initializer_list<FieldType> ok,
+                      const char* wanted) const {
+    auto lock = detail::hdf5_lock();
+    const auto fields = field_list(table);
+    const Field* match = nullptr;
+    std::vector<std::string> names;
+    for (const auto& f : fields) {
+      names.push_back(f.spec.name);
+      if (f.spec.name == field) match = &f;
+    }
+    if (match == nullptr)
+      throw RecordError(context() + ": unknown field '" + field + "' in table '" + table +
+                        "' (fields: " + join(names) + ")");
+    if (std::find(ok.begin(), ok.end(), match->spec.type) == ok.end())
+      throw RecordError(context() + ": field '" + table + "/" + field + "' is " +
+                        std::string(to_string(match->spec.type)) + ", cannot read it as " +
+                        wanted);
+    const std::uint64_t rows = row_count(fields);
+    if (first >= rows) return {};
+    const hsize_t n = std::min<std::uint64_t>(count, rows - first);
+    std::vector<T> out(n);
+    if (n == 0) return out;
+    const std::string what = context() + ": cannot read '" + table + "/" + field + "'";
+    const hsize_t start = first;
+    Handle filespace(check_id(H5Dget_space(match->dataset.get()), what), H5Sclose);
+    check(H5Sselect_hyperslab(filespace.get(), H5S_SELECT_SET, &start, nullptr, &n, nullptr), what);
+    Handle memspace(check_id(H5Screate_simple(1, &n, nullptr), what), H5Sclose);
+    check(H5Dread(match->dataset.get(), memtype, memspace.get(), filespace.get(), H5P_DEFAULT,
+                  out.data()),
+          what);
+    return out;
+  }
+
+  bool try_open(const std::string& file_path, unsigned flags) {
+    file = Handle(H5Fopen(file_path.c_str(), flags, H5P_DEFAULT), H5Fclose);
+    if (!file) return false;
+    swmr = (flags & H5F_ACC_SWMR_READ) != 0;
+    return true;
+  }
+};
+
+H5Reader::H5Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  const std::string ctx = impl_->context();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw RecordError(ctx + ": no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw RecordError(ctx + ": not a regular file");
+
+  auto lock = detail::hdf5_lock();
+  if (H5Fis_hdf5(path.c_str()) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    throw RecordError(ctx + ": not an HDF5 file");
+  }
+  // (1) SWMR read also opens the file of a live or killed SWMR writer; (2) plain read for
+  // files without SWMR support.
+  if (!impl_->try_open(path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ) &&
+      !impl_->try_open(path, H5F_ACC_RDONLY)) {
+    const std::string cause = detail::hdf5_error_text();
+    // (3) A killed non-SWMR writer leaves "open for write" status flags in the superblock.
+    // Clear them on a private copy, never on the user's file.
+    std::string tmpl = (std::filesystem::temp_directory_path() / "drivebench-recovered-XXXXXX.h5").string();
+    const int fd = mkstemps(tmpl.data(), 3);
+    std::string why;
+    if (fd < 0) {
+      why = "cannot create a temporary copy";
+    } else {
+      ::close(fd);
+      std::filesystem::copy_file(path, tmpl, std::filesystem::copy_options::overwrite_existing, ec);
+      if (ec) why = "cannot copy to " + tmpl + ": " + ec.message();
+      if (why.empty()) why = run_h5clear(tmpl);
+      if (why.empty() && !impl_->try_open(tmpl, H5F_ACC_RDONLY))
+        why = "still unreadable after h5clear -s: " + detail::hdf5_error_text();
+      std::filesystem::remove(tmpl, ec);  // the open file stays readable after unlink
+    }
+    if (!why.empty())
+      throw RecordError(ctx + ": cannot open (" + cause + "); recovery failed: " + why);
+    impl_->note = "the file's writer did not close it (status flags set: " + cause +
+                  "); read a copy on which `h5clear -s` cleared the flags, the file itself "
+                  "is unchanged -- run `h5clear -s " + path + "` to fix it for other tools";
+  }
+
+  const hid_t root = impl_->file.get();
+  if (H5Aexists(root, kLayoutAttribute) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    throw RecordError(ctx + ": not a drivebench file (no root attribute '" +
+                      std::string(kLayoutAttribute) + "')");
+  }
+  Handle attr(check_id(H5Aopen(root, kLayoutAttribute, H5P_DEFAULT), ctx), H5Aclose);
+  int version = 0;
+  check(H5Aread(attr.get(), H5T_NATIVE_INT, &version), ctx + ": cannot read layout version");
+  if (version < 1 || version > kLayoutVersion)
+    throw RecordError(ctx + ": drivebench layout " + std::to_string(version) +
+                      " is not supported (this build reads layout " +
+                      std::to_string(kLayoutVersion) + ")");
+}
+
+H5Reader::~H5Reader() {
+  if (impl_) {
+    auto lock = detail::hdf5_lock();
+    impl_->file.reset();
+  }
+}
+H5Reader::H5Reader(H5Reader&&) noexcept = default;
+H5Reader& H5Reader::operator=(H5Reader&& other) noexcept {
+  if (this != &other) {
+    if (impl_) {
+      auto lock = detail::hdf5_lock();
+      impl_->file.reset();
+    }
+    impl_ = std::move(other.impl_);
+  }
+  return *this;
+}
+
+std::vector<std::string> H5Reader::tables() const {
+  auto lock = detail::hdf5_lock();
+  return impl_->table_list();
+}
+
+std::vector<FieldSpec> H5Reader::fields(const std::string& table) const {
+  auto lock = detail::hdf5_lock();
+  std::vector<FieldSpec> out;
+  for (auto& f : impl_->field_list(table)) out.push_back(std::move(f.spec));
+  return out;
+}
+
+std::vector<double> H5Reader::read_f64(const std::string& table, const std::string& field,
+                                       std::uint64_t first, std::uint64_t count) const {
+  return impl_->read<double>(table, field, first, count, H5T_NATIVE_DOUBLE,
+                             {FieldType::Float64, FieldType::Int64, FieldType::UInt64,
+                              FieldType::UInt8},
+                             "float64");
+}
+std::vector<std::int64_t> H5Reader::read_i64(const std::string& table, const std::string& field,
+                                             std::uint64_t first, std::uint64_t count) const {
+  return impl_->read<std::int64_t>(table, field, first, count, H5T_NATIVE_INT64,
+                                   {FieldType::Int64, FieldType::UInt8}, "int64");
+}
+std::vector<std::uint64_t> H5Reader::read_u64(const std::string& table, const std::string& field,
+                                              std::uint64_t first, std::uint64_t count) const {
+  return impl_->read<std::uint64_t>(table, field, first, count, H5T_NATIVE_UINT64,
+                                    {FieldType::UInt64, FieldType::UInt8}, "uint64");
+}
+std::vector<double> H5Reader::read_f64(const std::string& table, const std::string& field) const {
+  return read_f64(table, field, 0, UINT64_MAX);
+}
+std::vector<std::int64_t> H5Reader::read_i64(const std::string& table,
+                                             const std::string& field) const {
+  return read_i64(table, field, 0, UINT64_MAX);
+}
+std::vector<std::uint64_t> H5Reader::read_u64(const std::string& table,
+                                              const std::string& field) const {
+  return read_u64(table, field, 0, UINT64_MAX);
+}
+
+std::string H5Reader::file_attribute(const std::string& name) const {
+  auto lock = detail::hdf5_lock();
+  const auto attrs = all_attributes(impl_->file.get());
+  auto it = attrs.find(name);
+  if (it == attrs.end()) {
+    std::vector<std::string> names;
+    for (const auto& [k, v] : attrs) names.push_back(k);
+    throw RecordError(impl_->context() + ": no file attribute '" + name + "' (attributes: " +
+                      join(names) + ")");
+  }
+  return it->second;
+}
+
+std::map<std::string, std::string> H5Reader::file_attributes() const {
+  auto lock = detail::hdf5_lock();
+  return all_attributes(impl_->file.get());
+}
+
+std::map<std::string, std::string> H5Reader::table_attributes(const std::string& table) const {
+  auto lock = detail::hdf5_lock();
+  Handle group = impl_->open_table(table);
+  return all_attributes(group.get());
+}
+
+std::uint64_t H5Reader::rows(const std::string& table) const {
+  auto lock = detail::hdf5_lock();
+  return Impl::row_count(impl_->field_list(table));
+}
+
+const std::string& H5Reader::path() const noexcept { return impl_->path; }
+bool H5Reader::swmr() const noexcept { return impl_->swmr; }
+const std::string& H5Reader::recovery_note() const noexcept { return impl_->note; }
+
+}  // namespace drivebench::record

@@ -1,0 +1,333 @@
+#include "drivebench/record/h5_writer.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+#include <system_error>
+
+#include "hdf5_handle.hpp"
+
+namespace drivebench::record {
+
+using detail::check;
+using detail::check_id;
+using detail::Handle;
+
+namespace {
+
+hid_t file_type(FieldType t) {
+  switch (t) {
+    case FieldType::Float64: return H5T_NATIVE_DOUBLE;
+    case FieldType::Int64: return H5T_NATIVE_INT64;
+    case FieldType::UInt64: return H5T_NATIVE_UINT64;
+    case FieldType::UInt8: return H5T_NATIVE_UINT8;
+  }
+  return H5T_NATIVE_DOUBLE;
+}
+
+// Cells are buffered as 8-byte values; UInt8 columns go through HDF5's u64 -> u8
+// conversion, which clips values above 255.
+hid_t memory_type(FieldType t) {
+  switch (t) {
+    case FieldType::Float64: return H5T_NATIVE_DOUBLE;
+    case FieldType::Int64: return H5T_NATIVE_INT64;
+    case FieldType::UInt64:
+    case FieldType::UInt8: return H5T_NATIVE_UINT64;
+  }
+  return H5T_NATIVE_DOUBLE;
+}
+
+/// "a//b/" -> segments {a, b}; throws on an empty path or '.'/'..' segments.
+std::vector<std::string> split_path(const std::string& path, const std::string& context) {
+  std::vector<std::string> parts;
+  std::string current;
+  for (char c : path + "/") {
+    if (c != '/') {
+      current += c;
+      continue;
+    }
+    if (current.empty()) continue;
+    if (current == "." || current == "..")
+      throw RecordError(context + ": table path '" + path + "' may not contain '.' or '..'");
+    parts.push_back(std::move(current));
+    current.clear();
+  }
+  if (parts.empty()) throw RecordError(context + ": empty table path");
+  return parts;
+}
+
+struct Table {
+  TableSpec spec;
+  Handle group;
+  std::vector<Handle> datasets;
+  std::vector<Cell> buffer;  // field-major: buffer[field * chunk_rows + row]
+  std::size_t buffered = 0;
+  std::uint64_t written = 0;  // rows already in the datasets
+};
+
+}  // namespace
+
+struct H5Writer::Impl {
+  std::string path;
+  Options opts;
+  Handle file;
+  std::vector<Table> tables;
+  bool started = false;
+  bool closed = false;
+
+  std::string context() const { return "H5Writer(" + path + ")"; }
+
+  Table& table_at(int index) {
+    if (index < 0 || static_cast<std::size_t>(index) >= tables.size())
+      throw RecordError(context() + ": no table with index " + std::to_string(index));
+    return tables[static_cast<std::size_t>(index)];
+  }
+
+  void write_buffer(Table& t) {
+    if (t.buffered == 0) return;
+    const auto n = static_cast<hsize_t>(t.buffered);
+    const hsize_t start = t.written;
+    const hsize_t new_size = start + n;
+    Handle memspace(check_id(H5Screate_simple(1, &n, nullptr), "H5Screate_simple"), H5Sclose);
+    for (std::size_t f = 0; f < t.datasets.size(); ++f) {
+      const std::string what =
+          context() + ": cannot write '" + t.spec.path + "/" + t.spec.fields[f].name + "'";
+      const hid_t dset = t.datasets[f].get();
+      check(H5Dset_extent(dset, &new_size), what);
+      Handle filespace(check_id(H5Dget_space(dset), what), H5Sclose);
+      check(H5Sselect_hyperslab(filespace.get(), H5S_SELECT_SET, &start, nullptr, &n, nullptr),
+            what);
+      check(H5Dwrite(dset, memory_type(t.spec.fields[f].type), memspace.get(), filespace.get(),
+                     H5P_DEFAULT, t.buffer.data() + f * opts.chunk_rows),
+            what);
+    }
+    t.written = new_size;
+    t.buffered = 0;
+  }
+};
+
+H5Writer::H5Writer(const std::string& path,
+                   const std::map<std::string, std::string>& file_attributes, Options opts)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  impl_->opts = opts;
+  const std::string ctx = impl_->context();
+  if (opts.chunk_rows == 0) throw RecordError(ctx + ": chunk_rows must be >= 1");
+  if (opts.deflate_level < 0 || opts.deflate_level > 9)
+    throw RecordError(ctx + ": deflate_level must be 0..9, got " +
+                      std::to_string(opts.deflate_level));
+  if (file_attributes.count(kLayoutAttribute) != 0)
+    throw RecordError(ctx + ": file attribute '" + std::string(kLayoutAttribute) +
+                      "' is reserved");
+  std::error_code ec;
+  if (!opts.overwrite && std::filesystem::exists(path, ec))
+    throw RecordError(ctx + ": file already exists (refusing to overwrite a recording)");
+
+  auto lock = detail::hdf5_lock();
+  // SWMR in HDF5 1.10 needs the latest file format (superblock v3, new chunk indices).
+  Handle fapl(check_id(H5Pcreate(H5P_FILE_ACCESS), ctx), H5Pclose);
+  check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), ctx);
+  impl_->file = Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
+  if (!impl_->file) detail::throw_hdf5(ctx + ": cannot create file");
+
+  {
+    Handle space(check_id(H5Screate(H5S_SCALAR), ctx), H5Sclose);
+    Handle attr(check_id(H5Acreate2(impl_->file.get(), kLayoutAttribute, H5T_STD_I32LE,
+                                    space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                         ctx),
+                H5Aclose);
+    const int version = kLayoutVersion;
+    check(H5Awrite(attr.get(), H5T_NATIVE_INT, &version), ctx);
+  }
+  for (const auto& [name, value] : file_attributes)
+    detail::write_string_attribute(impl_->file.get(), name, value, ctx);
+}
+
+H5Writer::~H5Writer() {
+  if (!impl_) return;
+  try {
+    close();
+  } catch (...) {
+    // Destructors must not throw; call close() to see errors.
+  }
+}
+
+H5Writer::H5Writer(H5Writer&&) noexcept = default;
+H5Writer& H5Writer::operator=(H5Writer&& other) noexcept {
+  if (this != &other) {
+    if (impl_) {
+      try {
+        close();
+      } catch (...) {
+      }
+    }
+    impl_ = std::move(other.impl_);
+  }
+  return *this;
+}
+
+int H5Writer::add_table(const TableSpec& spec) {
+  if (!impl_) throw RecordError("H5Writer: used after move");
+  Impl& w = *impl_;
+  const std::string ctx = w.context();
+  if (w.closed) throw RecordError(ctx + ": add_table after close()");
+  if (w.started) throw RecordError(ctx + ": add_table('" + spec.path + "') after start()");
+  const auto parts = split_path(spec.path, ctx);
+  std::string path;
+  for (const auto& p : parts) path += (path.empty() ? "" : "/") + p;
+  for (const auto& t : w.tables)
+    if (t.spec.path == path) throw RecordError(ctx + ": table '" + path + "' added twice");
+  if (spec.fields.empty()) throw RecordError(ctx + ": table '" + path + "' has no fields");
+  std::set<std::string> names;
+  for (const auto& f : spec.fields) {
+    if (f.name.empty() || f.name.find('/') != std::string::npos || f.name == "." ||
+        f.name == "..")
+      throw RecordError(ctx + ": table '" + path + "': bad field name '" + f.name + "'");
+    if (!names.insert(f.name).second)
+      throw RecordError(ctx + ": table '" + path + "': field '" + f.name + "' given twice");
+  }
+
+  auto lock = detail::hdf5_lock();
+  const std::string what = ctx + ": cannot create table '" + path + "'";
+  // Track link creation order so readers list fields in the declared order.
+  Handle gcpl(check_id(H5Pcreate(H5P_GROUP_CREATE), what), H5Pclose);
+  check(H5Pset_link_creation_order(gcpl.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),
+        what);
+  Handle group(check_id(H5Gopen2(w.file.get(), "/", H5P_DEFAULT), what), H5Gclose);
+  for (const auto& p : parts) {
+    const htri_t exists = H5Lexists(group.get(), p.c_str(), H5P_DEFAULT);
+    check(exists, what);
+    hid_t next = exists > 0 ? H5Gopen2(group.get(), p.c_str(), H5P_DEFAULT)
+                            : H5Gcreate2(group.get(), p.c_str(), H5P_DEFAULT, gcpl.get(),
+                                         H5P_DEFAULT);
+    group = Handle(check_id(next, what + " (group '" + p + "')"), H5Gclose);
+  }
+
+  Table t;
+  t.spec = spec;
+  t.spec.path = path;
+  for (const auto& [name, value] : spec.attributes)
+    detail::write_string_attribute(group.get(), name, value, what);
+
+  Handle dcpl(check_id(H5Pcreate(H5P_DATASET_CREATE), what), H5Pclose);
+  const auto chunk = static_cast<hsize_t>(w.opts.chunk_rows);
+  check(H5Pset_chunk(dcpl.get(), 1, &chunk), what);
+  if (w.opts.deflate_level > 0) {
+    if (w.opts.shuffle) check(H5Pset_shuffle(dcpl.get()), what);
+    check(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(w.opts.deflate_level)), what);
+  }
+  const hsize_t zero = 0;
+  const hsize_t unlimited = H5S_UNLIMITED;
+  Handle space(check_id(H5Screate_simple(1, &zero, &unlimited), what), H5Sclose);
+  for (const auto& f : spec.fields) {
+    const std::string fwhat = what + " (field '" + f.name + "')";
+    Handle dset(check_id(H5Dcreate2(group.get(), f.name.c_str(), file_type(f.type), space.get(),
+                                    H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                         fwhat),
+                H5Dclose);
+    detail::write_string_attribute(dset.get(), "unit", f.unit, fwhat);
+    detail::write_string_attribute(dset.get(), "description", f.description, fwhat);
+    t.datasets.push_back(std::move(dset));
+  }
+  t.group = std::move(group);
+  w.tables.push_back(std::move(t));
+  return static_cast<int>(w.tables.size() - 1);
+}
+
+void H5Writer::start() {
+  if (!impl_) throw RecordError("H5Writer: used after move");
+  Impl& w = *impl_;
+  if (w.closed) throw RecordError(w.context() + ": start() after close()");
+  if (w.started) return;
+  for (auto& t : w.tables) t.buffer.resize(w.opts.chunk_rows * t.spec.fields.size());
+  if (w.opts.swmr) {
+    auto lock = detail::hdf5_lock();
+    check(H5Fstart_swmr_write(w.file.get()), w.context() + ": cannot start SWMR write mode");
+  }
+  w.started = true;
+}
+
+bool H5Writer::started() const noexcept { return impl_ && impl_->started; }
+
+void H5Writer::append(int table, std::span<const Cell> row) {
+  if (!impl_) throw RecordError("H5Writer: used after move");
+  Impl& w = *impl_;
+  if (!w.started) throw RecordError(w.context() + ": append() before start()");
+  if (w.closed) throw RecordError(w.context() + ": append() after close()");
+  Table& t = w.table_at(table);
+  const std::size_t nfields = t.spec.fields.size();
+  if (row.size() != nfields)
+    throw RecordError(w.context() + ": table '" + t.spec.path + "' has " +
+                      std::to_string(nfields) + " fields, row has " + std::to_string(row.size()));
+  const std::size_t chunk = w.opts.chunk_rows;
+  Cell* column = t.buffer.data() + t.buffered;
+  for (std::size_t f = 0; f < nfields; ++f) column[f * chunk] = row[f];
+  if (++t.buffered == chunk) {
+    auto lock = detail::hdf5_lock();
+    w.write_buffer(t);
+  }
+}
+
+void H5Writer::flush() {
+  if (!impl_) throw RecordError("H5Writer: used after move");
+  Impl& w = *impl_;
+  if (w.closed) return;
+  auto lock = detail::hdf5_lock();
+  for (auto& t : w.tables) w.write_buffer(t);
+  if (w.started && w.opts.swmr) {
+    // In SWMR mode H5Dflush writes a dataset's chunks and metadata in an order that
+    // keeps the file readable at every instant.
+    for (auto& t : w.tables)
+      for (auto& d : t.datasets) check(H5Dflush(d.get()), w.context() + ": H5Dflush");
+  } else {
+    check(H5Fflush(w.file.get(), H5F_SCOPE_LOCAL), w.context() + ": H5Fflush");
+  }
+}
+
+void H5Writer::close() {
+  if (!impl_) return;
+  Impl& w = *impl_;
+  if (w.closed) return;
+  std::string error;
+  try {
+    flush();
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  auto lock = detail::hdf5_lock();
+  for (auto& t : w.tables) {
+    for (auto& d : t.datasets) d.reset();
+    t.group.reset();
+    t.buffer.clear();
+    t.buffer.shrink_to_fit();
+  }
+  if (w.file.reset() < 0 && error.empty())
+    error = w.context() + ": H5Fclose failed: " + detail::hdf5_error_text();
+  w.closed = true;
+  if (!error.empty()) throw RecordError(error);
+}
+
+std::uint64_t H5Writer::rows(int table) const {
+  if (!impl_) throw RecordError("H5Writer: used after move");
+  const Table& t = impl_->table_at(table);
+  return t.written + t.buffered;
+}
+
+std::size_t H5Writer::table_count() const noexcept { return impl_ ? impl_->tables.size() : 0; }
+
+const TableSpec& H5Writer::table(int table) const {
+  if (!impl_) throw RecordError("H5Writer: used after move");
+  return impl_->table_at(table).spec;
+}
+
+const std::string& H5Writer::path() const noexcept {
+  static const std::string empty;
+  return impl_ ? impl_->path : empty;
+}
+
+const H5Writer::Options& H5Writer::options() const noexcept {
+  static const Options defaults;
+  return impl_ ? impl_->opts : defaults;
+}
+
+}  // namespace drivebench::record
