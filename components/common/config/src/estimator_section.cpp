@@ -1,0 +1,36 @@
+#include "drivebench/config/config.hpp"
+#include "drivebench/core/types.hpp"
+
+namespace drivebench::config {
+
+core::EstimatorConfig parse_estimator(const Node& n) {
+  core::EstimatorConfig c;
+  const auto type = n.choice("type", "sogi_fll", {"sogi_fll", "mesogi_fll", "mras"});
+  c.kind = type == "sogi_fll"     ? core::EstimatorConfig::Kind::SogiFll
+           : type == "mesogi_fll" ? core::EstimatorConfig::Kind::MesogiFll
+                                  : core::EstimatorConfig::Kind::Mras;
+  if (c.kind == core::EstimatorConfig::Kind::MesogiFll) {  // Table 4.2 defaults
+    c.k = 0.8;
+    c.gamma = 50.0;
+  }
+  const auto phase = n.choice("phase", "a", {"a", "b", "c"});
+  c.phase = phase[0] - 'a';
+  c.k = n.number("k", c.k, Range::positive());
+  c.gamma = n.number("gamma", c.gamma, Range::positive());
+  c.omega_f = core::kTwoPi * n.number("dc_cutoff_hz", c.omega_f / core::kTwoPi, Range::positive());
+  c.harmonics = n.int_list("harmonics", c.harmonics);
+  for (int h : c.harmonics)
+    if (h < 2 || h > 50) n.fail("harmonics", "harmonic orders must be in [2, 50] (got " + std::to_string(h) + ")");
+  c.fixed_slip = n.number("fixed_slip", c.fixed_slip, Range::between(0.0, 0.5));
+  c.f_min = n.number("f_min_hz", c.f_min, Range::positive());
+  c.f_max = n.number("f_max_hz", c.f_max, Range::positive());
+  c.f_init = n.number("f_init_hz", c.f_init, Range::positive());
+  if (!(c.f_min < c.f_max)) n.fail("f_max_hz", "must be greater than f_min_hz");
+  c.min_amplitude = n.number("min_amplitude", c.min_amplitude, Range::non_negative());
+  const auto dir = n.choice("direction", "signals", {"signals", "reference"});
+  c.direction = dir == "signals" ? core::EstimatorConfig::Direction::FromSignals : core::EstimatorConfig::Direction::FromReference;
+  n.finish();
+  return c;
+}
+
+}  // namespace drivebench::config

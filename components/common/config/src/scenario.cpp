@@ -1,0 +1,152 @@
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "drivebench/config/config.hpp"
+#include "drivebench/core/types.hpp"
+
+namespace drivebench::config {
+
+namespace fs = std::filesystem;
+
+std::string directory_of(const std::string& path) {
+  const fs::path p = fs::path(path).parent_path();
+  return p.empty() ? std::string(".") : p.string();
+}
+
+std::string resolve_path(const std::string& base, const std::string& p) {
+  const fs::path q(p);
+  return (q.is_absolute() ? q : fs::path(base) / q).lexically_normal().string();
+}
+
+std::uint64_t ScenarioConfig::steps() const {
+  return static_cast<std::uint64_t>(std::llround(duration / control_period));
+}
+
+core::ProfileSpec parse_profile(const Node& n, double unit_scale) {
+  core::ProfileSpec s;
+  const auto type = n.choice("type", "constant", {"constant", "steps", "ramps", "sine"});
+  if (type == "constant") {
+    s.kind = core::ProfileSpec::Kind::Constant;
+    s.value = unit_scale * n.required_number("value");
+  } else if (type == "steps" || type == "ramps") {
+    s.kind = type == "steps" ? core::ProfileSpec::Kind::Steps : core::ProfileSpec::Kind::Ramps;
+    for (auto [t, v] : n.pairs("points")) s.points.emplace_back(t, unit_scale * v);
+  } else {
+    s.kind = core::ProfileSpec::Kind::Sine;
+    s.offset = unit_scale * n.number("offset", 0.0);
+    s.amplitude = unit_scale * n.required_number("amplitude");
+    s.frequency = n.required_number("frequency_hz", Range::non_negative());
+    s.phase = n.number("phase_rad", 0.0);
+  }
+  if (n.has("rate_limit")) s.rate_limit = unit_scale * n.number("rate_limit", 0.0, Range::positive());
+  n.finish();
+  return s;
+}
+
+static void parse_qos(const Node& n, QosSelection& q, const std::string& base) {
+  q.file = resolve_path(base, n.string("file", q.file));
+  q.participant = n.string("participant", q.participant);
+  q.loop_writer = n.string("loop_writer", q.loop_writer);
+  q.loop_reader = n.string("loop_reader", q.loop_reader);
+  q.record_reader = n.string("record_reader", q.record_reader);
+  q.state_writer = n.string("state_writer", q.state_writer);
+  q.state_reader = n.string("state_reader", q.state_reader);
+  q.event_writer = n.string("event_writer", q.event_writer);
+  q.event_reader = n.string("event_reader", q.event_reader);
+  q.monitor_reader = n.string("monitor_reader", q.monitor_reader);
+  n.finish();
+}
+
+void set_mode(ScenarioConfig& s, TimingMode mode) {
+  s.mode = mode;
+  if (mode == TimingMode::Realtime) {
+    if (s.qos.loop_writer == "lockstep.writer") s.qos.loop_writer = "loop.writer";
+    if (s.qos.loop_reader == "lockstep.reader") s.qos.loop_reader = "loop.reader";
+    if (s.qos.record_reader == "lockstep.reader") s.qos.record_reader = "record.reader";
+    // The loop writers promise a sample every period; readers accept a little jitter.
+    s.qos.deadline = 0.0;  // set per side by the processes (writer: period, reader: late_limit periods)
+  } else {
+    if (s.qos.loop_writer == "loop.writer") s.qos.loop_writer = "lockstep.writer";
+    if (s.qos.loop_reader == "loop.reader") s.qos.loop_reader = "lockstep.reader";
+    if (s.qos.record_reader == "record.reader") s.qos.record_reader = "lockstep.reader";
+    s.qos.deadline = 0.0;
+  }
+}
+
+ScenarioConfig load_scenario(const std::string& path) {
+  ScenarioConfig s;
+  s.file = fs::absolute(path).lexically_normal().string();
+  {
+    std::ifstream in(path);
+    if (!in) throw ConfigError(path + ": cannot open scenario file (missing or unreadable)");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    s.text = ss.str();
+  }
+  const Node root = Node::load_string(s.text, path);
+  const std::string base = directory_of(s.file);
+
+  s.name = root.string("name", fs::path(path).stem().string());
+  s.description = root.string("description", "");
+  s.pending = root.string("pending", "");
+  s.drive = root.string("drive", s.drive);
+  if (s.drive.empty() || s.drive.find_first_of(" /\t") != std::string::npos)
+    root.fail("drive", "must be a non-empty name without spaces or '/'");
+  s.domain = root.integer("domain", s.domain, 0, 232);
+  const auto mode = root.choice("mode", "lockstep", {"lockstep", "realtime"});
+  s.duration = root.required_number("duration", Range::positive());
+  s.control_period = root.number("control_period", s.control_period, Range::between(1e-6, 0.1));
+  if (s.steps() < 1) root.fail("duration", "shorter than one control period");
+
+  // The plant's motor; the controller may be given a different one (parameter mismatch).
+  s.motor_file = resolve_path(base, root.required_string("motor"));
+  core::MotorParameters motor;
+  try {
+    motor = load_motor(s.motor_file);
+  } catch (const ConfigError& e) {
+    throw ConfigError(std::string(e.what()) + " (motor file named by " + path + ": motor)");
+  }
+  const auto plant_node = root.optional_child("plant");
+  s.plant = plant_node ? parse_plant(*plant_node, motor) : core::PlantConfig{motor};
+
+  s.estimator = root.optional_child("estimator") ? parse_estimator(root.child("estimator")) : core::EstimatorConfig{};
+
+  s.controller_motor = motor;
+  if (auto c = root.optional_child("controller")) {
+    s.controller = parse_controller(*c, s.feedback);
+    if (c->has("motor")) s.controller_motor = load_motor(resolve_path(base, c->required_string("motor")));
+    c->finish();
+  }
+
+  if (auto ref = root.optional_child("reference")) {
+    s.player.speed_reference = parse_profile(ref->child("speed_rpm"), core::kTwoPi / 60.0);
+    ref->finish();
+  } else {
+    root.fail("reference", "missing required section (reference.speed_rpm)");
+  }
+  if (auto load = root.optional_child("load")) {
+    s.player.load_torque = parse_profile(load->child("torque"), 1.0);
+    load->finish();
+  }
+  if (auto rt = root.optional_child("realtime")) {
+    s.realtime.late_limit = rt->integer("late_limit", s.realtime.late_limit, 1, 1000000);
+    s.realtime.start_delay = rt->number("start_delay", s.realtime.start_delay, Range::non_negative());
+    rt->finish();
+  }
+  s.qos.file = resolve_path(base, "../qos/drivebench.xml");
+  if (auto q = root.optional_child("qos")) parse_qos(*q, s.qos, base);
+  if (auto cr = root.optional_child("criteria")) {
+    s.criteria.speed_tracking_percent = cr->number("speed_tracking_percent", s.criteria.speed_tracking_percent, Range::positive());
+    s.criteria.settle_time = cr->number("settle_time", s.criteria.settle_time, Range::non_negative());
+    s.criteria.estimator_error_percent = cr->number("estimator_error_percent", s.criteria.estimator_error_percent);
+    s.criteria.max_current = cr->number("max_current", s.criteria.max_current);
+    cr->finish();
+  }
+  root.finish();
+  set_mode(s, mode == "realtime" ? TimingMode::Realtime : TimingMode::Lockstep);
+  return s;
+}
+
+}  // namespace drivebench::config

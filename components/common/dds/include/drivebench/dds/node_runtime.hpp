@@ -1,0 +1,106 @@
+#pragma once
+// What every drivebench process shares: command line (--config, --mode),
+// error reporting with exit codes, SIGINT/SIGTERM handling, status
+// publication and the lockstep start/finish handshake.
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "drivebench/config/config.hpp"
+#include "drivebench/dds/participant.hpp"
+#include "drivebench/dds/topics.hpp"
+
+namespace CLI { class App; }
+
+namespace drivebench::dds {
+
+/// Exit codes shared by all processes and the CLI.
+enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitConfig = 2, kExitDds = 3, kExitTimeout = 4, kExitFault = 5 };
+
+struct NodeArgs {
+  std::string config_file;
+  std::string mode;       ///< "", "lockstep" or "realtime" (overrides the scenario)
+  std::string out;        ///< logger: output file
+  double ready_timeout = 20.0;  ///< s to wait for peers
+};
+
+/// Parses the command line, loads and validates the scenario, installs the
+/// signal handlers and runs `body`; configuration errors print one line
+/// "<node>: <file>: <key>: <reason>" and exit kExitConfig.
+int run_node(const std::string& node, const std::string& help, int argc, char** argv,
+             const std::function<int(const config::ScenarioConfig&, const NodeArgs&)>& body,
+             const std::function<void(CLI::App&, NodeArgs&)>& extra_options = {});
+
+/// True once SIGINT or SIGTERM arrived.
+bool stop_requested();
+
+/// Participant of `node` for the scenario's drive and QoS.
+ParticipantOptions participant_options(const config::ScenarioConfig& s, const std::string& node);
+
+/// Publishes this node's Status (durable) and Events.
+class StatusReporter {
+ public:
+  StatusReporter(Participant& p, const config::ScenarioConfig& s, const std::string& node);
+  void publish(msg::ComponentState state, std::uint64_t last_seq = 0, std::uint64_t steps = 0,
+               std::uint64_t late = 0, std::uint64_t faults = 0, const std::string& detail = "");
+  void event(msg::Severity severity, std::uint32_t code, std::uint64_t seq, const std::string& text);
+  /// Waits until everything published was acknowledged by the readers.
+  void drain(std::chrono::milliseconds timeout);
+
+ private:
+  std::string node_;
+  std::string config_text_;
+  Writer<msg::Status> status_;
+  Writer<msg::Event> events_;
+};
+
+/// Follows the Status of the other nodes of the drive.
+class PeerWatch {
+ public:
+  PeerWatch(Participant& p, const config::ScenarioConfig& s);
+  /// Reads new status samples; returns the latest status per node.
+  const std::map<std::string, msg::Status>& poll();
+  /// Waits until every node in `nodes` reported READY (or later states).
+  bool wait_ready(const std::vector<std::string>& nodes, std::chrono::milliseconds timeout);
+  /// The plant's final seq once it reported FINISHED (or STOPPED/FAULT).
+  std::optional<std::uint64_t> plant_finished();
+
+ private:
+  Reader<msg::Status> reader_;
+  std::map<std::string, msg::Status> latest_;
+};
+
+/// Nodes the plant waits for before step 0 in lockstep (from the environment
+/// variable DRIVEBENCH_PEERS, a comma list set by `drivebench run`; default: all four).
+std::vector<std::string> lockstep_peers();
+
+/// How many readers a loop topic has when `nodes` (the peers plus the plant)
+/// run: a writer waits for that many matches before its first sample, so a
+/// volatile reliable topic loses nothing to discovery.
+int expected_readers(const std::string& topic_suffix, const std::vector<std::string>& nodes);
+/// True if `node` is among the peers or is the plant.
+bool node_present(const std::string& node);
+/// The peers plus the plant.
+std::vector<std::string> present_nodes();
+
+/// Waits until `matched()` of every entity reaches its wanted count (discovery).
+bool wait_matched(const std::vector<std::pair<std::function<int()>, int>>& matched, std::chrono::milliseconds timeout);
+
+/// A writer and the number of readers it must match before the first sample.
+template <class Msg>
+std::pair<std::function<int()>, int> writer_match(Writer<Msg>& w) {
+  return {[&w] { return w.matched(); }, expected_readers(TopicType<Msg>::suffix, present_nodes())};
+}
+/// A reader that must match its writer if the writing node is present.
+template <class Msg>
+std::pair<std::function<int()>, int> reader_match(Reader<Msg>& r, const std::string& writer_node) {
+  return {[&r] { return r.matched(); }, node_present(writer_node) ? 1 : 0};
+}
+
+
+
+}  // namespace drivebench::dds

@@ -1,0 +1,194 @@
+#pragma once
+// The one place that knows Fast DDS: a participant created from the XML QoS
+// profiles, and typed writers/readers on drive-scoped topics.
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "drivebench/config/config.hpp"
+
+namespace drivebench::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
+
+inline eprosima::fastrtps::Duration_t to_duration(std::chrono::nanoseconds t) {
+  return {static_cast<int32_t>(t.count() / 1000000000), static_cast<uint32_t>(t.count() % 1000000000)};
+}
+
+struct DdsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Profile names per class of topic, chosen in the scenario config.
+using QosSelection = config::QosSelection;
+
+enum class TopicClass { Loop, State, Event, Monitor, Record };
+
+class Participant;
+
+template <class Msg>
+class Writer {
+ public:
+  Writer() = default;
+  bool write(const Msg& m) { return writer_->write(const_cast<Msg*>(&m)); }
+  int matched() const {
+    fdds::PublicationMatchedStatus s;
+    writer_->get_publication_matched_status(s);
+    return s.current_count;
+  }
+  /// Blocks until every matched reliable reader acknowledged what was written.
+  bool wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+    return writer_->wait_for_acknowledgments(to_duration(timeout)) == ReturnCode::RETCODE_OK;
+  }
+  const std::string& topic_name() const { return topic_; }
+  fdds::DataWriter* raw() const { return writer_; }
+
+ private:
+  friend class Participant;
+  fdds::DataWriter* writer_ = nullptr;
+  std::string topic_;
+};
+
+template <class Msg>
+class Reader {
+ public:
+  Reader() = default;
+  /// Takes the next unread sample; false if none.
+  bool take(Msg& out) {
+    if (stash_) {
+      out = *stash_;
+      stash_.reset();
+      return true;
+    }
+    return take_raw(out);
+  }
+  /// Takes everything unread and keeps the newest; false if nothing new.
+  bool take_latest(Msg& out) {
+    bool got = false;
+    while (take(out)) got = true;
+    return got;
+  }
+  /// Waits until a sample is available (or the timeout passes).
+  bool wait(std::chrono::nanoseconds timeout) {
+    if (stash_) return true;
+    return reader_->wait_for_unread_message(to_duration(timeout));
+  }
+  /// Lockstep: returns the sample whose header.seq == seq, discarding older
+  /// ones. A newer sample is kept for the next call. False on timeout or if
+  /// the wanted seq was skipped (a gap), with `gap` set.
+  bool take_seq(std::uint64_t seq, Msg& out, std::chrono::nanoseconds timeout, bool* gap = nullptr) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      Msg m;
+      while (take(m)) {
+        if (m.header().seq() == seq) {
+          out = m;
+          return true;
+        }
+        if (m.header().seq() > seq) {
+          stash_ = m;
+          if (gap) *gap = true;
+          return false;
+        }
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= deadline) return false;
+      wait(std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(100)));
+    }
+  }
+  int matched() const {
+    fdds::SubscriptionMatchedStatus s;
+    reader_->get_subscription_matched_status(s);
+    return s.current_count;
+  }
+  const std::string& topic_name() const { return topic_; }
+  fdds::DataReader* raw() const { return reader_; }
+
+ private:
+  friend class Participant;
+  bool take_raw(Msg& out) {
+    fdds::SampleInfo info;
+    while (reader_->take_next_sample(&out, &info) == ReturnCode::RETCODE_OK) {
+      if (info.valid_data) return true;  // skip instance-state-only notifications
+    }
+    return false;
+  }
+  fdds::DataReader* reader_ = nullptr;
+  std::string topic_;
+  std::optional<Msg> stash_;
+};
+
+struct ParticipantOptions {
+  std::string name;            ///< e.g. "drive0/plant"
+  int domain = 0;
+  QosSelection qos;
+};
+
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  template <class Msg>
+  Writer<Msg> writer(const std::string& topic, TopicClass cls);
+  template <class Msg>
+  Reader<Msg> reader(const std::string& topic, TopicClass cls);
+
+  fdds::DomainParticipant* raw() const { return participant_; }
+  const ParticipantOptions& options() const { return options_; }
+  /// Profile name used for a class of topic on the writer / reader side.
+  std::string writer_profile(TopicClass cls) const;
+  std::string reader_profile(TopicClass cls) const;
+
+ private:
+  fdds::Topic* topic(const std::string& name, fdds::TypeSupport type);
+  fdds::DataWriter* make_writer(fdds::Topic* t, TopicClass cls);
+  fdds::DataReader* make_reader(fdds::Topic* t, TopicClass cls);
+
+  ParticipantOptions options_;
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, fdds::Topic*> topics_;
+};
+
+template <class Msg>
+struct TopicType;  // specialised in topics.hpp: PubSub type for each message
+
+template <class Msg>
+Writer<Msg> Participant::writer(const std::string& name, TopicClass cls) {
+  Writer<Msg> w;
+  w.writer_ = make_writer(topic(name, fdds::TypeSupport(new typename TopicType<Msg>::PubSub())), cls);
+  w.topic_ = name;
+  return w;
+}
+
+template <class Msg>
+Reader<Msg> Participant::reader(const std::string& name, TopicClass cls) {
+  Reader<Msg> r;
+  r.reader_ = make_reader(topic(name, fdds::TypeSupport(new typename TopicType<Msg>::PubSub())), cls);
+  r.topic_ = name;
+  return r;
+}
+
+/// CLOCK_MONOTONIC in ns: the publish stamp of every sample.
+std::int64_t monotonic_ns();
+
+}  // namespace drivebench::dds

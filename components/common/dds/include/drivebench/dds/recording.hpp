@@ -1,0 +1,32 @@
+#pragma once
+// How each loop message is laid out in a run file: one table per topic
+// ("<drive>/<suffix>"), one column per scalar field (arrays split per
+// element: i_abc -> i_a, i_b, i_c). Used by the logger and by `drivebench sim`
+// so that both write the same layout.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "drivebench/config/config.hpp"
+#include "drivebench/dds/topics.hpp"
+#include "drivebench/record/record.hpp"
+
+namespace drivebench::dds {
+
+template <class Msg>
+std::vector<record::FieldSpec> record_fields();
+/// Flattens `m` into `out` (resized to the field count; no allocation once sized).
+template <class Msg>
+void record_cells(const Msg& m, std::vector<record::Cell>& out);
+
+/// The loop topics of a drive, in a fixed order (their table indices in a run file).
+enum class LoopTopic : int { Measurements = 0, PlantTruth, Estimate, InverterCommand, LoadCommand, Reference, Count };
+const char* loop_topic_suffix(LoopTopic t);
+
+/// Creates a run file with the common layout: root attributes (config, version,
+/// host, start time, mode, QoS profiles) and one table per loop topic.
+/// Returns the writer (not started), table indices follow LoopTopic.
+record::H5Writer create_run_file(const std::string& path, const config::ScenarioConfig& scenario,
+                                 const std::string& producer, bool swmr);
+
+}  // namespace drivebench::dds

@@ -1,0 +1,187 @@
+#include "drivebench/dds/node_runtime.hpp"
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdlib>
+#include <iostream>
+#include <sstream>
+#include <thread>
+
+namespace drivebench::dds {
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+}  // namespace
+
+bool stop_requested() { return g_stop.load(std::memory_order_relaxed); }
+
+int run_node(const std::string& node, const std::string& help, int argc, char** argv,
+             const std::function<int(const config::ScenarioConfig&, const NodeArgs&)>& body,
+             const std::function<void(CLI::App&, NodeArgs&)>& extra_options) {
+  CLI::App app{help, "drivebench-" + node};
+  NodeArgs args;
+  app.add_option("--config", args.config_file, "scenario YAML file (config/scenarios/*.yaml)")->required();
+  app.add_option("--mode", args.mode, "timing mode override")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--ready-timeout", args.ready_timeout, "seconds to wait for the other components");
+  if (extra_options) extra_options(app, args);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  spdlog::set_pattern("[%H:%M:%S.%e] [" + node + "] [%l] %v");
+  try {
+    config::ScenarioConfig s = config::load_scenario(args.config_file);
+    if (args.mode == "realtime") config::set_mode(s, config::TimingMode::Realtime);
+    if (args.mode == "lockstep") config::set_mode(s, config::TimingMode::Lockstep);
+    // `drivebench run --domain N` isolates concurrent benches (and tests) on one host.
+    if (const char* d = std::getenv("DRIVEBENCH_DOMAIN")) s.domain = std::atoi(d);
+    register_type_objects();
+    return body(s, args);
+  } catch (const config::ConfigError& e) {
+    std::cerr << "drivebench-" << node << ": configuration error: " << e.what() << '\n';
+    return kExitConfig;
+  } catch (const DdsError& e) {
+    std::cerr << "drivebench-" << node << ": DDS error: " << e.what() << '\n';
+    return kExitDds;
+  } catch (const std::exception& e) {
+    std::cerr << "drivebench-" << node << ": error: " << e.what() << '\n';
+    return kExitFailure;
+  }
+}
+
+ParticipantOptions participant_options(const config::ScenarioConfig& s, const std::string& node) {
+  ParticipantOptions o;
+  o.name = s.drive + "/" + node;
+  o.domain = s.domain;
+  o.qos = s.qos;
+  return o;
+}
+
+StatusReporter::StatusReporter(Participant& p, const config::ScenarioConfig& s, const std::string& node)
+    : node_(node),
+      config_text_(s.text),
+      status_(p.writer<msg::Status>(topic_name<msg::Status>(s.drive), TopicClass::State)),
+      events_(p.writer<msg::Event>(topic_name<msg::Event>(s.drive), TopicClass::Event)) {}
+
+void StatusReporter::publish(msg::ComponentState state, std::uint64_t last_seq, std::uint64_t steps, std::uint64_t late,
+                             std::uint64_t faults, const std::string& detail) {
+  msg::Status st;
+  st.node(node_);
+  st.state(state);
+  st.last_seq(last_seq);
+  st.steps(steps);
+  st.late_commands(late);
+  st.faults(faults);
+  st.config(config_text_);
+  st.detail(detail);
+  status_.write(st);
+}
+
+void StatusReporter::event(msg::Severity severity, std::uint32_t code, std::uint64_t seq, const std::string& text) {
+  msg::Event e;
+  e.node(node_);
+  e.severity(severity);
+  e.code(code);
+  e.seq(seq);
+  e.text(text);
+  events_.write(e);
+  if (severity >= msg::Severity::ERROR) spdlog::error("{}", text); else spdlog::info("{}", text);
+}
+
+void StatusReporter::drain(std::chrono::milliseconds timeout) {
+  status_.wait_for_acknowledgments(timeout);
+  events_.wait_for_acknowledgments(timeout);
+}
+
+PeerWatch::PeerWatch(Participant& p, const config::ScenarioConfig& s)
+    : reader_(p.reader<msg::Status>(topic_name<msg::Status>(s.drive), TopicClass::State)) {}
+
+const std::map<std::string, msg::Status>& PeerWatch::poll() {
+  msg::Status st;
+  while (reader_.take(st)) latest_[st.node().to_string()] = st;
+  return latest_;
+}
+
+bool PeerWatch::wait_ready(const std::vector<std::string>& nodes, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    poll();
+    bool all = true;
+    for (const auto& n : nodes) {
+      auto it = latest_.find(n);
+      if (it == latest_.end() || it->second.state() == msg::ComponentState::STARTING) all = false;
+    }
+    if (all) return true;
+    if (std::chrono::steady_clock::now() >= deadline || stop_requested()) return false;
+    reader_.wait(std::chrono::milliseconds(20));
+  }
+}
+
+std::optional<std::uint64_t> PeerWatch::plant_finished() {
+  poll();
+  auto it = latest_.find("plant");
+  if (it == latest_.end()) return std::nullopt;
+  const auto st = it->second.state();
+  if (st == msg::ComponentState::FINISHED || st == msg::ComponentState::STOPPED || st == msg::ComponentState::FAULT)
+    return it->second.last_seq();
+  return std::nullopt;
+}
+
+bool wait_matched(const std::vector<std::pair<std::function<int()>, int>>& matched, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    bool all = true;
+    for (const auto& [m, want] : matched) all = all && m() >= want;
+    if (all) return true;
+    if (std::chrono::steady_clock::now() >= deadline || stop_requested()) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+std::vector<std::string> lockstep_peers() {
+  const char* env = std::getenv("DRIVEBENCH_PEERS");
+  std::vector<std::string> peers;
+  std::stringstream ss(env ? env : "estimator,controller,loadgen,logger");
+  for (std::string item; std::getline(ss, item, ',');)
+    if (!item.empty()) peers.push_back(item);
+  return peers;
+}
+
+int expected_readers(const std::string& topic_suffix, const std::vector<std::string>& nodes) {
+  static const std::map<std::string, std::vector<std::string>> readers{
+      {"measurements", {"estimator", "controller", "loadgen", "logger"}},
+      {"plant_truth", {"logger"}},
+      {"estimate", {"controller", "logger"}},
+      {"inverter_command", {"plant", "logger"}},
+      {"load_command", {"plant", "logger"}},
+      {"reference", {"controller", "estimator", "logger"}},
+  };
+  int n = 0;
+  auto it = readers.find(topic_suffix);
+  if (it == readers.end()) return 0;
+  for (const auto& r : it->second)
+    for (const auto& present : nodes)
+      if (r == present) ++n;
+  return n;
+}
+
+std::vector<std::string> present_nodes() {
+  auto nodes = lockstep_peers();
+  nodes.push_back("plant");
+  return nodes;
+}
+
+bool node_present(const std::string& node) {
+  for (const auto& n : present_nodes())
+    if (n == node) return true;
+  return false;
+}
+
+}  // namespace drivebench::dds

@@ -1,0 +1,119 @@
+#include "drivebench/dds/participant.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include <mutex>
+#include <set>
+#include <time.h>
+
+namespace drivebench::dds {
+
+namespace {
+
+using eprosima::fastrtps::Duration_t;
+
+Duration_t seconds_to_duration(double s) {
+  const auto ns = static_cast<std::int64_t>(s * 1e9);
+  return {static_cast<int32_t>(ns / 1000000000), static_cast<uint32_t>(ns % 1000000000)};
+}
+
+void load_profiles_once(const std::string& file) {
+  static std::mutex m;
+  static std::set<std::string> loaded;
+  std::lock_guard lock(m);
+  if (file.empty() || loaded.count(file)) return;
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) != ReturnCode::RETCODE_OK)
+    throw DdsError(file + ": cannot load the Fast DDS XML QoS profiles (missing file or invalid XML)");
+  loaded.insert(file);
+}
+
+}  // namespace
+
+std::int64_t monotonic_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
+Participant::Participant(const ParticipantOptions& options) : options_(options) {
+  load_profiles_once(options_.qos.file);
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos pqos;
+  if (!options_.qos.file.empty()) {
+    if (factory->get_participant_qos_from_profile(options_.qos.participant, pqos) != ReturnCode::RETCODE_OK)
+      throw DdsError(options_.qos.file + ": no participant profile named '" + options_.qos.participant + "'");
+  }
+  pqos.name(options_.name);
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options_.domain), pqos);
+  if (!participant_) throw DdsError("cannot create DDS participant '" + options_.name + "' on domain " + std::to_string(options_.domain));
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (!publisher_ || !subscriber_) throw DdsError("cannot create publisher/subscriber for '" + options_.name + "'");
+}
+
+Participant::~Participant() {
+  if (participant_) {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+}
+
+fdds::Topic* Participant::topic(const std::string& name, fdds::TypeSupport type) {
+  if (auto it = topics_.find(name); it != topics_.end()) return it->second;
+  type.register_type(participant_);
+  fdds::Topic* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (!t) throw DdsError("cannot create topic '" + name + "' of type " + type.get_type_name());
+  topics_[name] = t;
+  return t;
+}
+
+std::string Participant::writer_profile(TopicClass cls) const {
+  switch (cls) {
+    case TopicClass::Loop: return options_.qos.loop_writer;
+    case TopicClass::State: return options_.qos.state_writer;
+    case TopicClass::Event: return options_.qos.event_writer;
+    case TopicClass::Monitor: return options_.qos.loop_writer;
+    case TopicClass::Record: return options_.qos.loop_writer;
+  }
+  return {};
+}
+
+std::string Participant::reader_profile(TopicClass cls) const {
+  switch (cls) {
+    case TopicClass::Loop: return options_.qos.loop_reader;
+    case TopicClass::State: return options_.qos.state_reader;
+    case TopicClass::Event: return options_.qos.event_reader;
+    case TopicClass::Monitor: return options_.qos.monitor_reader;
+    case TopicClass::Record: return options_.qos.record_reader;
+  }
+  return {};
+}
+
+fdds::DataWriter* Participant::make_writer(fdds::Topic* t, TopicClass cls) {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  const std::string profile = writer_profile(cls);
+  if (!options_.qos.file.empty() &&
+      publisher_->get_datawriter_qos_from_profile(profile, q) != ReturnCode::RETCODE_OK)
+    throw DdsError(options_.qos.file + ": no data_writer profile named '" + profile + "'");
+  if (cls == TopicClass::Loop && options_.qos.deadline > 0.0) q.deadline().period = seconds_to_duration(options_.qos.deadline);
+  fdds::DataWriter* w = publisher_->create_datawriter(t, q);
+  if (!w) throw DdsError("cannot create writer on '" + t->get_name() + "' with profile '" + profile + "'");
+  return w;
+}
+
+fdds::DataReader* Participant::make_reader(fdds::Topic* t, TopicClass cls) {
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  const std::string profile = reader_profile(cls);
+  if (!options_.qos.file.empty() &&
+      subscriber_->get_datareader_qos_from_profile(profile, q) != ReturnCode::RETCODE_OK)
+    throw DdsError(options_.qos.file + ": no data_reader profile named '" + profile + "'");
+  // A reader requests a deadline no shorter than the writer offers (else incompatible).
+  if (cls == TopicClass::Loop && options_.qos.deadline > 0.0) q.deadline().period = seconds_to_duration(options_.qos.deadline);
+  fdds::DataReader* r = subscriber_->create_datareader(t, q);
+  if (!r) throw DdsError("cannot create reader on '" + t->get_name() + "' with profile '" + profile + "'");
+  return r;
+}
+
+}  // namespace drivebench::dds

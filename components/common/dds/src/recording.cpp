@@ -1,0 +1,196 @@
+#include "drivebench/dds/recording.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <ctime>
+
+namespace drivebench::dds {
+
+namespace {
+
+using record::Cell;
+using record::FieldSpec;
+using record::FieldType;
+
+/// Collects field specs or writes cells, from one description per message.
+struct SpecVisitor {
+  std::vector<FieldSpec>* specs;
+  void f64(const char* name, const char* unit, double) { specs->push_back({name, FieldType::Float64, unit, ""}); }
+  void i64(const char* name, const char* unit, std::int64_t) { specs->push_back({name, FieldType::Int64, unit, ""}); }
+  void u64(const char* name, const char* unit, std::uint64_t) { specs->push_back({name, FieldType::UInt64, unit, ""}); }
+  void u8(const char* name, const char* unit, std::uint64_t) { specs->push_back({name, FieldType::UInt8, unit, ""}); }
+};
+
+struct CellVisitor {
+  Cell* out;
+  std::size_t i = 0;
+  void f64(const char*, const char*, double v) { out[i++] = record::f64(v); }
+  void i64(const char*, const char*, std::int64_t v) { out[i++] = record::i64(v); }
+  void u64(const char*, const char*, std::uint64_t v) { out[i++] = record::u64(v); }
+  void u8(const char*, const char*, std::uint64_t v) { out[i++] = record::u64(v); }
+};
+
+template <class V>
+void visit_header(const msg::LoopHeader& h, V& v) {
+  v.u64("seq", "", h.seq());
+  v.u64("source_seq", "", h.source_seq());
+  v.f64("sim_time", "s", h.sim_time());
+  v.i64("publish_time_ns", "ns", h.publish_time_ns());
+}
+
+template <class V> void visit(const msg::Measurements& m, V& v) {
+  visit_header(m.header(), v);
+  v.f64("i_a", "A", m.i_abc()[0]); v.f64("i_b", "A", m.i_abc()[1]); v.f64("i_c", "A", m.i_abc()[2]);
+  v.f64("v_a", "V", m.v_abc()[0]); v.f64("v_b", "V", m.v_abc()[1]); v.f64("v_c", "V", m.v_abc()[2]);
+  v.f64("v_dc", "V", m.v_dc());
+  v.i64("encoder_count", "count", m.encoder_count());
+  v.f64("encoder_speed", "rad/s", m.encoder_speed());
+  v.u8("inverter_enabled", "", m.inverter_enabled() ? 1 : 0);
+  v.u64("faults", "", m.faults());
+}
+
+template <class V> void visit(const msg::PlantTruth& m, V& v) {
+  visit_header(m.header(), v);
+  v.f64("omega_m", "rad/s", m.omega_m());
+  v.f64("theta_m", "rad", m.theta_m());
+  v.f64("te", "N m", m.te());
+  v.f64("t_load", "N m", m.t_load());
+  v.f64("psi_s_alpha", "Wb", m.psi_s()[0]); v.f64("psi_s_beta", "Wb", m.psi_s()[1]);
+  v.f64("psi_r_alpha", "Wb", m.psi_r()[0]); v.f64("psi_r_beta", "Wb", m.psi_r()[1]);
+  v.f64("i_s_alpha", "A", m.i_s()[0]); v.f64("i_s_beta", "A", m.i_s()[1]);
+  v.f64("v_s_alpha", "V", m.v_s()[0]); v.f64("v_s_beta", "V", m.v_s()[1]);
+}
+
+template <class V> void visit(const msg::Estimate& m, V& v) {
+  visit_header(m.header(), v);
+  v.f64("frequency", "Hz", m.frequency());
+  v.f64("omega_s", "rad/s", m.omega_s());
+  v.f64("slip", "", m.slip());
+  v.f64("omega_m", "rad/s", m.omega_m());
+  v.f64("i_alpha", "A", m.i_filtered()[0]); v.f64("i_beta", "A", m.i_filtered()[1]);
+  v.f64("dc_offset", "A", m.dc_offset());
+  v.f64("psi_s_alpha", "Wb", m.psi_s()[0]); v.f64("psi_s_beta", "Wb", m.psi_s()[1]);
+  v.f64("te", "N m", m.te());
+  v.f64("theta", "rad", m.theta());
+  v.i64("direction", "", m.direction());
+  v.u8("valid", "", m.valid() ? 1 : 0);
+  v.u64("rejected_samples", "", m.rejected_samples());
+}
+
+template <class V> void visit(const msg::InverterCommand& m, V& v) {
+  visit_header(m.header(), v);
+  v.u8("enable", "", m.enable() ? 1 : 0);
+  v.u8("kind", "", m.kind());
+  v.f64("duty_a", "", m.duty()[0]); v.f64("duty_b", "", m.duty()[1]); v.f64("duty_c", "", m.duty()[2]);
+  v.u8("switch_a", "", m.switches()[0]); v.u8("switch_b", "", m.switches()[1]); v.u8("switch_c", "", m.switches()[2]);
+  v.f64("omega_s", "rad/s", m.omega_s());
+  v.f64("slip_pulsation", "rad/s", m.slip_pulsation());
+  v.f64("voltage_amplitude", "V", m.voltage_amplitude());
+  v.f64("torque_reference", "N m", m.torque_reference());
+  v.f64("flux_reference", "Wb", m.flux_reference());
+  v.f64("speed_reference", "rad/s", m.speed_reference());
+  v.f64("speed_feedback", "rad/s", m.speed_feedback());
+}
+
+template <class V> void visit(const msg::LoadCommand& m, V& v) {
+  visit_header(m.header(), v);
+  v.f64("torque", "N m", m.torque());
+}
+
+template <class V> void visit(const msg::Reference& m, V& v) {
+  visit_header(m.header(), v);
+  v.f64("speed", "rad/s", m.speed());
+  v.f64("torque", "N m", m.torque());
+  v.f64("flux", "Wb", m.flux());
+}
+
+std::string now_iso8601() {
+  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+}  // namespace
+
+template <class Msg>
+std::vector<record::FieldSpec> record_fields() {
+  std::vector<FieldSpec> specs;
+  SpecVisitor v{&specs};
+  visit(Msg{}, v);
+  return specs;
+}
+
+template <class Msg>
+void record_cells(const Msg& m, std::vector<record::Cell>& out) {
+  static const std::size_t n = record_fields<Msg>().size();
+  out.resize(n);
+  CellVisitor v{out.data()};
+  visit(m, v);
+}
+
+#define DRIVEBENCH_RECORDED(T)                                  \
+  template std::vector<record::FieldSpec> record_fields<T>(); \
+  template void record_cells<T>(const T&, std::vector<record::Cell>&);
+DRIVEBENCH_RECORDED(msg::Measurements)
+DRIVEBENCH_RECORDED(msg::PlantTruth)
+DRIVEBENCH_RECORDED(msg::Estimate)
+DRIVEBENCH_RECORDED(msg::InverterCommand)
+DRIVEBENCH_RECORDED(msg::LoadCommand)
+DRIVEBENCH_RECORDED(msg::Reference)
+#undef DRIVEBENCH_RECORDED
+
+const char* loop_topic_suffix(LoopTopic t) {
+  switch (t) {
+    case LoopTopic::Measurements: return TopicType<msg::Measurements>::suffix;
+    case LoopTopic::PlantTruth: return TopicType<msg::PlantTruth>::suffix;
+    case LoopTopic::Estimate: return TopicType<msg::Estimate>::suffix;
+    case LoopTopic::InverterCommand: return TopicType<msg::InverterCommand>::suffix;
+    case LoopTopic::LoadCommand: return TopicType<msg::LoadCommand>::suffix;
+    case LoopTopic::Reference: return TopicType<msg::Reference>::suffix;
+    case LoopTopic::Count: break;
+  }
+  return "";
+}
+
+record::H5Writer create_run_file(const std::string& path, const config::ScenarioConfig& s, const std::string& producer, bool swmr) {
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  std::map<std::string, std::string> attrs{
+      {"drivebench_version", DRIVEBENCH_VERSION},
+      {"producer", producer},
+      {"scenario", s.name},
+      {"scenario_file", s.file},
+      {"config", s.text},
+      {"host", host},
+      {"start_time", now_iso8601()},
+      {"mode", s.mode == config::TimingMode::Lockstep ? "lockstep" : "realtime"},
+      {"control_period", std::to_string(s.control_period)},
+      {"drive", s.drive},
+      {"qos_file", s.qos.file},
+      {"qos_profiles", "loop_writer=" + s.qos.loop_writer + " loop_reader=" + s.qos.loop_reader +
+                           " record_reader=" + s.qos.record_reader + " state=" + s.qos.state_writer +
+                           " events=" + s.qos.event_writer},
+  };
+  record::H5Writer::Options opts;
+  opts.swmr = swmr;
+  opts.overwrite = true;
+  record::H5Writer w(path, attrs, opts);
+  auto table = [&](LoopTopic t, std::vector<FieldSpec> fields) {
+    record::TableSpec spec{s.drive + "/" + loop_topic_suffix(t), std::move(fields), {{"topic", s.drive + "/" + loop_topic_suffix(t)}}};
+    const int id = w.add_table(spec);
+    if (id != static_cast<int>(t)) throw std::logic_error("run file tables out of order");
+  };
+  table(LoopTopic::Measurements, record_fields<msg::Measurements>());
+  table(LoopTopic::PlantTruth, record_fields<msg::PlantTruth>());
+  table(LoopTopic::Estimate, record_fields<msg::Estimate>());
+  table(LoopTopic::InverterCommand, record_fields<msg::InverterCommand>());
+  table(LoopTopic::LoadCommand, record_fields<msg::LoadCommand>());
+  table(LoopTopic::Reference, record_fields<msg::Reference>());
+  return w;
+}
+
+}  // namespace drivebench::dds

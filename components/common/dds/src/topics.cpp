@@ -1,0 +1,156 @@
+#include "drivebench/dds/topics.hpp"
+
+namespace drivebench::dds {
+
+msg::LoopHeader make_header(std::uint64_t seq, std::uint64_t source_seq, double sim_time) {
+  msg::LoopHeader h;
+  h.seq(seq);
+  h.source_seq(source_seq);
+  h.sim_time(sim_time);
+  h.publish_time_ns(0);  // stamped by the publisher just before write()
+  return h;
+}
+
+static std::array<double, 3> arr3(const core::Abc& v) { return {v[0], v[1], v[2]}; }
+static std::array<double, 2> arr2(const core::AlphaBeta& v) { return {v[0], v[1]}; }
+static core::Abc abc(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+static core::AlphaBeta ab(const std::array<double, 2>& a) { return {a[0], a[1]}; }
+
+msg::Measurements to_msg(const core::PlantMeasurement& m, const msg::LoopHeader& h) {
+  msg::Measurements o;
+  o.header(h);
+  o.i_abc(arr3(m.i_abc));
+  o.v_abc(arr3(m.v_abc));
+  o.v_dc(m.v_dc);
+  o.encoder_count(m.encoder_count);
+  o.encoder_speed(m.encoder_speed);
+  o.inverter_enabled(m.inverter_enabled);
+  o.faults(m.faults);
+  return o;
+}
+
+core::PlantMeasurement from_msg(const msg::Measurements& m) {
+  core::PlantMeasurement o;
+  o.i_abc = abc(m.i_abc());
+  o.v_abc = abc(m.v_abc());
+  o.v_dc = m.v_dc();
+  o.encoder_count = m.encoder_count();
+  o.encoder_speed = m.encoder_speed();
+  o.inverter_enabled = m.inverter_enabled();
+  o.faults = m.faults();
+  return o;
+}
+
+msg::PlantTruth to_msg(const core::PlantTruth& t, const msg::LoopHeader& h) {
+  msg::PlantTruth o;
+  o.header(h);
+  o.omega_m(t.omega_m);
+  o.theta_m(t.theta_m);
+  o.te(t.te);
+  o.t_load(t.t_load);
+  o.psi_s(arr2(t.psi_s));
+  o.psi_r(arr2(t.psi_r));
+  o.i_s(arr2(t.i_s));
+  o.v_s(arr2(t.v_s));
+  return o;
+}
+
+msg::Estimate to_msg(const core::EstimatorOutput& e, const msg::LoopHeader& h) {
+  msg::Estimate o;
+  o.header(h);
+  o.frequency(e.frequency);
+  o.omega_s(e.omega_s);
+  o.slip(e.slip);
+  o.omega_m(e.omega_m);
+  o.i_filtered(arr2(e.i_filtered));
+  o.dc_offset(e.dc_offset);
+  o.psi_s(arr2(e.psi_s));
+  o.te(e.te);
+  o.theta(e.theta);
+  o.direction(e.direction);
+  o.valid(e.valid);
+  o.rejected_samples(e.rejected_samples);
+  return o;
+}
+
+core::EstimatorOutput from_msg(const msg::Estimate& e) {
+  core::EstimatorOutput o;
+  o.frequency = e.frequency();
+  o.omega_s = e.omega_s();
+  o.slip = e.slip();
+  o.omega_m = e.omega_m();
+  o.i_filtered = ab(e.i_filtered());
+  o.dc_offset = e.dc_offset();
+  o.psi_s = ab(e.psi_s());
+  o.te = e.te();
+  o.theta = e.theta();
+  o.direction = e.direction();
+  o.valid = e.valid();
+  o.rejected_samples = e.rejected_samples();
+  return o;
+}
+
+msg::InverterCommand to_msg(const core::ControllerOutput& c, const core::ControllerInput& in, const msg::LoopHeader& h) {
+  msg::InverterCommand o;
+  o.header(h);
+  o.enable(c.command.enable);
+  o.kind(static_cast<uint8_t>(c.command.kind));
+  o.duty(arr3(c.command.duty));
+  o.switches({c.command.switches[0], c.command.switches[1], c.command.switches[2]});
+  o.omega_s(c.omega_s);
+  o.slip_pulsation(c.slip_pulsation);
+  o.voltage_amplitude(c.voltage_amplitude);
+  o.torque_reference(c.torque_reference);
+  o.flux_reference(c.flux_reference);
+  o.speed_reference(in.speed_reference);
+  o.speed_feedback(in.speed_feedback);
+  return o;
+}
+
+core::InverterCommand from_msg(const msg::InverterCommand& c) {
+  core::InverterCommand o;
+  o.enable = c.enable();
+  // An unknown kind is passed through as-is; the plant validates and rejects it.
+  o.kind = static_cast<core::InverterCommand::Kind>(c.kind());
+  o.duty = abc(c.duty());
+  o.switches = {c.switches()[0], c.switches()[1], c.switches()[2]};
+  return o;
+}
+
+msg::LoadCommand load_to_msg(double torque, const msg::LoopHeader& h) {
+  msg::LoadCommand o;
+  o.header(h);
+  o.torque(torque);
+  return o;
+}
+
+msg::Reference reference_to_msg(double speed, const msg::LoopHeader& h) {
+  msg::Reference o;
+  o.header(h);
+  o.speed(speed);
+  o.torque(0.0);
+  o.flux(0.0);
+  return o;
+}
+
+core::EstimatorInput estimator_input(const core::PlantMeasurement& m, double speed_reference) {
+  core::EstimatorInput in;
+  in.i_abc = m.i_abc;
+  in.v_abc = m.v_abc;
+  in.v_dc = m.v_dc;
+  in.speed_reference = speed_reference;
+  return in;
+}
+
+core::ControllerInput controller_input(const core::PlantMeasurement& m, double speed_reference, double speed_feedback) {
+  core::ControllerInput in;
+  in.speed_reference = speed_reference;
+  in.speed_feedback = speed_feedback;
+  in.i_abc = m.i_abc;
+  in.v_abc = m.v_abc;
+  in.v_dc = m.v_dc;
+  in.run = true;
+  return in;
+}
+
+}  // namespace drivebench::dds

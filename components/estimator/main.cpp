@@ -1,0 +1,83 @@
+// drivebench-estimator: runs the configured speed estimator on every
+// measurement and publishes the estimate of the same step.
+//   lockstep: processes measurement k in order (and, only with the thesis'
+//   direction-from-reference option, the reference of step k-1);
+//   real time: always the newest measurement.
+#include <spdlog/spdlog.h>
+
+#include "drivebench/dds/node_runtime.hpp"
+
+using namespace drivebench;
+using namespace drivebench::dds;
+using namespace std::chrono_literals;
+
+namespace {
+
+int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
+  auto estimator = core::make_speed_estimator(s.estimator, s.controller_motor);
+  const double dt = s.control_period;
+  const bool lockstep = s.mode == config::TimingMode::Lockstep;
+  const bool needs_reference = s.estimator.direction == core::EstimatorConfig::Direction::FromReference;
+  Participant p(participant_options(s, "estimator"));
+  StatusReporter status(p, s, "estimator");
+  PeerWatch peers(p, s);
+  auto meas_r = p.reader<msg::Measurements>(topic_name<msg::Measurements>(s.drive), TopicClass::Loop);
+  auto ref_r = p.reader<msg::Reference>(topic_name<msg::Reference>(s.drive), TopicClass::Loop);
+  auto est_w = p.writer<msg::Estimate>(topic_name<msg::Estimate>(s.drive), TopicClass::Loop);
+  status.publish(msg::ComponentState::STARTING);
+  const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
+  if (!wait_matched({writer_match(est_w), reader_match(meas_r, "plant"), reader_match(ref_r, "loadgen")}, timeout)) {
+    spdlog::error("topics not matched within {} s", args.ready_timeout);
+    return kExitTimeout;
+  }
+  status.publish(msg::ComponentState::READY);
+
+  msg::Measurements m;
+  msg::Reference ref;
+  double speed_reference = 0.0;
+  std::uint64_t k = 0, processed = 0;
+  std::optional<std::uint64_t> final_seq;
+  while (!stop_requested()) {
+    bool got = false;
+    if (lockstep) {
+      got = meas_r.take_seq(k, m, 200ms);
+    } else {
+      got = meas_r.wait(200ms) && meas_r.take_latest(m);
+    }
+    if (!got) {
+      if (!final_seq) final_seq = peers.plant_finished();
+      if (final_seq && (processed == 0 || k > *final_seq)) break;
+      continue;
+    }
+    k = m.header().seq();
+    if (needs_reference) {
+      if (lockstep) {
+        if (k > 0 && node_present("loadgen") && ref_r.take_seq(k - 1, ref, 10s)) speed_reference = ref.speed();
+      } else if (ref_r.take_latest(ref)) {
+        speed_reference = ref.speed();
+      }
+    } else {
+      ref_r.take_latest(ref);  // keep-all readers must be drained even when unused
+    }
+    const auto out = estimator->step(estimator_input(from_msg(m), speed_reference), dt);
+    auto e = to_msg(out, make_header(k, k, m.header().sim_time()));
+    e.header().publish_time_ns(monotonic_ns());
+    est_w.write(e);
+    ++processed;
+    if (processed == 1) status.publish(msg::ComponentState::RUNNING, k, processed);
+    ++k;
+    if (final_seq && k > *final_seq) break;
+    if ((processed & 0x3FF) == 0 && !final_seq) final_seq = peers.plant_finished();
+  }
+  est_w.wait_for_acknowledgments(5s);
+  status.publish(msg::ComponentState::FINISHED, k == 0 ? 0 : k - 1, processed);
+  std::printf("estimator: steps=%llu\n", static_cast<unsigned long long>(processed));
+  status.drain(3s);
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return run_node("estimator", "drivebench-estimator: sensorless speed estimation (SOGI-FLL, MESOGI-FLL, MRAS)", argc, argv, run_estimator);
+}

@@ -1,0 +1,151 @@
+// drivebench-logger: subscribes to every loop topic of the drive like any
+// other component and records them into one HDF5 file (layout in README).
+// DDS callbacks only copy samples into a lock-free queue; one thread writes
+// the file (SWMR, flushed every second, so a killed logger loses at most the
+// last second). At close it prints a completeness report per topic; a gap in
+// lockstep mode is an error.
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+
+#include "drivebench/dds/node_runtime.hpp"
+#include "drivebench/dds/recording.hpp"
+
+using namespace drivebench;
+using namespace drivebench::dds;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct TopicCounters {
+  std::atomic<std::uint64_t> received{0};
+  std::atomic<std::uint64_t> gaps{0};       ///< missing seq numbers between consecutive samples
+  std::atomic<std::uint64_t> last_seq{0};
+  std::atomic<bool> any{false};
+};
+
+template <class Msg>
+class RecordingListener : public fdds::DataReaderListener {
+ public:
+  RecordingListener(record::AsyncRecorder& rec, int table, TopicCounters& c) : rec_(rec), table_(table), c_(c) {}
+  void on_data_available(fdds::DataReader* reader) override {
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&msg_, &info) == ReturnCode::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      const std::uint64_t seq = msg_.header().seq();
+      if (c_.any.load(std::memory_order_relaxed)) {
+        const std::uint64_t last = c_.last_seq.load(std::memory_order_relaxed);
+        if (seq > last + 1) c_.gaps.fetch_add(seq - last - 1, std::memory_order_relaxed);
+      } else if (seq > 0) {
+        c_.gaps.fetch_add(seq, std::memory_order_relaxed);
+      }
+      c_.last_seq.store(seq, std::memory_order_relaxed);
+      c_.any.store(true, std::memory_order_relaxed);
+      c_.received.fetch_add(1, std::memory_order_relaxed);
+      record_cells(msg_, cells_);
+      rec_.push(table_, cells_);
+    }
+  }
+
+ private:
+  record::AsyncRecorder& rec_;
+  int table_;
+  TopicCounters& c_;
+  Msg msg_;
+  std::vector<record::Cell> cells_;
+};
+
+constexpr int kTopics = static_cast<int>(LoopTopic::Count);
+const char* const kProducer[kTopics] = {"plant", "plant", "estimator", "controller", "loadgen", "loadgen"};
+
+int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
+  const std::string out = args.out.empty() ? "run.h5" : args.out;
+  record::AsyncRecorder rec(create_run_file(out, s, "drivebench-logger", /*swmr=*/true), 1 << 16);
+  Participant p(participant_options(s, "logger"));
+  StatusReporter status(p, s, "logger");
+  PeerWatch peers(p, s);
+  std::array<TopicCounters, kTopics> counters;
+
+  std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners;
+  std::vector<fdds::DataReader*> readers;
+  // Readers come from the participant's profiles; the listener is attached
+  // after creation so no sample arrives before the recorder is ready.
+  auto attach = [&](auto reader, LoopTopic t, auto tag) {
+    using Msg = decltype(tag);
+    auto l = std::make_unique<RecordingListener<Msg>>(rec, static_cast<int>(t), counters[static_cast<int>(t)]);
+    reader.raw()->set_listener(l.get());
+    readers.push_back(reader.raw());
+    listeners.push_back(std::move(l));
+    return reader;
+  };
+  auto r0 = attach(p.reader<msg::Measurements>(topic_name<msg::Measurements>(s.drive), TopicClass::Record), LoopTopic::Measurements, msg::Measurements{});
+  auto r1 = attach(p.reader<msg::PlantTruth>(topic_name<msg::PlantTruth>(s.drive), TopicClass::Record), LoopTopic::PlantTruth, msg::PlantTruth{});
+  auto r2 = attach(p.reader<msg::Estimate>(topic_name<msg::Estimate>(s.drive), TopicClass::Record), LoopTopic::Estimate, msg::Estimate{});
+  auto r3 = attach(p.reader<msg::InverterCommand>(topic_name<msg::InverterCommand>(s.drive), TopicClass::Record), LoopTopic::InverterCommand, msg::InverterCommand{});
+  auto r4 = attach(p.reader<msg::LoadCommand>(topic_name<msg::LoadCommand>(s.drive), TopicClass::Record), LoopTopic::LoadCommand, msg::LoadCommand{});
+  auto r5 = attach(p.reader<msg::Reference>(topic_name<msg::Reference>(s.drive), TopicClass::Record), LoopTopic::Reference, msg::Reference{});
+  status.publish(msg::ComponentState::STARTING);
+  const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
+  if (!wait_matched({reader_match(r0, "plant"), reader_match(r1, "plant"), reader_match(r2, "estimator"), reader_match(r3, "controller"),
+                     reader_match(r4, "loadgen"), reader_match(r5, "loadgen")},
+                    timeout)) {
+    spdlog::error("topics not matched within {} s", args.ready_timeout);
+    rec.stop();
+    return kExitTimeout;
+  }
+  status.publish(msg::ComponentState::READY);
+
+  // Run until the plant finished and every present producer's samples up to
+  // its final seq arrived (or a drain timeout passed), or until signalled.
+  std::optional<std::uint64_t> final_seq;
+  std::optional<std::chrono::steady_clock::time_point> drain_deadline;
+  while (!stop_requested()) {
+    std::this_thread::sleep_for(20ms);
+    if (!final_seq) final_seq = peers.plant_finished();
+    if (!final_seq) continue;
+    if (!drain_deadline) drain_deadline = std::chrono::steady_clock::now() + 5s;
+    bool complete = true;
+    for (int t = 0; t < kTopics; ++t)
+      if (node_present(kProducer[t]) && (!counters[t].any || counters[t].last_seq < *final_seq)) complete = false;
+    if (complete || std::chrono::steady_clock::now() > *drain_deadline) break;
+  }
+  for (auto* r : readers) r->set_listener(nullptr);
+  rec.stop();
+  const auto stats = rec.stats();
+
+  // Completeness report.
+  const bool lockstep = s.mode == config::TimingMode::Lockstep;
+  bool ok = true;
+  std::printf("logger: %s\n", out.c_str());
+  std::printf("  %-18s %10s %10s %8s %8s\n", "topic", "received", "expected", "gaps", "drops");
+  for (int t = 0; t < kTopics; ++t) {
+    const bool present = node_present(kProducer[t]);
+    const std::uint64_t expected = present && final_seq ? *final_seq + 1 : 0;
+    const std::uint64_t rec_n = counters[t].received;
+    std::uint64_t gaps = counters[t].gaps + (expected > 0 && counters[t].any && counters[t].last_seq + 1 < expected ? expected - counters[t].last_seq - 1 : 0);
+    if (expected > 0 && !counters[t].any) gaps = expected;
+    std::printf("  %-18s %10llu %10llu %8llu %8llu\n", loop_topic_suffix(static_cast<LoopTopic>(t)), static_cast<unsigned long long>(rec_n),
+                static_cast<unsigned long long>(expected), static_cast<unsigned long long>(gaps),
+                static_cast<unsigned long long>(stats.dropped[static_cast<std::size_t>(t)]));
+    if (lockstep && present && (gaps > 0 || rec_n != expected || stats.dropped[static_cast<std::size_t>(t)] > 0)) ok = false;
+  }
+  if (!final_seq) std::printf("  (stopped before the plant finished)\n");
+  status.publish(ok ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, final_seq.value_or(0), counters[0].received);
+  status.drain(2s);
+  if (!ok) {
+    std::fprintf(stderr, "drivebench-logger: lockstep recording is incomplete (gaps or drops above)\n");
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return run_node("logger", "drivebench-logger: records the drive's topics into one HDF5 file", argc, argv, run_logger,
+                  [](CLI::App& app, NodeArgs& a) { app.add_option("--out", a.out, "output HDF5 file (default run.h5)"); });
+}

@@ -1,0 +1,25 @@
+# Topic types: code generated at build time by fastddsgen, never committed.
+set(IDL_FILES Header Measurements PlantTruth Estimate InverterCommand LoadCommand Reference Status)
+set(GEN_DIR ${CMAKE_BINARY_DIR}/generated/drivebench/msg)
+file(MAKE_DIRECTORY ${GEN_DIR})
+
+set(GEN_SOURCES)
+foreach(name IN LISTS IDL_FILES)
+  set(outputs ${GEN_DIR}/${name}.h ${GEN_DIR}/${name}.cxx
+              ${GEN_DIR}/${name}PubSubTypes.h ${GEN_DIR}/${name}PubSubTypes.cxx
+              ${GEN_DIR}/${name}TypeObject.h ${GEN_DIR}/${name}TypeObject.cxx)
+  add_custom_command(
+    OUTPUT ${outputs}
+    COMMAND ${FASTDDSGEN} -replace -typeobject -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${GEN_DIR}
+            ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl > ${GEN_DIR}/${name}.log
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl ${CMAKE_CURRENT_SOURCE_DIR}/Header.idl
+    COMMENT "fastddsgen ${name}.idl"
+    VERBATIM)
+  list(APPEND GEN_SOURCES ${GEN_DIR}/${name}.cxx ${GEN_DIR}/${name}PubSubTypes.cxx ${GEN_DIR}/${name}TypeObject.cxx)
+endforeach()
+
+add_library(drivebench_msgs STATIC ${GEN_SOURCES})
+# Generated code trips strict warnings: treat it as a system header.
+target_include_directories(drivebench_msgs SYSTEM PUBLIC ${CMAKE_BINARY_DIR}/generated ${GEN_DIR})
+target_link_libraries(drivebench_msgs PUBLIC fastrtps fastcdr)
+set_target_properties(drivebench_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,227 @@
+// drivebench run: starts the component processes of a scenario, waits for
+// the plant to finish, stops the rest, checks that none failed and prints the
+// summary from the recorded file.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "command.hpp"
+#include "run_paths.hpp"
+#include "run_summary.hpp"
+
+extern char** environ;
+
+namespace drivebench::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunOptions {
+  std::string scenario;
+  std::string mode;
+  std::string out;
+  int domain = -1;
+  double timeout = 0.0;  ///< s of wall time; 0 = derived from the scenario
+  std::vector<std::string> components{"plant", "estimator", "controller", "loadgen", "logger"};
+};
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  int status = 0;
+  bool exited = false;
+  std::string log;
+};
+
+fs::path bin_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
+
+std::string tail(const std::string& file, std::size_t lines) {
+  std::ifstream in(file);
+  std::vector<std::string> all;
+  for (std::string l; std::getline(in, l);) all.push_back(l);
+  std::string out;
+  for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += "    | " + all[i] + "\n";
+  return out;
+}
+
+std::string describe(const Child& c) {
+  if (!c.exited) return "still running";
+  if (WIFEXITED(c.status)) return "exit code " + std::to_string(WEXITSTATUS(c.status));
+  if (WIFSIGNALED(c.status)) return std::string("killed by signal ") + strsignal(WTERMSIG(c.status));
+  return "unknown status";
+}
+
+bool failed(const Child& c) { return !c.exited || !WIFEXITED(c.status) || WEXITSTATUS(c.status) != 0; }
+
+pid_t spawn(const std::vector<std::string>& argv, const std::string& log, const std::vector<std::string>& extra_env) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  std::vector<std::string> env_store(extra_env);
+  for (char** e = environ; *e; ++e) {
+    const std::string kv(*e);
+    bool overridden = false;
+    for (const auto& x : extra_env) overridden = overridden || kv.substr(0, kv.find('=')) == x.substr(0, x.find('='));
+    if (!overridden) env_store.push_back(kv);
+  }
+  std::vector<char*> envp;
+  for (auto& kv : env_store) envp.push_back(kv.data());
+  envp.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, args[0], &fa, nullptr, args.data(), envp.data());
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw CommandFailure(1, "cannot start " + argv[0] + ": " + std::strerror(rc));
+  return pid;
+}
+
+void reap(std::vector<Child>& children, bool block_one) {
+  for (auto& c : children) {
+    if (c.exited) continue;
+    int st = 0;
+    const pid_t r = waitpid(c.pid, &st, block_one ? 0 : WNOHANG);
+    if (r == c.pid) {
+      c.exited = true;
+      c.status = st;
+    }
+    block_one = false;
+  }
+}
+
+std::uint64_t parse_late(const std::string& log) {
+  std::ifstream in(log);
+  std::uint64_t late = 0;
+  for (std::string l; std::getline(in, l);) {
+    const auto p = l.find("late_commands=");
+    if (l.rfind("plant:", 0) == 0 && p != std::string::npos) late = std::stoull(l.substr(p + 14));
+  }
+  return late;
+}
+
+void run(const RunOptions& o) {
+  config::ScenarioConfig s;
+  try {
+    s = config::load_scenario(o.scenario);
+    if (o.mode == "realtime") config::set_mode(s, config::TimingMode::Realtime);
+    if (o.mode == "lockstep") config::set_mode(s, config::TimingMode::Lockstep);
+  } catch (const config::ConfigError& e) {
+    throw CommandFailure(2, std::string("configuration error: ") + e.what());
+  }
+  if (!s.pending.empty()) throw CommandFailure(7, "scenario '" + s.name + "' is pending: " + s.pending);
+  const std::string out = o.out.empty() ? default_run_file() : o.out;
+  make_parent_dir(out);
+  const fs::path logdir = fs::absolute(out).parent_path();
+
+  std::string peers;
+  for (const auto& c : o.components)
+    if (c != "plant") peers += (peers.empty() ? "" : ",") + c;
+  std::vector<std::string> env{"DRIVEBENCH_PEERS=" + peers};
+  if (o.domain >= 0) env.push_back("DRIVEBENCH_DOMAIN=" + std::to_string(o.domain));
+
+  std::vector<Child> children;
+  // The plant starts last: it waits for every peer to be ready anyway.
+  std::vector<std::string> order;
+  for (const auto& c : o.components)
+    if (c != "plant") order.push_back(c);
+  order.push_back("plant");
+  for (const auto& name : order) {
+    const fs::path exe = bin_dir() / ("drivebench-" + name);
+    if (!fs::exists(exe)) throw CommandFailure(1, "component binary not found: " + exe.string());
+    std::vector<std::string> argv{exe.string(), "--config", s.file};
+    if (!o.mode.empty()) argv.insert(argv.end(), {"--mode", o.mode});
+    if (name == "logger") argv.insert(argv.end(), {"--out", fs::absolute(out).string()});
+    Child c{name, -1, 0, false, (logdir / (name + ".log")).string()};
+    c.pid = spawn(argv, c.log, env);
+    children.push_back(c);
+  }
+  std::printf("run: %s, %zu components, logs in %s\n", s.name.c_str(), children.size(), logdir.c_str());
+  std::fflush(stdout);
+
+  // Wall-time budget: generous for lockstep on a loaded 2-core machine.
+  const double budget = o.timeout > 0 ? o.timeout : 60.0 + s.duration * (s.mode == config::TimingMode::Realtime ? 2.0 : 30.0);
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  auto find = [&](const std::string& n) -> Child& {
+    for (auto& c : children)
+      if (c.name == n) return c;
+    throw std::logic_error(n);
+  };
+  // Wait for the plant (it ends the scenario); a component failing earlier aborts the run.
+  bool aborted = false;
+  while (!find("plant").exited && elapsed() < budget) {
+    reap(children, false);
+    for (auto& c : children)
+      if (c.exited && failed(c) && c.name != "plant") aborted = true;
+    if (aborted) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  // Give the others time to finish on their own (the logger drains), then stop them.
+  const double grace_end = elapsed() + 20.0;
+  for (;;) {
+    reap(children, false);
+    bool all = true;
+    for (auto& c : children) all = all && c.exited;
+    if (all || elapsed() > grace_end || aborted) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  for (int sig : {SIGTERM, SIGKILL}) {
+    bool any = false;
+    for (auto& c : children)
+      if (!c.exited) {
+        kill(c.pid, sig);
+        any = true;
+      }
+    if (!any) break;
+    for (int i = 0; i < 250; ++i) {
+      reap(children, false);
+      bool all = true;
+      for (auto& c : children) all = all && c.exited;
+      if (all) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  bool ok = true;
+  for (auto& c : children) {
+    if (failed(c)) {
+      ok = false;
+      std::fprintf(stderr, "run: component %s failed (%s); last lines of %s:\n%s", c.name.c_str(), describe(c).c_str(), c.log.c_str(),
+                   tail(c.log, 8).c_str());
+    }
+  }
+  if (!ok) throw CommandFailure(1, aborted ? "run aborted: a component failed" : "run failed: see the component logs above");
+
+  auto summary = summarize_run(out, s);
+  summary.late_commands = parse_late(find("plant").log);
+  print_summary(summary, s, "run");
+  std::printf("  recorded: %s\n", out.c_str());
+  if (!summary.passed) throw CommandFailure(6, "scenario criteria failed");
+}
+
+const bool registered = register_command(
+    {"run", "start the component processes of a scenario over DDS and record the run", [](CLI::App& app) {
+       auto o = std::make_shared<RunOptions>();
+       app.add_option("--scenario", o->scenario, "scenario YAML file")->required();
+       app.add_option("--mode", o->mode, "timing mode override")->check(CLI::IsMember({"lockstep", "realtime"}));
+       app.add_option("--out", o->out, "output HDF5 file (default runs/<timestamp>/run.h5)");
+       app.add_option("--domain", o->domain, "DDS domain override (isolates concurrent benches)");
+       app.add_option("--timeout", o->timeout, "wall-clock limit in s (default from the scenario)");
+       app.add_option("--components", o->components, "components to start (default: all five)")->delimiter(',');
+       app.callback([o] { run(*o); });
+     }});
+
+}  // namespace
+}  // namespace drivebench::cli

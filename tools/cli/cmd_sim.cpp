@@ -1,0 +1,116 @@
+// drivebench sim: the scenario with the same core classes in one process, no
+// DDS. The step order and the samples each algorithm sees are exactly those
+// of the lockstep processes (see components/*/main.cpp), so the recorded
+// values are identical, step by step.
+#include <chrono>
+#include <cstdio>
+
+#include "command.hpp"
+#include "drivebench/dds/participant.hpp"
+#include "drivebench/dds/recording.hpp"
+#include "run_paths.hpp"
+#include "run_summary.hpp"
+
+namespace drivebench::cli {
+namespace {
+
+struct SimOptions {
+  std::string scenario;
+  std::string out;
+  bool no_record = false;
+};
+
+using dds::LoopTopic;
+
+void run_sim(const SimOptions& o) {
+  config::ScenarioConfig s;
+  try {
+    s = config::load_scenario(o.scenario);
+  } catch (const config::ConfigError& e) {
+    throw CommandFailure(2, std::string("configuration error: ") + e.what());
+  }
+  if (!s.pending.empty()) throw CommandFailure(7, "scenario '" + s.name + "' is pending: " + s.pending);
+  config::set_mode(s, config::TimingMode::Lockstep);
+  const std::string out = o.out.empty() ? default_run_file() : o.out;
+  make_parent_dir(out);
+
+  core::Plant plant(s.plant);
+  auto estimator = core::make_speed_estimator(s.estimator, s.controller_motor);
+  auto controller = core::make_drive_controller(s.controller, s.controller_motor);
+  core::ScenarioPlayer player(s.player);
+  const double dt = s.control_period;
+  const bool use_estimate = s.feedback == config::Feedback::Estimator;
+  const bool estimator_needs_reference = s.estimator.direction == core::EstimatorConfig::Direction::FromReference;
+
+  record::H5Writer file = dds::create_run_file(out, s, "drivebench sim", /*swmr=*/false);
+  file.start();
+  std::vector<record::Cell> cells;
+  auto rec = [&](LoopTopic t, const auto& m) {
+    dds::record_cells(m, cells);
+    file.append(static_cast<int>(t), cells);
+  };
+
+  core::EstimatorOutput estimate_prev;   // estimate of step k-1 as the controller receives it
+  double reference_prev = 0.0;           // reference of step k-1
+  const std::uint64_t steps = s.steps();
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const auto h = dds::make_header(k, k, t);
+    auto m = dds::to_msg(plant.measure(), h);
+    auto tr = dds::to_msg(plant.truth(), h);
+    m.header().publish_time_ns(dds::monotonic_ns());
+    tr.header().publish_time_ns(m.header().publish_time_ns());
+    const auto meas = dds::from_msg(m);
+
+    // Estimator process.
+    const double est_ref = (estimator_needs_reference && k > 0) ? reference_prev : 0.0;
+    auto e = dds::to_msg(estimator->step(dds::estimator_input(meas, est_ref), dt), h);
+    // Load generator process.
+    const auto scen = player.step({m.header().sim_time(), m.encoder_speed()}, dt);
+    auto ref = dds::reference_to_msg(scen.speed_reference, h);
+    auto load = dds::load_to_msg(scen.load_torque, h);
+    // Controller process: measurement k, estimate and reference of step k-1.
+    const double feedback = use_estimate ? estimate_prev.omega_m : meas.encoder_speed;
+    const auto in = dds::controller_input(meas, reference_prev, feedback);
+    auto cmd = dds::to_msg(controller->step(in, dt), in, h);
+    // Plant process.
+    core::PlantInput pin;
+    pin.inverter = dds::from_msg(cmd);
+    pin.load_torque = load.torque();
+    plant.step(pin, dt);
+
+    const std::int64_t now = dds::monotonic_ns();
+    for (auto* hdr : {&e.header(), &ref.header(), &load.header(), &cmd.header()}) hdr->publish_time_ns(now);
+    if (!o.no_record) {
+      rec(LoopTopic::Measurements, m);
+      rec(LoopTopic::PlantTruth, tr);
+      rec(LoopTopic::Estimate, e);
+      rec(LoopTopic::InverterCommand, cmd);
+      rec(LoopTopic::LoadCommand, load);
+      rec(LoopTopic::Reference, ref);
+    }
+    estimate_prev = dds::from_msg(e);
+    reference_prev = ref.speed();
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  file.close();
+  std::printf("sim: %llu steps in %.3f s wall (%.0f steps/s, %.1fx real time) -> %s\n", static_cast<unsigned long long>(steps), wall,
+              static_cast<double>(steps) / wall, static_cast<double>(steps) * dt / wall, out.c_str());
+  if (o.no_record) return;
+  const auto summary = summarize_run(out, s);
+  print_summary(summary, s, "sim");
+  if (!summary.passed) throw CommandFailure(6, "scenario criteria failed");
+}
+
+const bool registered = register_command(
+    {"sim", "run a scenario in one process with the same core classes, no DDS", [](CLI::App& app) {
+       auto o = std::make_shared<SimOptions>();
+       app.add_option("--scenario", o->scenario, "scenario YAML file")->required();
+       app.add_option("--out", o->out, "output HDF5 file (default runs/<timestamp>/run.h5)");
+       app.add_flag("--no-record", o->no_record, "do not write a file (speed measurement)");
+       app.callback([o] { run_sim(*o); });
+     }});
+
+}  // namespace
+}  // namespace drivebench::cli

@@ -1,0 +1,117 @@
+#include "run_summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "drivebench/core/types.hpp"
+#include "drivebench/record/h5_reader.hpp"
+
+namespace drivebench::cli {
+
+RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& s) {
+  record::H5Reader r(path);
+  const std::string d = s.drive + "/";
+  const auto t = r.read_f64(d + "plant_truth", "sim_time");
+  const auto w = r.read_f64(d + "plant_truth", "omega_m");
+  const auto ia = r.read_f64(d + "plant_truth", "i_s_alpha");
+  const auto ib = r.read_f64(d + "plant_truth", "i_s_beta");
+  const auto stamps = r.read_i64(d + "measurements", "publish_time_ns");
+  const auto ref = r.read_f64(d + "reference", "speed");
+  std::vector<double> est;
+  if (r.rows(d + "estimate") > 0) est = r.read_f64(d + "estimate", "omega_m");
+
+  RunSummary out;
+  out.steps = t.size();
+  out.simulated_seconds = static_cast<double>(t.size()) * s.control_period;
+  if (stamps.size() > 1) {
+    out.wall_seconds = static_cast<double>(stamps.back() - stamps.front()) * 1e-9;
+    if (out.wall_seconds > 0) out.steps_per_second = static_cast<double>(stamps.size() - 1) / out.wall_seconds;
+  }
+  for (std::size_t k = 0; k < ia.size() && k < ib.size(); ++k)
+    out.max_current = std::max(out.max_current, std::hypot(ia[k], ib[k]));
+
+  // Steady-state windows: from `settle_time` after each reference change to the next change.
+  // The reference of step k is applied by the controller at step k+1.
+  const std::size_t n = std::min({t.size(), w.size(), ref.size()});
+  std::size_t start = 0;
+  auto close_window = [&](std::size_t a, std::size_t b) {
+    const double t0 = t[a] + s.criteria.settle_time;
+    SegmentResult seg;
+    double sum = 0.0, sum_est = 0.0;
+    std::size_t cnt = 0;
+    for (std::size_t k = a; k < b; ++k) {
+      if (t[k] < t0 || k == 0) continue;
+      const double rk = ref[k - 1];
+      if (std::abs(rk) < 1e-9) continue;
+      const double e = 100.0 * std::abs(rk - w[k]) / std::abs(rk);
+      seg.max_error_percent = std::max(seg.max_error_percent, e);
+      sum += e;
+      if (k < est.size()) sum_est += 100.0 * std::abs(est[k] - w[k]) / std::abs(rk);
+      ++cnt;
+    }
+    if (cnt == 0) return;
+    seg.t_start = t0;
+    seg.t_end = t[b - 1];
+    seg.reference_rpm = core::rad_s_to_rpm(ref[b - 2]);
+    seg.mean_error_percent = sum / static_cast<double>(cnt);
+    if (!est.empty()) seg.estimator_error_percent = sum_est / static_cast<double>(cnt);
+    out.segments.push_back(seg);
+  };
+  for (std::size_t k = 1; k < n; ++k) {
+    if (std::abs(ref[k] - ref[k - 1]) > 1e-9 * std::max(1.0, std::abs(ref[k]))) {
+      // A ramp changes every step: only a hold of at least the settle time makes a window.
+      if (t[k] - t[start] > s.criteria.settle_time) close_window(start + 1, k + 1);
+      start = k;
+    }
+  }
+  if (n > 1 && t[n - 1] - t[start] > s.criteria.settle_time) close_window(start + 1, n);
+
+  char buf[256];
+  for (const auto& seg : out.segments) {
+    if (seg.max_error_percent > s.criteria.speed_tracking_percent) {
+      std::snprintf(buf, sizeof buf, "speed error %.2f %% > %.2f %% at %.0f rpm (%.2f..%.2f s)", seg.max_error_percent,
+                    s.criteria.speed_tracking_percent, seg.reference_rpm, seg.t_start, seg.t_end);
+      out.failures.push_back(buf);
+    }
+    if (s.criteria.estimator_error_percent > 0 && seg.estimator_error_percent > s.criteria.estimator_error_percent) {
+      std::snprintf(buf, sizeof buf, "estimator error %.2f %% > %.2f %% at %.0f rpm", seg.estimator_error_percent,
+                    s.criteria.estimator_error_percent, seg.reference_rpm);
+      out.failures.push_back(buf);
+    }
+  }
+  if (out.segments.empty()) out.failures.push_back("no steady-state window to judge (duration too short for settle_time?)");
+  if (s.criteria.max_current > 0 && out.max_current > s.criteria.max_current) {
+    std::snprintf(buf, sizeof buf, "peak current %.2f A > %.2f A", out.max_current, s.criteria.max_current);
+    out.failures.push_back(buf);
+  }
+  if (s.mode == config::TimingMode::Lockstep && out.steps != s.steps()) {
+    std::snprintf(buf, sizeof buf, "recorded %llu steps, scenario has %llu", static_cast<unsigned long long>(out.steps),
+                  static_cast<unsigned long long>(s.steps()));
+    out.failures.push_back(buf);
+  }
+  out.passed = out.failures.empty();
+  return out;
+}
+
+void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const std::string& title) {
+  std::printf("\n%s: %s (%s)\n", title.c_str(), s.name.c_str(), s.mode == config::TimingMode::Lockstep ? "lockstep" : "real time");
+  std::printf("  %-22s %10s %14s %14s %16s\n", "window [s]", "ref [rpm]", "max err [%]", "mean err [%]", "estimator [%]");
+  for (const auto& seg : r.segments) {
+    char win[32];
+    std::snprintf(win, sizeof win, "%.2f-%.2f", seg.t_start, seg.t_end);
+    char est[32];
+    if (seg.estimator_error_percent >= 0) std::snprintf(est, sizeof est, "%.3f", seg.estimator_error_percent);
+    else std::snprintf(est, sizeof est, "-");
+    std::printf("  %-22s %10.0f %14.3f %14.3f %16s\n", win, seg.reference_rpm, seg.max_error_percent, seg.mean_error_percent, est);
+  }
+  std::printf("  steps %llu, simulated %.3f s, wall %.3f s, %.0f steps/s (%.2fx real time), peak current %.2f A\n",
+              static_cast<unsigned long long>(r.steps), r.simulated_seconds, r.wall_seconds, r.steps_per_second,
+              r.wall_seconds > 0 ? r.simulated_seconds / r.wall_seconds : 0.0, r.max_current);
+  if (s.mode == config::TimingMode::Realtime) std::printf("  late commands: %llu\n", static_cast<unsigned long long>(r.late_commands));
+  std::printf("  criteria (speed band %.2f %% after %.2f s): %s\n", s.criteria.speed_tracking_percent, s.criteria.settle_time,
+              r.passed ? "PASS" : "FAIL");
+  for (const auto& f : r.failures) std::printf("    - %s\n", f.c_str());
+}
+
+}  // namespace drivebench::cli
