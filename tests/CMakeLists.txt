@@ -19,3 +19,7 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/record/CMakeLists.txt AND NOT DRIVEBENCH_CORE_ONLY)
   add_subdirectory(record)
 endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/config/CMakeLists.txt AND NOT DRIVEBENCH_CORE_ONLY)
+  add_subdirectory(config)
+endif()
