@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <thread>
 
 #include "drivebench/record/async_recorder.hpp"
 #include "drivebench/record/h5_writer.hpp"
@@ -46,18 +47,23 @@ void BM_H5WriterAppend40Fields(benchmark::State& state) {
 }
 BENCHMARK(BM_H5WriterAppend40Fields)->Arg(0)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
 
-// Cost of AsyncRecorder::push on the producer side (queue large enough: no drops).
+// Producer-side cost of AsyncRecorder::push for rows that are accepted: each iteration pushes a
+// batch that fits the queue, then (timer paused) waits for the writer thread to drain it.
 void BM_AsyncRecorderPush40Fields(benchmark::State& state) {
   const std::string path = bench_path();
   H5Writer w(path, {}, {.deflate_level = 1, .overwrite = true});
   const int t = w.add_table(wide_table());
-  AsyncRecorder rec(std::move(w), 1 << 16);
+  constexpr int kBatch = 4096;
+  AsyncRecorder rec(std::move(w), kBatch);
   std::vector<Cell> row(40);
   for (auto& c : row) c.f64 = 1.0;
   std::uint64_t pushed = 0, ok = 0;
   for (auto _ : state) {
-    ok += rec.push(t, row) ? 1 : 0;
-    ++pushed;
+    for (int i = 0; i < kBatch; ++i) ok += rec.push(t, row) ? 1 : 0;
+    pushed += kBatch;
+    state.PauseTiming();
+    while (rec.stats().written[0] < ok) std::this_thread::yield();
+    state.ResumeTiming();
   }
   rec.stop();
   state.SetItemsProcessed(static_cast<int64_t>(pushed));

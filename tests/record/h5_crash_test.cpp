@@ -8,6 +8,10 @@
 
 #include <cstdio>
 
+#include <chrono>
+#include <thread>
+
+#include "drivebench/record/async_recorder.hpp"
 #include "drivebench/record/h5_reader.hpp"
 #include "drivebench/record/h5_writer.hpp"
 #include "record_test_util.hpp"
@@ -147,6 +151,51 @@ TEST(H5Crash, ReaderFollowsALiveSwmrWriter) {
   expect_killed(pid);
   close(to_child[1]);
   close(to_parent[0]);
+}
+
+// The AsyncRecorder flushes by itself: a live reader eventually sees every pushed row without
+// any flush() call, and those rows survive the SIGKILL that follows.
+TEST(H5Crash, AsyncRecorderPeriodicFlushSurvivesSigkill) {
+  test::ScratchDir dir;
+  const std::string path = dir.file("async_killed.h5");
+  constexpr std::size_t kRows = 333;  // < one chunk: only the periodic flush can write them
+  int to_parent[2];
+  ASSERT_EQ(pipe(to_parent), 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    close(to_parent[0]);
+    try {
+      H5Writer w(path, {{"config", "x: 1\n"}}, {.chunk_rows = 1000, .swmr = true});
+      const int t = add_tables(w);
+      AsyncRecorder rec(std::move(w), 1024, std::chrono::milliseconds(10));
+      for (std::size_t r = 0; r < kRows; ++r) {
+        const Cell row[] = {u64(r), f64(volts(r))};
+        if (!rec.push(t, row)) _exit(6);
+      }
+      if (write(to_parent[1], "p", 1) != 1) _exit(5);
+      for (;;) pause();  // killed by the parent
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "child failed: %s\n", e.what());
+      _exit(3);
+    }
+  }
+  close(to_parent[1]);
+  char c = 0;
+  ASSERT_EQ(read(to_parent[0], &c, 1), 1);
+  close(to_parent[0]);
+  {
+    H5Reader r(path);
+    // Liveness, not timing: wait (up to a generous 20 s) for the recorder's own flush.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (r.rows("drive0/measurements") < kRows && std::chrono::steady_clock::now() < give_up)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_EQ(r.rows("drive0/measurements"), kRows);
+  }
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  expect_killed(pid);
+  H5Reader after(path);
+  expect_prefix(after, kRows);
 }
 
 }  // namespace

@@ -157,5 +157,26 @@ TEST(H5RoundTrip, ConstructorErrorNamesThePath) {
   }
 }
 
+// The config attribute holds the whole YAML text: far above HDF5's 64 KiB compact-attribute
+// limit, and UTF-8 (units like Ω, °C).
+TEST(H5RoundTrip, LargeUtf8ConfigAndUnits) {
+  test::ScratchDir dir;
+  const std::string path = dir.file("big.h5");
+  std::string config;
+  for (int i = 0; config.size() < 300000; ++i) config += "param_" + std::to_string(i) + ": 1.5  # Ω, °C\n";
+  {
+    H5Writer w(path, {{"config", config}}, {});
+    w.add_table({"plant/truth", {{"temp", FieldType::Float64, "°C", "winding temperature θ"}}, {{"note", "µs"}}});
+    w.start();
+  }
+  H5Reader r(path);
+  EXPECT_EQ(r.file_attribute("config"), config);
+  EXPECT_EQ(r.fields("plant/truth").at(0).unit, "°C");
+  EXPECT_EQ(r.fields("plant/truth").at(0).description, "winding temperature θ");
+  EXPECT_EQ(r.table_attributes("plant/truth").at("note"), "µs");
+  EXPECT_EQ(r.rows("plant/truth"), 0u);
+  EXPECT_TRUE(r.read_f64("plant/truth", "temp").empty());
+}
+
 }  // namespace
 }  // namespace drivebench::record

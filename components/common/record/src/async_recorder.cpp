@@ -65,18 +65,18 @@ struct AsyncRecorder::Impl {
       if (seq != dequeue_pos + 1) return taken;  // empty (or producer still copying)
       const auto t = static_cast<std::size_t>(slot.table);
       const Cell* row = &cells[(dequeue_pos % capacity) * width];
-      if (failed.load(std::memory_order_acquire)) {
-        dropped[t].fetch_add(1, std::memory_order_relaxed);
-      } else {
+      bool ok = false;
+      if (!failed.load(std::memory_order_acquire)) {
         try {
           writer.append(slot.table, std::span<const Cell>(row, table_width[t]));
-          written[t].fetch_add(1, std::memory_order_relaxed);
+          ok = true;
         } catch (const std::exception& e) {
           set_error(e.what());
-          dropped[t].fetch_add(1, std::memory_order_relaxed);
         }
       }
+      // Free the slot before counting, so written + dropped == accepted implies an empty queue.
       slot.seq.store(dequeue_pos + capacity, std::memory_order_release);
+      (ok ? written : dropped)[t].fetch_add(1, std::memory_order_relaxed);
       ++dequeue_pos;
       ++taken;
     }

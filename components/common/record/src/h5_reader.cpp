@@ -184,16 +184,49 @@ struct H5Reader::Impl {
     return {tables.begin(), tables.end()};
   }
 
+  /// Opens the table's group; a group without field datasets is no table. Walks only the
+  /// path (reads call this per column), the whole file only to list tables in the error.
   Handle open_table(const std::string& table) const {
-    const auto tables = table_list();
-    bool known = false;
-    for (const auto& t : tables) known = known || t == table;
-    if (!known)
-      throw RecordError(context() + ": unknown table '" + table + "' (tables: " + join(tables) +
-                        ")");
-    return Handle(check_id(H5Gopen2(file.get(), table.c_str(), H5P_DEFAULT),
-                           context() + ": cannot open table '" + table + "'"),
-                  H5Gclose);
+    Handle group;
+    if (!table.empty() && table.front() != '/') {
+      std::string prefix;
+      bool exists = true;
+      for (std::size_t pos = 0; exists && pos != std::string::npos;) {
+        const auto slash = table.find('/', pos);
+        prefix = table.substr(0, slash);
+        exists = H5Lexists(file.get(), prefix.c_str(), H5P_DEFAULT) > 0;
+        pos = slash == std::string::npos ? slash : slash + 1;
+      }
+      if (exists) {
+        Handle obj(H5Oopen(file.get(), table.c_str(), H5P_DEFAULT), H5Oclose);
+        if (obj && H5Iget_type(obj.get()) == H5I_GROUP && has_fields(obj.get()))
+          group = std::move(obj);
+      }
+      H5Eclear2(H5E_DEFAULT);
+    }
+    if (!group)
+      throw RecordError(context() + ": unknown table '" + table + "' (tables: " +
+                        join(table_list()) + ")");
+    return group;
+  }
+
+  static bool has_fields(hid_t group) {
+    bool found = false;
+    hsize_t idx = 0;
+    H5Literate(
+        group, H5_INDEX_NAME, H5_ITER_INC, &idx,
+        [](hid_t g, const char* name, const H5L_info_t* info, void* data) -> herr_t {
+          if (info->type != H5L_TYPE_HARD) return 0;
+          Handle obj(H5Oopen(g, name, H5P_DEFAULT), H5Oclose);
+          FieldType ft;
+          if (obj && H5Iget_type(obj.get()) == H5I_DATASET && field_type_of(obj.get(), ft)) {
+            *static_cast<bool*>(data) = true;
+            return 1;  // stop
+          }
+          return 0;
+        },
+        &found);
+    return found;
   }
 
   struct Field {
