@@ -15,7 +15,22 @@ core::ControllerConfig parse_controller(const Node& n, Feedback& feedback) {
     c.vf.boost_voltage = vf->number("boost_voltage", c.vf.boost_voltage, Range::non_negative());
     c.vf.max_voltage = vf->number("max_voltage", c.vf.max_voltage, Range::non_negative());
     c.vf.space_vector = vf->boolean("space_vector", c.vf.space_vector);
+    c.vf.adaptive_slip_limit = vf->boolean("adaptive_slip_limit", c.vf.adaptive_slip_limit);
+    c.vf.current_limit = vf->number("current_limit", c.vf.current_limit, Range::non_negative());
     vf->finish();
+  }
+  if (auto dtc = n.optional_child("dtc")) {
+    auto& d = c.dtc;
+    d.speed_kp = dtc->number("speed_kp", d.speed_kp, Range::non_negative());
+    d.speed_ki = dtc->number("speed_ki", d.speed_ki, Range::non_negative());
+    d.flux_reference = dtc->number("flux_reference", d.flux_reference, Range::non_negative());
+    d.flux_band = dtc->number("flux_band", d.flux_band, Range::positive());
+    d.torque_band = dtc->number("torque_band", d.torque_band, Range::positive());
+    d.max_torque = dtc->number("max_torque", d.max_torque, Range::non_negative());
+    d.magnetisation_time = dtc->number("magnetisation_time", d.magnetisation_time, Range::non_negative());
+    d.offset_bandwidth = dtc->number("offset_bandwidth", d.offset_bandwidth, Range::non_negative());
+    d.measured_voltage = dtc->boolean("measured_voltage", d.measured_voltage);
+    dtc->finish();
   }
   return c;  // the caller finishes `n` (it also holds `motor`)
 }

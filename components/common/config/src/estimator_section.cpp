@@ -29,6 +29,12 @@ core::EstimatorConfig parse_estimator(const Node& n) {
   c.min_amplitude = n.number("min_amplitude", c.min_amplitude, Range::non_negative());
   const auto dir = n.choice("direction", "signals", {"signals", "reference"});
   c.direction = dir == "signals" ? core::EstimatorConfig::Direction::FromSignals : core::EstimatorConfig::Direction::FromReference;
+  // MESOGI-FLL / MRAS extras (flux, torque, slip, adaptation, direction detector).
+  c.flux_k = n.number("flux_k", c.flux_k, Range::positive());
+  c.torque_filter_tau = n.number("torque_filter_tau", c.torque_filter_tau, Range::non_negative());
+  c.mras_kp = n.number("mras_kp", c.mras_kp, Range::non_negative());
+  c.mras_ki = n.number("mras_ki", c.mras_ki, Range::non_negative());
+  c.direction_tau = n.number("direction_tau", c.direction_tau, Range::positive());
   n.finish();
   return c;
 }

@@ -109,27 +109,29 @@ ScenarioConfig load_scenario(const std::string& path) {
     throw ConfigError(std::string(e.what()) + " (motor file named by " + path + ": motor)");
   }
   const auto plant_node = root.optional_child("plant");
-  s.plant = plant_node ? parse_plant(*plant_node, motor) : core::PlantConfig{motor};
+  if (plant_node) {
+    s.plant = parse_plant(*plant_node, motor);
+  } else {
+    s.plant.motor = motor;
+  }
 
   s.estimator = root.optional_child("estimator") ? parse_estimator(root.child("estimator")) : core::EstimatorConfig{};
 
   s.controller_motor = motor;
   if (auto c = root.optional_child("controller")) {
     s.controller = parse_controller(*c, s.feedback);
-    if (c->has("motor")) s.controller_motor = load_motor(resolve_path(base, c->required_string("motor")));
+    if (c->has("motor")) {
+      const std::string file = resolve_path(base, c->required_string("motor"));
+      try {
+        s.controller_motor = load_motor(file);
+      } catch (const ConfigError& e) {
+        throw ConfigError(std::string(e.what()) + " (motor file named by " + path + ": controller.motor)");
+      }
+    }
     c->finish();
   }
 
-  if (auto ref = root.optional_child("reference")) {
-    s.player.speed_reference = parse_profile(ref->child("speed_rpm"), core::kTwoPi / 60.0);
-    ref->finish();
-  } else {
-    root.fail("reference", "missing required section (reference.speed_rpm)");
-  }
-  if (auto load = root.optional_child("load")) {
-    s.player.load_torque = parse_profile(load->child("torque"), 1.0);
-    load->finish();
-  }
+  parse_player(root, base, s);  // reference: and load: (after plant: it checks the load model)
   if (auto rt = root.optional_child("realtime")) {
     s.realtime.late_limit = rt->integer("late_limit", s.realtime.late_limit, 1, 1000000);
     s.realtime.start_delay = rt->number("start_delay", s.realtime.start_delay, Range::non_negative());

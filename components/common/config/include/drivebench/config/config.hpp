@@ -2,14 +2,17 @@
 // The one place that loads and validates drivebench YAML: motors, scenarios
 // (plant, estimator, controller, load, reference, QoS, criteria).
 #include <string>
+#include <vector>
 
 #include "drivebench/config/node.hpp"
+#include "drivebench/core/csv_table.hpp"
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/motor_identification.hpp"
 #include "drivebench/core/motor_parameters.hpp"
 #include "drivebench/core/plant.hpp"
 #include "drivebench/core/scenario_player.hpp"
 #include "drivebench/core/speed_estimator.hpp"
+#include "drivebench/core/vehicle.hpp"
 
 namespace drivebench::config {
 
@@ -64,6 +67,8 @@ struct ScenarioConfig {
   QosSelection qos;
   Criteria criteria;
   std::string pending;       ///< non-empty: the scenario needs something not built yet (reason)
+  std::string vehicle_file;  ///< vehicle YAML used by the player (absolute; empty: none)
+  std::vector<std::string> data_files;  ///< every CSV / vehicle file the scenario read (absolute), for provenance
 
   std::uint64_t steps() const;  ///< number of control steps in `duration`
 };
@@ -79,6 +84,32 @@ core::PlantConfig parse_plant(const Node& n, const core::MotorParameters& motor)
 core::EstimatorConfig parse_estimator(const Node& n);
 core::ControllerConfig parse_controller(const Node& n, Feedback& feedback);
 core::ProfileSpec parse_profile(const Node& n, double unit_scale);
+
+/// A CSV file read for a scenario key, with the text line of each data row.
+struct CsvFile {
+  std::string path;                   ///< absolute
+  core::CsvTable table;
+  std::vector<std::size_t> row_lines; ///< 1-based line in the file of table.rows[i]
+};
+/// Reads the CSV file named by `n`'s `key` (relative to `base`), parses it with
+/// core::parse_csv_table requiring `columns`; `ordered_column` (if not empty)
+/// must be strictly increasing. Every problem is a ConfigError naming the
+/// scenario file and key and, where there is one, the CSV file and line:
+/// "SCENARIO: load.torque.csv: /abs/loads.csv:7: non-numeric cell ...".
+CsvFile load_csv(const Node& n, const std::string& key, const std::string& base, const std::vector<std::string>& columns,
+                 const std::string& ordered_column);
+/// parse_profile plus `type: table` (csv, time_column = time_s, value_column,
+/// interpolation ramps | steps, scale, rate_limit); CSV paths go to `files`.
+core::ProfileSpec parse_signal(const Node& n, double unit_scale, const std::string& base, std::vector<std::string>* files);
+/// Road grade {axis: distance | time, kind (or type): constant | steps | ramps | table, ...}, percent.
+core::RoadGrade parse_grade(const Node& n, const std::string& base);
+/// A vehicle file (config/vehicles/*.yaml): `vehicle:` with VehicleParameters,
+/// grade and the inertia-emulation options.
+core::VehicleLoadConfig load_vehicle(const std::string& path);
+core::VehicleLoadConfig parse_vehicle(const Node& n, const std::string& base);
+/// The scenario's `reference:` and `load:` sections into s.player (also sets
+/// s.vehicle_file and s.data_files). Needs s.plant parsed (load model, motor).
+void parse_player(const Node& root, const std::string& base, ScenarioConfig& s);
 
 /// Hand-measured identification tests (thesis section 2.3), e.g.
 /// config/identification/thesis-measurements.yaml.

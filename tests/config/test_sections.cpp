@@ -1,0 +1,162 @@
+// plant:, estimator:, controller: sections: every core field is reachable from
+// YAML, defaults stay the core's when keys are absent, and bad values are
+// ConfigErrors naming the file and the key path.
+#include <gtest/gtest.h>
+
+#include "scenario_fixture.hpp"
+
+using namespace drivebench;
+using cfgtest::ScenarioFiles;
+
+namespace {
+
+class Sections : public ScenarioFiles {};
+
+void expect_error(const std::string& msg, const std::string& key, const std::string& file = "scenario.yaml") {
+  EXPECT_NE(msg.find(file + ": "), std::string::npos) << "no file '" << file << "' in: " << msg;
+  EXPECT_NE(msg.find(key), std::string::npos) << "no key '" << key << "' in: " << msg;
+}
+
+}  // namespace
+
+TEST_F(Sections, DefaultsUnchangedWhenKeysAbsent) {
+  const auto s = load("");
+  const core::PlantConfig plant{};
+  const core::EstimatorConfig est{};
+  const core::ControllerConfig ctl{};
+  EXPECT_EQ(s.plant.protection.command_timeout_steps, plant.protection.command_timeout_steps);
+  EXPECT_EQ(s.plant.mechanics.reflected_inertia, plant.mechanics.reflected_inertia);
+  EXPECT_EQ(s.plant.mechanics.imposed_speed, plant.mechanics.imposed_speed);
+  EXPECT_EQ(s.plant.sensors.seed, plant.sensors.seed);
+  EXPECT_EQ(s.plant.sensors.current[1].gain_error, 0.0);
+  EXPECT_EQ(s.plant.sensors.voltage[2].adc_bits, 0);
+  EXPECT_EQ(s.estimator.flux_k, est.flux_k);
+  EXPECT_EQ(s.estimator.mras_ki, est.mras_ki);
+  EXPECT_EQ(s.estimator.direction_tau, est.direction_tau);
+  EXPECT_EQ(s.controller.vf.adaptive_slip_limit, ctl.vf.adaptive_slip_limit);
+  EXPECT_EQ(s.controller.vf.current_limit, ctl.vf.current_limit);
+  EXPECT_EQ(s.controller.dtc.speed_kp, ctl.dtc.speed_kp);
+  EXPECT_EQ(s.controller.dtc.offset_bandwidth, ctl.dtc.offset_bandwidth);
+  EXPECT_EQ(s.controller.dtc.measured_voltage, ctl.dtc.measured_voltage);
+  EXPECT_EQ(s.player.speed_source, core::ScenarioPlayerConfig::SpeedSource::Profile);
+  EXPECT_EQ(s.player.load_source, core::ScenarioPlayerConfig::LoadSource::Profile);
+  EXPECT_TRUE(s.vehicle_file.empty());
+}
+
+TEST_F(Sections, PlantProtectionMechanicsAndSensorsParse) {
+  const auto s = load(R"(
+plant:
+  protection: {command_timeout_steps: 0}
+  mechanics: {reflected_inertia: 0.5, imposed_speed: true}
+  sensors:
+    current: {gain_error: 0.01, offset: [0.05, -0.02, 0.0], noise_rms: 0.003, adc_bits: 12, adc_range: 10, filter_cutoff_hz: 2000}
+    voltage: {gain_error: [-0.01, 0, 0.02], adc_bits: [12, 14, 16], adc_range: 600}
+    dc_voltage: {offset: 2.5, noise_rms: 0.1}
+    harmonic_5: 0.2
+    harmonic_7: 0.15
+    harmonic_11: 0.1
+    seed: 42
+)");
+  const auto& p = s.plant;
+  EXPECT_EQ(p.protection.command_timeout_steps, 0);
+  EXPECT_DOUBLE_EQ(p.mechanics.reflected_inertia, 0.5);
+  EXPECT_TRUE(p.mechanics.imposed_speed);
+  for (int k = 0; k < 3; ++k) {  // scalar applies to every phase
+    EXPECT_DOUBLE_EQ(p.sensors.current[k].gain_error, 0.01);
+    EXPECT_DOUBLE_EQ(p.sensors.current[k].noise_rms, 0.003);
+    EXPECT_EQ(p.sensors.current[k].adc_bits, 12);
+    EXPECT_DOUBLE_EQ(p.sensors.current[k].filter_cutoff, 2000.0);
+    EXPECT_DOUBLE_EQ(p.sensors.voltage[k].adc_range, 600.0);
+  }
+  EXPECT_DOUBLE_EQ(p.sensors.current[0].offset, 0.05);  // lists are per phase a, b, c
+  EXPECT_DOUBLE_EQ(p.sensors.current[1].offset, -0.02);
+  EXPECT_DOUBLE_EQ(p.sensors.voltage[0].gain_error, -0.01);
+  EXPECT_DOUBLE_EQ(p.sensors.voltage[2].gain_error, 0.02);
+  EXPECT_EQ(p.sensors.voltage[1].adc_bits, 14);
+  EXPECT_EQ(p.sensors.voltage[2].adc_bits, 16);
+  EXPECT_DOUBLE_EQ(p.sensors.dc_voltage.offset, 2.5);
+  EXPECT_DOUBLE_EQ(p.sensors.dc_voltage.noise_rms, 0.1);
+  EXPECT_DOUBLE_EQ(p.sensors.harmonic_5, 0.2);
+  EXPECT_DOUBLE_EQ(p.sensors.harmonic_7, 0.15);
+  EXPECT_DOUBLE_EQ(p.sensors.harmonic_11, 0.1);
+  EXPECT_EQ(p.sensors.seed, 42u);
+  EXPECT_NO_THROW(core::Plant plant(p));  // the core accepts what the loader produced
+}
+
+TEST_F(Sections, SensorErrorsNameTheKey) {
+  expect_error(error_of("plant:\n  sensors:\n    current: {offset: [0.1, 0.2]}\n"), "plant.sensors.current.offset");
+  expect_error(error_of("plant:\n  sensors:\n    current: {gain_error: [0, -1.5, 0]}\n"), "plant.sensors.current.gain_error[1]");
+  expect_error(error_of("plant:\n  sensors:\n    voltage: {noise_rms: -0.1}\n"), "plant.sensors.voltage.noise_rms");
+  expect_error(error_of("plant:\n  sensors:\n    current: {adc_bits: 40, adc_range: 10}\n"), "plant.sensors.current.adc_bits");
+  // Cross-field rule checked by the core's validate(): bits without a range.
+  expect_error(error_of("plant:\n  sensors:\n    current: {adc_bits: 12}\n"), "adc_range");
+  expect_error(error_of("plant:\n  sensors:\n    seed: -3\n"), "plant.sensors.seed");
+  expect_error(error_of("plant:\n  sensors:\n    current: {ofset: 0.1}\n"), "plant.sensors.current.ofset");
+  expect_error(error_of("plant:\n  sensors:\n    harmonic_13: 0.1\n"), "plant.sensors.harmonic_13");
+}
+
+TEST_F(Sections, PlantErrorsNameTheKey) {
+  expect_error(error_of("plant:\n  mechanics: {reflected_inertia: -0.1}\n"), "plant.mechanics.reflected_inertia");
+  expect_error(error_of("plant:\n  mechanics: {imposed_speed: maybe}\n"), "plant.mechanics.imposed_speed");
+  expect_error(error_of("plant:\n  protection: {command_timeout_steps: 2.5}\n"), "plant.protection.command_timeout_steps");
+  expect_error(error_of("plant:\n  protection: {command_timeout_steps: -1}\n"), "plant.protection.command_timeout_steps");
+  expect_error(error_of("plant:\n  mechanics: {inertia: 0.1}\n"), "plant.mechanics.inertia");
+}
+
+TEST_F(Sections, EstimatorExtrasParse) {
+  const auto s = load(R"(
+estimator: {type: mras, flux_k: 1.5, torque_filter_tau: 0.0, mras_kp: 50, mras_ki: 5000, direction_tau: 0.05}
+)");
+  EXPECT_EQ(s.estimator.kind, core::EstimatorConfig::Kind::Mras);
+  EXPECT_DOUBLE_EQ(s.estimator.flux_k, 1.5);
+  EXPECT_DOUBLE_EQ(s.estimator.torque_filter_tau, 0.0);
+  EXPECT_DOUBLE_EQ(s.estimator.mras_kp, 50.0);
+  EXPECT_DOUBLE_EQ(s.estimator.mras_ki, 5000.0);
+  EXPECT_DOUBLE_EQ(s.estimator.direction_tau, 0.05);
+  expect_error(error_of("estimator: {flux_k: 0}\n"), "estimator.flux_k");
+  expect_error(error_of("estimator: {direction_tau: 0}\n"), "estimator.direction_tau");
+  expect_error(error_of("estimator: {mras_ki: -1}\n"), "estimator.mras_ki");
+  expect_error(error_of("estimator: {mras_kp: fast}\n"), "estimator.mras_kp");
+}
+
+TEST_F(Sections, ControllerVfAndDtcParse) {
+  const auto s = load(R"(
+plant: {inverter: {model: switching}}
+controller:
+  type: dtc
+  vf: {adaptive_slip_limit: false, current_limit: 2.5}
+  dtc: {speed_kp: 0.2, speed_ki: 3, flux_reference: 0.9, flux_band: 0.01, torque_band: 0.2,
+        max_torque: 6, magnetisation_time: 0.3, offset_bandwidth: 2, measured_voltage: true}
+)");
+  EXPECT_EQ(s.controller.kind, core::ControllerConfig::Kind::Dtc);
+  EXPECT_FALSE(s.controller.vf.adaptive_slip_limit);
+  EXPECT_DOUBLE_EQ(s.controller.vf.current_limit, 2.5);
+  const auto& d = s.controller.dtc;
+  EXPECT_DOUBLE_EQ(d.speed_kp, 0.2);
+  EXPECT_DOUBLE_EQ(d.speed_ki, 3.0);
+  EXPECT_DOUBLE_EQ(d.flux_reference, 0.9);
+  EXPECT_DOUBLE_EQ(d.flux_band, 0.01);
+  EXPECT_DOUBLE_EQ(d.torque_band, 0.2);
+  EXPECT_DOUBLE_EQ(d.max_torque, 6.0);
+  EXPECT_DOUBLE_EQ(d.magnetisation_time, 0.3);
+  EXPECT_DOUBLE_EQ(d.offset_bandwidth, 2.0);
+  EXPECT_TRUE(d.measured_voltage);
+  EXPECT_NO_THROW(core::make_drive_controller(s.controller, s.controller_motor));
+}
+
+TEST_F(Sections, ControllerErrorsNameTheKey) {
+  expect_error(error_of("controller: {type: dtc, dtc: {flux_band: 0}}\n"), "controller.dtc.flux_band");
+  expect_error(error_of("controller: {type: dtc, dtc: {torque_band: -0.1}}\n"), "controller.dtc.torque_band");
+  expect_error(error_of("controller: {type: dtc, dtc: {speed_kp: high}}\n"), "controller.dtc.speed_kp");
+  expect_error(error_of("controller: {type: dtc, dtc: {offset_cutoff: 5}}\n"), "controller.dtc.offset_cutoff");
+  expect_error(error_of("controller: {vf: {current_limit: -1}}\n"), "controller.vf.current_limit");
+  expect_error(error_of("controller: {vf: {adaptive_slip_limit: 3}}\n"), "controller.vf.adaptive_slip_limit");
+}
+
+TEST_F(Sections, NegativeResistanceInControllerMotorNamesBothFiles) {
+  const std::string bad = write("bad-motor.yaml",
+                                "motor: {Rs: -12.5, Rr: 10.64, Ls: 0.71, Lr: 0.71, M: 0.66, J: 0.0023}\n");
+  const auto msg = error_of("controller: {motor: " + bad + "}\n");
+  expect_error(msg, "motor.Rs", "bad-motor.yaml");
+  EXPECT_NE(msg.find("scenario.yaml: controller.motor"), std::string::npos) << msg;
+}
