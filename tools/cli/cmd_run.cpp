@@ -32,6 +32,7 @@ struct RunOptions {
   std::string mode;
   std::string out;
   int domain = -1;
+  bool report_only = false;  ///< print the criteria but do not fail on them
   double timeout = 0.0;  ///< s of wall time; 0 = derived from the scenario
   std::vector<std::string> components{"plant", "estimator", "controller", "loadgen", "logger"};
 };
@@ -208,7 +209,7 @@ void run(const RunOptions& o) {
   summary.late_commands = parse_late(find("plant").log);
   print_summary(summary, s, "run");
   std::printf("  recorded: %s\n", out.c_str());
-  if (!summary.passed) throw CommandFailure(6, "scenario criteria failed");
+  if (!summary.passed && !o.report_only) throw CommandFailure(6, "scenario criteria failed");
 }
 
 const bool registered = register_command(
@@ -219,6 +220,7 @@ const bool registered = register_command(
        app.add_option("--out", o->out, "output HDF5 file (default runs/<timestamp>/run.h5)");
        app.add_option("--domain", o->domain, "DDS domain override (isolates concurrent benches)");
        app.add_option("--timeout", o->timeout, "wall-clock limit in s (default from the scenario)");
+       app.add_flag("--report-only", o->report_only, "print the criteria without failing on them");
        app.add_option("--components", o->components, "components to start (default: all five)")->delimiter(',');
        app.callback([o] { run(*o); });
      }});

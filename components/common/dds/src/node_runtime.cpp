@@ -33,6 +33,7 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  if (const char* t = std::getenv("DRIVEBENCH_READY_TIMEOUT")) args.ready_timeout = std::atof(t);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   spdlog::set_pattern("[%H:%M:%S.%e] [" + node + "] [%l] %v");

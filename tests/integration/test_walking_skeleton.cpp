@@ -1,0 +1,192 @@
+// Acceptance of the walking skeleton (issue 2), against the real processes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <regex>
+
+#include "drivebench/record/h5_reader.hpp"
+#include "process.hpp"
+
+using namespace drivebench;
+using namespace drivebench::testing;
+
+namespace {
+
+const std::string kScenario = source("config/scenarios/vf-speed-steps.yaml");
+const std::vector<std::string> kLoopTables = {"measurements", "plant_truth", "estimate", "inverter_command", "load_command", "reference"};
+
+/// The default scenario with some lines replaced, written to a temporary
+/// directory with its motor and QoS paths made absolute.
+std::string variant(const std::string& name, std::vector<std::pair<std::string, std::string>> edits, const std::string& extra = "") {
+  std::string text = read_file(kScenario);
+  edits.push_back({"file: ../qos/drivebench.xml", "file: " + source("config/qos/drivebench.xml")});
+  bool motor_edited = false;
+  for (const auto& e : edits) motor_edited = motor_edited || e.first.rfind("motor:", 0) == 0;
+  if (!motor_edited) edits.push_back({"motor: ../motors/thesis-classic.yaml", "motor: " + source("config/motors/thesis-classic.yaml")});
+  for (const auto& [from, to] : edits) {
+    const auto pos = text.find(from);
+    if (pos == std::string::npos) throw std::runtime_error("variant: '" + from + "' not in the default scenario");
+    text.replace(pos, from.size(), to);
+  }
+  const std::string path = temp_dir("scenario-" + name) + "/" + name + ".yaml";
+  write_file(path, text + extra);
+  return path;
+}
+
+struct TempScenario {
+  std::string path;
+  ~TempScenario() { std::remove(path.c_str()); }
+};
+
+}  // namespace
+
+// One lockstep run of the default scenario over DDS and one in-process sim:
+// every field of every loop topic identical step by step, no seq missing,
+// and the speed steps tracked within 2 % (truth from plant_truth).
+TEST(WalkingSkeleton, LockstepRunEqualsSimAndTracksTheSpeedSteps) {
+  const std::string dir = temp_dir("lockstep");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", kScenario, "--out", dir + "/run.h5", "--domain", "41"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto sim = run_process({bin("drivebench"), "sim", "--scenario", kScenario, "--out", dir + "/sim.h5"});
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+
+  record::H5Reader a(dir + "/run.h5"), b(dir + "/sim.h5");
+  const std::uint64_t steps = 60000;
+  for (const auto& t : kLoopTables) {
+    const std::string table = "drive0/" + t;
+    SCOPED_TRACE(table);
+    ASSERT_EQ(a.rows(table), steps);
+    ASSERT_EQ(b.rows(table), steps);
+    // No missing or repeated seq: exactly 0 .. N-1 in order.
+    const auto seq = a.read_u64(table, "seq");
+    for (std::uint64_t k = 0; k < steps; ++k) ASSERT_EQ(seq[k], k) << "first wrong seq at row " << k;
+    for (const auto& f : a.fields(table)) {
+      if (f.name == "publish_time_ns") continue;  // wall-clock stamps differ by nature
+      SCOPED_TRACE(f.name);
+      if (f.type == record::FieldType::Float64) {
+        const auto x = a.read_f64(table, f.name), y = b.read_f64(table, f.name);
+        for (std::size_t k = 0; k < x.size(); ++k)
+          // Bit-for-bit: the same core code sees the same doubles in both.
+          ASSERT_EQ(std::memcmp(&x[k], &y[k], sizeof(double)), 0) << "row " << k << ": " << x[k] << " vs " << y[k];
+      } else if (f.type == record::FieldType::Int64) {
+        ASSERT_EQ(a.read_i64(table, f.name), b.read_i64(table, f.name));
+      } else {
+        ASSERT_EQ(a.read_u64(table, f.name), b.read_u64(table, f.name));
+      }
+    }
+  }
+  // Speed tracking in steady state: last 0.5 s of each reference step.
+  const auto time = a.read_f64("drive0/plant_truth", "sim_time");
+  const auto speed = a.read_f64("drive0/plant_truth", "omega_m");
+  const std::vector<std::tuple<double, double, double>> windows = {{1.5, 2.0, 1200}, {3.5, 4.0, 1400}, {5.5, 6.0, 1000}};
+  for (const auto& [t0, t1, rpm] : windows) {
+    const double ref = rpm * 2.0 * M_PI / 60.0;
+    int n = 0;
+    for (std::size_t k = 0; k < time.size(); ++k) {
+      if (time[k] < t0 || time[k] >= t1) continue;
+      ASSERT_LT(std::abs(speed[k] - ref) / ref, 0.02) << "t = " << time[k] << " s, speed " << speed[k] * 60 / (2 * M_PI) << " rpm vs " << rpm;
+      ++n;
+    }
+    EXPECT_GT(n, 4000);
+  }
+  // The logger's completeness report: received equals expected for each topic, no gaps.
+  const std::string report = read_file(dir + "/logger.log");
+  for (const auto& t : kLoopTables) {
+    const std::regex row(t + R"(\s+60000\s+60000\s+0\s+0)");
+    EXPECT_TRUE(std::regex_search(report, row)) << report;
+  }
+}
+
+TEST(WalkingSkeleton, RealtimeModeRunsAndReportsLateCommands) {
+  TempScenario s{variant("rt", {{"duration: 6.0", "duration: 2.0"}})};
+  const std::string dir = temp_dir("realtime");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--mode", "realtime", "--out", dir + "/run.h5", "--domain",
+                                "42", "--report-only"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(run.output, m, std::regex(R"(late commands: (\d+))"))) << run.output;
+  const auto late = std::stoull(m[1]);
+  EXPECT_LE(late, 20000u);  // a count of the 20 000 periods, whatever the machine's load
+  record::H5Reader r(dir + "/run.h5");
+  // Paced by the clock: the run took at least its simulated time.
+  const auto stamps = r.read_i64("drive0/measurements", "publish_time_ns");
+  ASSERT_GT(stamps.size(), 100u);
+  EXPECT_GE(static_cast<double>(stamps.back() - stamps.front()) * 1e-9, 1.9 * static_cast<double>(stamps.size()) / 20000.0);
+}
+
+// Bad configuration: each process exits non-zero with one message naming the key.
+struct BadConfigCase {
+  std::string name;
+  std::vector<std::pair<std::string, std::string>> edits;
+  std::string expect_in_message;
+  bool bad_motor = false;
+};
+
+class BadConfig : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+
+static const std::vector<BadConfigCase>& bad_cases() {
+  static const std::vector<BadConfigCase> cases = {
+      {"unknown_key", {{"  substeps: 4", "  substeps: 4\n  substepz: 4"}}, "plant.substepz"},
+      {"wrong_type", {{"  substeps: 4", "  substeps: four"}}, "plant.substeps"},
+      {"negative_resistance", {}, "motor.Rs", true},
+  };
+  return cases;
+}
+
+TEST_P(BadConfig, ProcessRefusesWithTheKey) {
+  const auto& [process, index] = GetParam();
+  const auto& c = bad_cases()[static_cast<std::size_t>(index)];
+  std::string motor_path;
+  TempScenario s;
+  if (c.bad_motor) {
+    motor_path = temp_dir("motor") + "/negative-rs.yaml";
+    std::string motor = read_file(source("config/motors/thesis-classic.yaml"));
+    motor.replace(motor.find("Rs: 12.5"), 8, "Rs: -12.5");
+    write_file(motor_path, motor);
+    s.path = variant(c.name, {{"motor: ../motors/thesis-classic.yaml", "motor: " + motor_path}});
+  } else {
+    s.path = variant(c.name, c.edits);
+  }
+  const std::vector<std::string> argv = process == "drivebench" ? std::vector<std::string>{bin("drivebench"), "sim", "--scenario", s.path}
+                                                                : std::vector<std::string>{bin(process), "--config", s.path};
+  const auto r = run_process(argv);
+  if (!motor_path.empty()) std::remove(motor_path.c_str());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(c.expect_in_message), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(".yaml"), std::string::npos) << "the message names the file: " << r.output;
+}
+
+INSTANTIATE_TEST_SUITE_P(EveryProcess, BadConfig,
+                         ::testing::Combine(::testing::Values("drivebench-plant", "drivebench-estimator", "drivebench-controller",
+                                                              "drivebench-loadgen", "drivebench-logger", "drivebench"),
+                                            ::testing::Values(0, 1, 2)),
+                         [](const auto& info) {
+                           std::string n = std::get<0>(info.param) + "_" + bad_cases()[static_cast<std::size_t>(std::get<1>(info.param))].name;
+                           for (auto& ch : n) if (ch == '-') ch = '_';
+                           return n;
+                         });
+
+TEST(WalkingSkeleton, MissingConfigFileIsNamed) {
+  const auto r = run_process({bin("drivebench-plant"), "--config", "/nonexistent/scenario.yaml"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("/nonexistent/scenario.yaml"), std::string::npos) << r.output;
+}
+
+TEST(WalkingSkeleton, EveryProcessHasHelp) {
+  for (const char* p : {"drivebench-plant", "drivebench-estimator", "drivebench-controller", "drivebench-loadgen", "drivebench-logger", "drivebench"}) {
+    const auto r = run_process({bin(p), "--help"});
+    EXPECT_EQ(r.exit_code, 0) << p << ": " << r.output;
+    EXPECT_NE(r.output.find("--"), std::string::npos) << p;
+  }
+}
+
+TEST(WalkingSkeleton, FailedChildIsReportedWithNameAndExitCode) {
+  // A deployment without a controller: the plant times out waiting for commands.
+  const auto r = run_process({bin("drivebench"), "run", "--scenario", kScenario, "--out", temp_dir("nochild") + "/run.h5", "--domain", "43",
+                              "--components", "plant,loadgen,logger", "--timeout", "60"},
+                             {"DRIVEBENCH_READY_TIMEOUT=3"});
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("component plant failed (exit code"), std::string::npos) << r.output;
+}
