@@ -6,6 +6,7 @@ add_executable(record_tests
   export_csv_test.cpp
   h5_crash_test.cpp
   h5_errors_test.cpp
+  h5py_interop_test.cpp
   h5_roundtrip_test.cpp)
 target_link_libraries(record_tests PRIVATE drivebench_record GTest::gtest_main Threads::Threads)
 if(DEFINED DRIVEBENCH_WARNINGS)
@@ -27,6 +28,9 @@ else()
   target_compile_definitions(record_tests PRIVATE ${HDF5_C_DEFINITIONS} ${HDF5_DEFINITIONS})
   target_link_libraries(record_tests PRIVATE ${HDF5_C_LIBRARIES})
 endif()
+# The h5py interop test runs tools/h5_reader_example.py from the source tree.
+get_filename_component(_drivebench_root ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+target_compile_definitions(record_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${_drivebench_root}")
 gtest_discover_tests(record_tests DISCOVERY_TIMEOUT 60)
 
 # Throughput of H5Writer / AsyncRecorder (numbers for the README, no assertions).
