@@ -17,6 +17,11 @@
     <!-- Lockstep: no step may be lost. Reliable + keep-all: a slow reader
          (the logger) back-pressures the loop instead of losing samples. -->
     <data_writer profile_name="lockstep.writer">
+      <!-- Keep-all frees a sample only when every reader acknowledged it; the
+           default 3 s heartbeat would stall the loop once the history is full. -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>5000000</nanosec></heartbeatPeriod>
+      </times>
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
@@ -34,6 +39,9 @@
       </qos>
     </data_writer>
     <data_reader profile_name="lockstep.reader">
+      <times>
+        <heartbeatResponseDelay><sec>0</sec><nanosec>100000</nanosec></heartbeatResponseDelay>
+      </times>
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
         <resourceLimitsQos>
