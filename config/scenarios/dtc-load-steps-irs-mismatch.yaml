@@ -1,0 +1,44 @@
+# Parameter mismatch on thesis Fig 4.14: sensorless DTC (MESOGI-FLL) at a
+# fixed 1200 rpm, powder-brake torque 0.5 -> 1 -> 1.5 -> 2 N m every 3 s, as
+# dtc-load-steps.yaml, but the controller and estimator use the IRS
+# identification (Table 2.4: Rs 11.89, Rr 7.66 (-28 %), M 0.578, Ls = Lr 0.629)
+# while the emulated motor is the classic set (Table A.1): how much the
+# flux/torque/slip estimates, hence speed, suffer from it. Same criteria as
+# dtc-load-steps (not loosened for the mismatch).
+# sim time: TIMING
+name: dtc-load-steps-irs-mismatch
+description: As dtc-load-steps, controller and estimator given the IRS parameter set (Table 2.4), plant the classic one
+duration: 12.0
+control_period: 1.0e-4
+motor: ../motors/thesis-classic.yaml
+
+plant:
+  substeps: 4
+  inverter: {model: switching, vdc: 560}
+  encoder: {pulses_per_rev: 4096, speed_window: 0.002}
+  load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
+  protection: {max_current: 12, max_speed_rpm: 3000}
+
+estimator:
+  type: mesogi_fll        # Table 4.2 defaults: k 0.8, Gamma 50, 30 Hz DC cut-off
+  phase: a
+  harmonics: [5, 7, 11]
+  direction: signals
+
+controller:
+  type: dtc
+  feedback: estimator
+  max_current: 6
+  motor: ../motors/thesis-irs.yaml   # the controller/estimator view; the plant stays thesis-classic
+  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2}
+
+reference:
+  speed_rpm: {type: constant, value: 1200}
+
+load:
+  torque: {type: steps, points: [[0, 0.5], [3, 1.0], [6, 1.5], [9, 2.0]]}
+
+criteria:
+  speed_tracking_percent: 2.0
+  settle_time: 1.0
+  estimator_error_percent: 2.0

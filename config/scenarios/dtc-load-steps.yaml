@@ -1,0 +1,41 @@
+# Thesis Fig 4.14 (section 4.4.3): sensorless DTC (MESOGI-FLL) at a fixed
+# 1200 rpm while the powder-brake torque steps 0.5 -> 1 -> 1.5 -> 2 N m
+# (here every 3 s). The reference is constant, so the speed criterion judges
+# the whole run after the first settle time, load-step dips included.
+# DTC sends switching states: the plant's inverter model is `switching`.
+# sim time: TIMING
+name: dtc-load-steps
+description: Sensorless DTC at 1200 rpm, brake 0.5/1/1.5/2 N m (thesis Fig 4.14), MESOGI-FLL feedback
+duration: 12.0
+control_period: 1.0e-4
+motor: ../motors/thesis-classic.yaml
+
+plant:
+  substeps: 4
+  inverter: {model: switching, vdc: 560}
+  encoder: {pulses_per_rev: 4096, speed_window: 0.002}
+  load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
+  protection: {max_current: 12, max_speed_rpm: 3000}
+
+estimator:
+  type: mesogi_fll        # Table 4.2 defaults: k 0.8, Gamma 50, 30 Hz DC cut-off
+  phase: a
+  harmonics: [5, 7, 11]
+  direction: signals
+
+controller:
+  type: dtc
+  feedback: estimator
+  max_current: 6
+  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2}
+
+reference:
+  speed_rpm: {type: constant, value: 1200}
+
+load:
+  torque: {type: steps, points: [[0, 0.5], [3, 1.0], [6, 1.5], [9, 2.0]]}
+
+criteria:
+  speed_tracking_percent: 2.0
+  settle_time: 1.0
+  estimator_error_percent: 2.0

@@ -1,0 +1,43 @@
+# Thesis Fig 4.12 (section 4.4.1): DTC over the NEDC (1180 s) with encoder
+# speed feedback, the cycle scaled so that 120 km/h maps to the rated
+# 1390 rpm (scale_to_rated, R = 0.23 m, gr = 2 of the vehicle file).
+# Load: the thesis EV's road load (rolling + aero, flat road, no inertia
+# emulation) played on the powder brake, as the bench would: this load is
+# >= 0 going forward, so the brake can apply it (with inertia emulation or a
+# grade the loader requires plant.load.model: ideal).
+# DTC sends switching states: the plant's inverter model is `switching`.
+# The speed criterion judges the cruise holds (>= 1 s) of the cycle.
+# sim time: TIMING
+name: dtc-nedc-encoder
+description: DTC over the NEDC scaled to rated speed (thesis Fig 4.12), encoder feedback, EV road load on the brake
+duration: 1180.0
+control_period: 1.0e-4
+motor: ../motors/thesis-classic.yaml
+
+plant:
+  substeps: 4
+  inverter: {model: switching, vdc: 560}
+  encoder: {pulses_per_rev: 4096, speed_window: 0.002}
+  load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
+  protection: {max_current: 12, max_speed_rpm: 3000}
+
+estimator:
+  type: mesogi_fll
+  phase: a
+  harmonics: [5, 7, 11]
+  direction: signals
+
+controller:
+  type: dtc
+  feedback: encoder
+  max_current: 6
+
+reference:
+  drive_cycle: {name: nedc, scale_to_rated: true}
+
+load:
+  vehicle: {file: ../vehicles/thesis-80kg.yaml}
+
+criteria:
+  speed_tracking_percent: 2.0
+  settle_time: 1.0

@@ -1,0 +1,39 @@
+# Thesis Fig 4.15 (section 4.4.4): sensorless DTC reversal, 1200 rpm, then
+# -1200 rpm at 22 s, back to 1200 rpm at 52 s; 70 s in all. MESOGI-FLL
+# feedback, direction from the phase sequence, 0.5 N m powder brake (opposes
+# rotation both ways).
+# sim time: TIMING
+name: dtc-reverse
+description: Sensorless DTC reversal 1200 -> -1200 rpm at 22 s and back at 52 s (thesis Fig 4.15), MESOGI-FLL feedback
+duration: 70.0
+control_period: 1.0e-4
+motor: ../motors/thesis-classic.yaml
+
+plant:
+  substeps: 4
+  inverter: {model: switching, vdc: 560}
+  encoder: {pulses_per_rev: 4096, speed_window: 0.002}
+  load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
+  protection: {max_current: 12, max_speed_rpm: 3000}
+
+estimator:
+  type: mesogi_fll
+  phase: a
+  harmonics: [5, 7, 11]
+  direction: signals
+
+controller:
+  type: dtc
+  feedback: estimator
+  max_current: 6
+
+reference:
+  speed_rpm: {type: steps, points: [[0, 1200], [22, -1200], [52, 1200]]}
+
+load:
+  torque: {type: constant, value: 0.5}
+
+criteria:
+  speed_tracking_percent: 2.0
+  settle_time: 1.0
+  estimator_error_percent: 2.0

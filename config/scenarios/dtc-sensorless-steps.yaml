@@ -1,0 +1,41 @@
+# Thesis Fig 4.13 (section 4.4.2): sensorless DTC with the MESOGI-FLL speed
+# estimate as feedback, reference 1200 -> 800 -> 400 -> 200 -> 1200 rpm
+# (here every 3 s), 0.5 N m powder brake. Judged: 2 % speed band and 2 % mean
+# estimator error (of the reference) in each hold after 1 s. The thesis
+# reports its estimator failing at very low speed; 200 rpm (6.9 Hz stator) is
+# the hold that tells where ours stands.
+# sim time: TIMING
+name: dtc-sensorless-steps
+description: Sensorless DTC speed steps 1200/800/400/200/1200 rpm (thesis Fig 4.13), MESOGI-FLL feedback, 0.5 N m brake
+duration: 15.0
+control_period: 1.0e-4
+motor: ../motors/thesis-classic.yaml
+
+plant:
+  substeps: 4
+  inverter: {model: switching, vdc: 560}
+  encoder: {pulses_per_rev: 4096, speed_window: 0.002}
+  load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
+  protection: {max_current: 12, max_speed_rpm: 3000}
+
+estimator:
+  type: mesogi_fll
+  phase: a
+  harmonics: [5, 7, 11]
+  direction: signals
+
+controller:
+  type: dtc
+  feedback: estimator
+  max_current: 6
+
+reference:
+  speed_rpm: {type: steps, points: [[0, 1200], [3, 800], [6, 400], [9, 200], [12, 1200]]}
+
+load:
+  torque: {type: constant, value: 0.5}
+
+criteria:
+  speed_tracking_percent: 2.0
+  settle_time: 1.0
+  estimator_error_percent: 2.0

@@ -1,0 +1,44 @@
+# Thesis Fig 3.14 (section 3.6.2.4): V/f reduced-speed operation, from
+# 1000 rpm down in 100 rpm steps every 2 s to 300 rpm, sensorless SOGI-FLL,
+# 1 N m powder brake. The thesis' fixed-slip drive drew about 5 A at 700 rpm
+# (twice rated): this scenario requires the speed-adaptive slip limit
+# (controller.vf.adaptive_slip_limit, current_limit 1.5 x rated peak = 3.03 A)
+# to keep the peak stator current below 3.5 A over the whole run, transients
+# included (limit + ~15 % for the step transients).
+# The FLL starts at 1 Hz (f_init_hz), since the motor starts at rest: with the
+# 50 Hz default the sensorless drive applies 50 Hz at standstill at t = 0 and
+# the start inrush alone reaches 9.3 A.
+# sim time: TIMING
+name: vf-reduced-speed
+description: V/f reduced speed 1000 -> 300 rpm in 100 rpm steps (thesis Fig 3.14), sensorless SOGI-FLL, peak current < 3.5 A
+duration: 16.0
+control_period: 1.0e-4
+motor: ../motors/thesis-classic.yaml
+
+plant:
+  substeps: 4
+  inverter: {model: averaged, vdc: 560}
+  encoder: {pulses_per_rev: 4096, speed_window: 0.002}
+  load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
+  protection: {max_current: 12, max_speed_rpm: 3000}
+
+estimator: {type: sogi_fll, phase: a, k: 0.4, gamma: 40, fixed_slip: 0.02, f_init_hz: 1}
+
+controller:
+  type: vf
+  feedback: estimator
+  max_current: 6
+  vf: {adaptive_slip_limit: true, current_limit: 0}   # 0 = 1.5 x rated current peak
+
+reference:
+  speed_rpm:
+    type: steps
+    points: [[0, 1000], [2, 900], [4, 800], [6, 700], [8, 600], [10, 500], [12, 400], [14, 300]]
+
+load:
+  torque: {type: constant, value: 1.0}
+
+criteria:
+  speed_tracking_percent: 2.0
+  settle_time: 1.0
+  max_current: 3.5

@@ -1,0 +1,34 @@
+# Thesis Fig 3.7 (section 3.6.1.1): V/f reversal, 1000 rpm for 0-3 s, then
+# -1000 rpm for 3-6 s. Sensorless as in chapter 3: SOGI-FLL on phase a, the
+# direction taken from the signals (phase sequence), fixed slip 0.02.
+# A 0.5 N m powder-brake load opposes the rotation in both directions.
+# sim time: TIMING
+name: vf-reverse
+description: V/f reversal 1000 -> -1000 rpm at 3 s (thesis Fig 3.7), sensorless SOGI-FLL, 0.5 N m brake
+duration: 6.0
+control_period: 1.0e-4
+motor: ../motors/thesis-classic.yaml
+
+plant:
+  substeps: 4
+  inverter: {model: averaged, vdc: 560}
+  encoder: {pulses_per_rev: 4096, speed_window: 0.002}
+  load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
+  protection: {max_current: 12, max_speed_rpm: 3000}
+
+estimator: {type: sogi_fll, phase: a, k: 0.4, gamma: 40, fixed_slip: 0.02, direction: signals}
+
+controller:
+  type: vf
+  feedback: estimator
+  max_current: 6
+
+reference:
+  speed_rpm: {type: steps, points: [[0, 1000], [3, -1000]]}
+
+load:
+  torque: {type: constant, value: 0.5}
+
+criteria:
+  speed_tracking_percent: 2.0
+  settle_time: 1.0
