@@ -5,7 +5,7 @@
 # while the emulated motor is the classic set (Table A.1): how much the
 # flux/torque/slip estimates, hence speed, suffer from it. Same criteria as
 # dtc-load-steps (not loosened for the mismatch).
-# sim time: TIMING
+# sim time: ~3.5 s wall for the 12 s (drivebench sim, Release, 2-core dev box)
 name: dtc-load-steps-irs-mismatch
 description: As dtc-load-steps, controller and estimator given the IRS parameter set (Table 2.4), plant the classic one
 duration: 12.0

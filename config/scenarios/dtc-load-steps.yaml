@@ -3,7 +3,7 @@
 # (here every 3 s). The reference is constant, so the speed criterion judges
 # the whole run after the first settle time, load-step dips included.
 # DTC sends switching states: the plant's inverter model is `switching`.
-# sim time: TIMING
+# sim time: ~2-3.5 s wall for the 12 s (drivebench sim, Release, 2-core dev box, 3.5-6x real time)
 name: dtc-load-steps
 description: Sensorless DTC at 1200 rpm, brake 0.5/1/1.5/2 N m (thesis Fig 4.14), MESOGI-FLL feedback
 duration: 12.0

@@ -7,7 +7,7 @@
 # grade the loader requires plant.load.model: ideal).
 # DTC sends switching states: the plant's inverter model is `switching`.
 # The speed criterion judges the cruise holds (>= 1 s) of the cycle.
-# sim time: TIMING
+# sim time: minutes: 1180 s simulated at 1.2-3.3x real time = 6-16 min wall (2-core dev box); run it once, not in CI
 name: dtc-nedc-encoder
 description: DTC over the NEDC scaled to rated speed (thesis Fig 4.12), encoder feedback, EV road load on the brake
 duration: 1180.0

@@ -2,7 +2,7 @@
 # -1200 rpm at 22 s, back to 1200 rpm at 52 s; 70 s in all. MESOGI-FLL
 # feedback, direction from the phase sequence, 0.5 N m powder brake (opposes
 # rotation both ways).
-# sim time: TIMING
+# sim time: ~57 s wall for the 70 s on a loaded 2-core dev box (1.2x real time; an idle box should take ~12-20 s, going by the 3.3-6x real time of the short DTC runs)
 name: dtc-reverse
 description: Sensorless DTC reversal 1200 -> -1200 rpm at 22 s and back at 52 s (thesis Fig 4.15), MESOGI-FLL feedback
 duration: 70.0

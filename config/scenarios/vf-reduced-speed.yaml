@@ -8,7 +8,7 @@
 # The FLL starts at 1 Hz (f_init_hz), since the motor starts at rest: with the
 # 50 Hz default the sensorless drive applies 50 Hz at standstill at t = 0 and
 # the start inrush alone reaches 9.3 A.
-# sim time: TIMING
+# sim time: ~3 s wall for the 16 s (drivebench sim, Release, 2-core dev box; 12 s when the box was loaded)
 name: vf-reduced-speed
 description: V/f reduced speed 1000 -> 300 rpm in 100 rpm steps (thesis Fig 3.14), sensorless SOGI-FLL, peak current < 3.5 A
 duration: 16.0

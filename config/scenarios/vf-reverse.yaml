@@ -2,7 +2,7 @@
 # -1000 rpm for 3-6 s. Sensorless as in chapter 3: SOGI-FLL on phase a, the
 # direction taken from the signals (phase sequence), fixed slip 0.02.
 # A 0.5 N m powder-brake load opposes the rotation in both directions.
-# sim time: TIMING
+# sim time: ~2 s wall for the 6 s (drivebench sim, Release, 2-core dev box, 2.7x real time)
 name: vf-reverse
 description: V/f reversal 1000 -> -1000 rpm at 3 s (thesis Fig 3.7), sensorless SOGI-FLL, 0.5 N m brake
 duration: 6.0
