@@ -1,0 +1,188 @@
+// drivebench topic list/echo/hz/info and ref (issue 7) against a running bench.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "drivebench/record/h5_reader.hpp"
+#include "process.hpp"
+
+extern char** environ;
+
+using namespace drivebench;
+using namespace drivebench::testing;
+
+namespace {
+
+/// A process started in the background with its output in a log file.
+struct Background {
+  pid_t pid = -1;
+  std::string log;
+  Background(const std::vector<std::string>& argv, std::string log_file, const std::vector<std::string>& env = {}) : log(std::move(log_file)) {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    std::vector<std::string> env_store(env);
+    for (char** e = environ; *e; ++e) env_store.emplace_back(*e);  // the first definition of a name wins in getenv
+    std::vector<char*> args, envp;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    for (auto& kv : env_store) envp.push_back(kv.data());
+    envp.push_back(nullptr);
+    if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), envp.data()) != 0) pid = -1;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  /// Exit code, or -1 if it had to be killed (after `timeout_s`) or died of a signal.
+  int wait(double timeout_s) {
+    if (pid < 0) return -1;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    int st = 0;
+    for (;;) {
+      if (waitpid(pid, &st, WNOHANG) == pid) break;
+      if (std::chrono::steady_clock::now() > deadline) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &st, 0);
+        pid = -1;
+        return -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    pid = -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  }
+  std::string output() const { return read_file(log); }
+  ~Background() {
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
+/// The default scenario shortened to `duration`, with absolute motor and QoS paths.
+std::string short_scenario(const std::string& dir, const std::string& duration) {
+  std::string text = read_file(source("config/scenarios/vf-speed-steps.yaml"));
+  const std::vector<std::pair<std::string, std::string>> edits = {
+      {"duration: 6.0", "duration: " + duration},
+      {"file: ../qos/drivebench.xml", "file: " + source("config/qos/drivebench.xml")},
+      {"motor: ../motors/thesis-classic.yaml", "motor: " + source("config/motors/thesis-classic.yaml")}};
+  for (const auto& [from, to] : edits) {
+    const auto pos = text.find(from);
+    if (pos == std::string::npos) throw std::runtime_error("short_scenario: '" + from + "' not in the default scenario");
+    text.replace(pos, from.size(), to);
+  }
+  const std::string path = dir + "/vf-short.yaml";
+  write_file(path, text);
+  return path;
+}
+
+}  // namespace
+
+// A 3 s real-time bench on domain 55; list, hz and echo start with it and
+// wait for its samples.
+TEST(TopicTools, ListHzAndEchoSeeARunningBench) {
+  const std::string dir = temp_dir("topic-tools");
+  const std::string scenario = short_scenario(dir, "3.0");
+  Background bench({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--out", dir + "/run.h5", "--domain", "55", "--report-only"},
+                   dir + "/run.out");
+  Background hz({bin("drivebench"), "topic", "hz", "drive0/measurements", "--window", "1", "--domain", "55", "--timeout", "40"}, dir + "/hz.out");
+  Background echo({bin("drivebench"), "topic", "echo", "drive0/estimate", "--count", "3", "--field", "omega_m", "--domain", "55", "--timeout", "40"},
+                  dir + "/echo.out");
+  // Discovery: retry until the plant's writer shows up (the bench may start slowly on a loaded machine).
+  std::string listing;
+  for (int i = 0; i < 10 && listing.find("drive0/measurements") == std::string::npos; ++i) {
+    const auto r = run_process({bin("drivebench"), "topic", "list", "--domain", "55", "--wait", "1.5"});
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    listing = r.output;
+  }
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(listing, m, std::regex(R"(drive0/measurements\s+(\S+)\s+(\d+)\s+(\d+)\s+(\S+))"))) << listing;
+  EXPECT_EQ(m[1], "drivebench::msg::Measurements") << listing;
+  EXPECT_EQ(m[2], "1") << "one writer: the plant\n" << listing;
+  EXPECT_GE(std::stoi(m[3]), 3) << "estimator, controller, loadgen, logger (and our monitors) read it\n" << listing;
+  EXPECT_NE(listing.find("drive0/status"), std::string::npos) << listing;
+
+  ASSERT_EQ(hz.wait(60), 0) << hz.output();
+  const std::string hz_out = hz.output();
+  ASSERT_TRUE(std::regex_search(hz_out, m, std::regex(R"(drive0/measurements: rate ([0-9.]+) Hz)"))) << hz_out;
+  const double rate = std::stod(m[1]);
+  // A wide band (the machine is shared): only that samples flow at roughly the 10 kHz loop rate.
+  EXPECT_GT(rate, 1000.0) << hz_out;
+  EXPECT_LT(rate, 20000.0) << hz_out;
+
+  ASSERT_EQ(echo.wait(60), 0) << echo.output();
+  std::istringstream lines(echo.output());
+  int numbers = 0;
+  for (std::string l; std::getline(lines, l);) {
+    if (l.empty()) continue;
+    std::size_t used = 0;
+    const double v = std::stod(l, &used);
+    EXPECT_EQ(used, l.size()) << "not a number: '" << l << "'";
+    EXPECT_TRUE(std::isfinite(v)) << l;
+    ++numbers;
+  }
+  EXPECT_EQ(numbers, 3) << echo.output();
+  EXPECT_EQ(bench.wait(120), 0) << bench.output();
+}
+
+TEST(TopicTools, UnknownTopicOrFieldIsNamed) {
+  auto r = run_process({bin("drivebench"), "topic", "echo", "drive0/torque_demand", "--domain", "56"});
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("torque_demand"), std::string::npos) << r.output;
+  r = run_process({bin("drivebench"), "topic", "echo", "drive0/estimate", "--field", "omega_x", "--domain", "56"});
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("omega_x"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("omega_m"), std::string::npos) << "lists the real fields: " << r.output;
+  r = run_process({bin("drivebench"), "topic", "hz", "nonsense", "--domain", "56"});
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("nonsense"), std::string::npos) << r.output;
+}
+
+TEST(TopicTools, InfoPrintsTypeAndEveryRecordedField) {
+  const auto r = run_process({bin("drivebench"), "topic", "info", "estimate", "--domain", "56", "--wait", "0.2"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("drive0/estimate"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("drivebench::msg::Estimate"), std::string::npos) << r.output;
+  for (const char* f : {"seq", "sim_time", "omega_m", "psi_s_alpha", "direction", "rejected_samples"})
+    EXPECT_TRUE(std::regex_search(r.output, std::regex(std::string(R"(\n\s+)") + f + R"(\s)"))) << f << "\n" << r.output;
+}
+
+TEST(TopicTools, EchoWithoutABenchTimesOutNamingTheTopic) {
+  const auto r = run_process({bin("drivebench"), "topic", "echo", "drive0/measurements", "--count", "1", "--domain", "57", "--timeout", "1"});
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("drive0/measurements"), std::string::npos) << r.output;
+}
+
+// `ref` drives a real-time bench that runs without the scenario player: the
+// controller uses the operator's reference (recorded by the logger).
+TEST(RefTool, RealtimeControllerTakesTheOperatorReference) {
+  const std::string dir = temp_dir("ref-tool");
+  const std::string scenario = short_scenario(dir, "2.0");
+  Background ref({bin("drivebench"), "ref", "speed", "600", "--duration", "30", "--domain", "58", "--match-wait", "0"}, dir + "/ref.out");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--out", dir + "/run.h5", "--domain", "58",
+                                "--report-only", "--components", "plant,estimator,controller,logger"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  kill(ref.pid, SIGINT);  // ends its loop; it prints how much it published
+  EXPECT_EQ(ref.wait(20), 0) << ref.output();
+  EXPECT_NE(ref.output().find("ref: published"), std::string::npos) << ref.output();
+
+  const double want = 600.0 * (2.0 * M_PI / 60.0);  // rad/s, as `ref` converts
+  record::H5Reader f(dir + "/run.h5");
+  const auto speed = f.read_f64("drive0/reference", "speed");
+  ASSERT_GT(speed.size(), 10u) << "the logger recorded the operator's reference";
+  for (double v : speed) ASSERT_EQ(v, want);
+  const auto used = f.read_f64("drive0/inverter_command", "speed_reference");
+  ASSERT_FALSE(used.empty());
+  EXPECT_EQ(used.back(), want) << "the controller's last step used the operator's reference";
+}
