@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "drivebench/core/dtc.hpp"
+#include "drivebench/core/foc.hpp"
 #include "drivebench/core/vf_controller.hpp"
 
 namespace drivebench::core {
@@ -14,7 +15,7 @@ std::unique_ptr<DriveController> make_drive_controller(const ControllerConfig& c
     case ControllerConfig::Kind::Dtc:
       return std::make_unique<DtcController>(config, motor);
     case ControllerConfig::Kind::Foc:
-      throw std::invalid_argument("make_drive_controller: FOC is not implemented yet");
+      return std::make_unique<FocController>(config, motor);
   }
   throw std::invalid_argument("make_drive_controller: unknown controller kind");
 }

@@ -68,12 +68,47 @@ struct DtcConfig {
   bool measured_voltage = false; ///< flux from ControllerInput::v_abc instead of the applied switching states
 };
 
+/// Indirect rotor-flux-oriented control (foc.hpp). Gains tuned on the thesis
+/// motor (Table A.1, J 0.0023 kg m^2) at 10 kHz with encoder feedback.
+struct FocConfig {
+  // Speed PI, output a torque reference. Crossover ~ speed_kp / J ~ 170 rad/s
+  // (~50x below the ~8000 rad/s closed current loop; ~10 deg lag from the 2 ms
+  // encoder window); PI zero at speed_ki / speed_kp = 10 rad/s. On the thesis
+  // bench model (1 N m brake) a 1200 -> 800 rpm step undershoots < 1 %, a
+  // 0.5 -> 2 N m load step at 1200 rpm dips ~30 rpm and is back within 1 %
+  // in ~0.13 s. Larger ki recovers faster but overshoots after saturation.
+  double speed_kp = 0.4;         ///< N m per mech rad/s, >= 0
+  double speed_ki = 4.0;         ///< N m per mech rad, >= 0
+  /// Crossover wc of the dq current loops, rad/s, > 0. kp = sigma Ls wc,
+  /// ki = Rs wc (the PI zero cancels the sigma Ls / Rs pole, open loop
+  /// wc e^{-1.5 s dt}/s with the computation + PWM-hold delay). 3500 rad/s at
+  /// 10 kHz: 60 deg phase margin, no resonant peak, closed-loop -3 dB at
+  /// ~1.3 kHz (5000 rad/s gives 47 deg and a +2.7 dB peak). Keep wc below
+  /// ~0.5/dt at other control periods.
+  double current_bandwidth = 3500.0;
+  /// Rotor flux reference, Wb (amplitude-invariant), >= 0; 0 = M x the rated
+  /// magnetising current (rated V/f stator flux / Ls: ~0.96 Wb for Table A.1).
+  double flux_reference = 0.0;
+  double max_torque = 0.0;       ///< N m, >= 0; 0 = 2 x rated torque; also capped by ControllerConfig::max_current
+  /// s, >= 0: i_d* applied with zero torque before the speed loop starts.
+  /// 0.3 s = 4.5 tau_r (tau_r = Lr/Rr = 67 ms for Table A.1): the flux is at
+  /// 99 % of its reference; the current model tracks the rise anyway.
+  double magnetisation_time = 0.3;
+  double max_voltage = 0.0;      ///< V peak phase (dq circle), >= 0; 0 = SVPWM linear limit Vdc/sqrt(3)
+  /// Lower the rotor flux where the voltage limit would be reached:
+  /// psi_r* <= voltage_margin max_voltage M / (Ls |omega_s|).
+  bool field_weakening = true;
+  double voltage_margin = 0.95;  ///< (0, 1], fraction of max_voltage the no-load EMF may use
+  bool decoupling = true;        ///< stator-EMF feed-forward on/off (off only to study its effect)
+};
+
 struct ControllerConfig {
   enum class Kind : std::uint8_t { Vf = 0, Dtc = 1, Foc = 2 };
   Kind kind = Kind::Vf;
   VfConfig vf;
   DtcConfig dtc;
   double max_current = 5.0;      ///< A peak, current limit used by the strategy
+  FocConfig foc;                 ///< used by Kind::Foc (last, so positional initialisers of the others still work)
 };
 
 class DriveController {
