@@ -14,6 +14,7 @@
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/foc.hpp"
 #include "drivebench/core/plant.hpp"
+#include "drivebench/core/pwm_modulator.hpp"
 
 using namespace drivebench::core;
 
@@ -161,9 +162,17 @@ TEST(FocClosedLoop, PeakCurrentStaysWithinMaxCurrent) {
     r.cfg.foc.max_torque = 50.0;
     r.ref_rpm = [](double t) { return t < 0.8 ? 1200.0 : -1200.0; };
     r.load_nm = [](double) { return 0.5; };
-    double peak = 0.0;
-    const auto faults = r.simulate(1.2, [&](const StepView& s) { peak = std::max(peak, s.after.i_s.norm()); });
+    double peak = 0.0, peak_ref = 0.0, min_id_ref = 1e9;
+    const auto faults = r.simulate(1.2, [&](const StepView& s) {
+      peak = std::max(peak, s.after.i_s.norm());
+      peak_ref = std::max(peak_ref, s.ctrl.current_reference().norm());
+      min_id_ref = std::min(min_id_ref, s.ctrl.current_reference()[0]);
+    });
     EXPECT_EQ(faults, 0u);
+    // The reference itself respects the limit, with i_d kept at its rated
+    // value (priority): only i_q gives way.
+    EXPECT_LE(peak_ref, imax * (1.0 + 1e-12));
+    EXPECT_NEAR(min_id_ref, rated_magnetising_current(r.plant.motor), 1e-9);
     EXPECT_LE(peak, 1.1 * imax) << "max_current " << imax;
     EXPECT_GT(peak, 0.9 * imax) << "the limit is not reached, the test is vacuous";
   }
@@ -231,6 +240,30 @@ TEST(FocClosedLoop, RotorFluxMagnitudeAndOrientationMatchThePlant) {
   // Torque from the true flux and current against the controller's torque
   // reference (the current loop's one-period lag allows a small difference).
   EXPECT_LT(worst_te, 0.1);
+}
+
+TEST(FocController, VoltageIsAppliedAtTheMidPeriodAngle) {
+  // The duties of step k act over [t_k, t_k+1]: the applied alpha-beta
+  // voltage, seen in the frame at theta_k + omega_s dt / 2, is the dq command.
+  ControllerConfig cfg;
+  cfg.kind = ControllerConfig::Kind::Foc;
+  cfg.foc.magnetisation_time = 0.0;
+  FocController c(cfg, MotorParameters{});
+  ControllerInput in;
+  in.speed_reference = 150.0;
+  in.speed_feedback = 120.0;  // ~1150 rpm: omega_s dt / 2 ~ 0.013 rad
+  double worst = 0.0, shift = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const double ph = 0.025 * k;
+    in.i_abc = 1.5 * Abc{std::cos(ph), std::cos(ph - 2.0944), std::cos(ph + 2.0944)};
+    const ControllerOutput o = c.step(in, kDt);
+    const AlphaBeta v = clarke(phase_voltages_from_duty(o.command.duty, in.v_dc));
+    const double theta_mid = c.flux_angle() + 0.5 * o.omega_s * kDt;
+    worst = std::max(worst, (park(v, theta_mid) - c.voltage_command()).norm());
+    shift = std::max(shift, (park(v, c.flux_angle()) - c.voltage_command()).norm());
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(shift, 1.0);  // V: without the half-period advance it would differ
 }
 
 TEST(FocController, MagnetisesBeforeAnyTorque) {
@@ -325,4 +358,24 @@ TEST(FocController, FactoryBuildsItAndInvalidConfigThrows) {
   FocController f(good, motor);
   ControllerInput in;
   EXPECT_THROW(f.step(in, 0.0), std::invalid_argument);
+}
+
+TEST(FocClosedLoop, DecouplingKeepsIdSteadyDuringTorqueTransients) {
+  // Braking 1200 -> 800 rpm at the torque limit: the q current jumps by ~3 A
+  // and omega_s sigma Ls i_q (~70 V) appears on the d axis. With the
+  // feed-forward the d current barely moves; without it the PI must absorb it.
+  auto worst_id_error = [](bool decoupling) {
+    FocBench r;
+    r.cfg.foc.decoupling = decoupling;
+    r.ref_rpm = [](double t) { return t < 0.8 ? 1200.0 : 800.0; };
+    const double id_ref = rated_magnetising_current(r.plant.motor);
+    double worst = 0.0;
+    r.simulate(0.9, [&](const StepView& s) {
+      if (s.t > 0.8) worst = std::max(worst, std::abs(park(s.before.i_s, s.ctrl.flux_angle())[0] - id_ref));
+    });
+    return worst;
+  };
+  const double with = worst_id_error(true), without = worst_id_error(false);
+  EXPECT_LT(with, 0.05 * 1.46);
+  EXPECT_LT(2.0 * with, without) << "with " << with << " A, without " << without << " A";
 }
