@@ -9,7 +9,7 @@
 # 0.55 kW motor's ~3.8 N m rating.
 # Reference is ramps: the speed criterion judges only the cruise holds of
 # at least settle_time (2 % band after 1 s).
-# sim time: minutes: 1180 s simulated at 1.3-3.7x real time = 5-15 min wall (2-core dev box); run it once, not in CI
+# sim time: 650 s wall measured (1.8x real time, loaded 2-core dev box); minutes, run it once, not in CI
 name: vf-vehicle-nedc
 description: V/f with the thesis EV road load over the NEDC scaled to rated speed, encoder feedback, ideal load
 duration: 1180.0
