@@ -31,3 +31,7 @@ static void BM_DtcStep(benchmark::State& s) { run(s, ControllerConfig::Kind::Dtc
 BENCHMARK(BM_VfStepAdaptive);
 BENCHMARK(BM_VfStepFixedLimit);
 BENCHMARK(BM_DtcStep);
+// FOC: after the 0.3 s magnetisation (3000 iterations) every step runs the
+// full speed + dq current loops.
+static void BM_FocStep(benchmark::State& s) { run(s, ControllerConfig::Kind::Foc, true); }
+BENCHMARK(BM_FocStep);
