@@ -379,3 +379,85 @@ TEST(FocClosedLoop, DecouplingKeepsIdSteadyDuringTorqueTransients) {
   EXPECT_LT(with, 0.05 * 1.46);
   EXPECT_LT(2.0 * with, without) << "with " << with << " A, without " << without << " A";
 }
+
+TEST(FocClosedLoop, FieldWeakeningAboveBaseSpeedKeepsVoltageAndFlux) {
+  // 1800 rpm needs ~400 V at rated flux, more than Vdc/sqrt(3) = 323 V: the
+  // flux reference is lowered and the plant's rotor flux follows it.
+  FocBench r;
+  r.ref_rpm = [](double t) { return t < 0.8 ? 1200.0 : 1800.0; };
+  r.load_nm = [](double) { return 0.5; };
+  const double v_lim = r.plant.inverter.vdc / std::sqrt(3.0);
+  const double psi_rated = r.plant.motor.M * rated_magnetising_current(r.plant.motor);
+  SpeedWindow w{1.6, 2.0};
+  double v_peak = 0.0, worst_flux = 0.0, psi_ref = 0.0;
+  const auto faults = r.simulate(2.0, [&](const StepView& s) {
+    w.add(s.t, rad_s_to_rpm(s.after.omega_m));
+    v_peak = std::max(v_peak, s.out.voltage_amplitude);
+    if (s.t > 1.6) {
+      psi_ref = s.out.flux_reference;
+      worst_flux = std::max(worst_flux, std::abs(s.before.psi_r.norm() / psi_ref - 1.0));
+    }
+  });
+  EXPECT_EQ(faults, 0u);
+  EXPECT_GT(w.lo, 0.99 * 1800.0);
+  EXPECT_LT(w.hi, 1.01 * 1800.0);
+  EXPECT_LE(v_peak, v_lim * (1.0 + 1e-12));
+  EXPECT_LT(psi_ref, 0.85 * psi_rated);
+  EXPECT_LT(worst_flux, 0.03);
+}
+
+TEST(FocClosedLoop, CarrierPwmInverterTracksSpeedAndFlux) {
+  FocBench r;
+  r.plant.inverter.model = InverterConfig::Model::CarrierPwm;
+  r.ref_rpm = [](double) { return 1000.0; };
+  SpeedWindow w{0.8, 1.2};
+  double worst_flux = 0.0;
+  const auto faults = r.simulate(1.2, [&](const StepView& s) {
+    w.add(s.t, rad_s_to_rpm(s.after.omega_m));
+    if (s.t > 0.8) worst_flux = std::max(worst_flux, std::abs(s.before.psi_r.norm() / s.out.flux_reference - 1.0));
+  });
+  EXPECT_EQ(faults, 0u);
+  EXPECT_GT(w.lo, 990.0);
+  EXPECT_LT(w.hi, 1010.0);
+  EXPECT_LT(worst_flux, 0.03);
+}
+
+TEST(FocClosedLoop, MismatchedMotorParametersStillTrackSpeed) {
+  // Controller tuned with Table A.1, plant with the IRS set of Table 2.4
+  // (Rr 28 % lower, M 12 % lower): the slip relation is detuned, so the flux
+  // is no longer at its reference, but the speed loop still holds 1 %.
+  FocBench r;
+  MotorParameters& m = r.plant.motor;
+  m.Rs = 11.89;
+  m.Rr = 7.66;
+  m.M = 0.578;
+  m.Ls = m.Lr = 0.629;
+  r.ref_rpm = [](double t) { return t < 1.0 ? 1200.0 : 800.0; };
+  Plant plant(r.plant);
+  FocController c(r.cfg, MotorParameters{});  // nominal parameters
+  SpeedWindow w1{0.7, 1.0}, w2{1.5, 1.8};
+  double flux_dev = 0.0;
+  for (int k = 0; k < 18000; ++k) {
+    const double t = k * kDt;
+    const PlantMeasurement meas = plant.measure();
+    ControllerInput in;
+    in.speed_reference = rpm_to_rad_s(r.ref_rpm(t));
+    in.speed_feedback = meas.encoder_speed;
+    in.i_abc = meas.i_abc;
+    in.v_dc = meas.v_dc;
+    PlantInput pin;
+    pin.inverter = c.step(in, kDt).command;
+    pin.load_torque = 1.0;
+    plant.step(pin, kDt);
+    const double rpm = rad_s_to_rpm(plant.truth().omega_m);
+    w1.add(t + kDt, rpm);
+    w2.add(t + kDt, rpm);
+    if (t > 1.5) flux_dev = std::max(flux_dev, std::abs(plant.truth().psi_r.norm() / c.rated_rotor_flux() - 1.0));
+  }
+  EXPECT_EQ(plant.measure().faults, 0u);
+  EXPECT_GT(w1.lo, 0.99 * 1200.0);
+  EXPECT_LT(w1.hi, 1.01 * 1200.0);
+  EXPECT_GT(w2.lo, 0.99 * 800.0);
+  EXPECT_LT(w2.hi, 1.01 * 800.0);
+  EXPECT_GT(flux_dev, 0.05);  // detuning is visible (the plant really differs)
+}
