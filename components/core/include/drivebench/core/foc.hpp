@@ -23,6 +23,18 @@
 // anti-windup). The command computed at t_k acts over [t_k, t_k+1]: the
 // inverse Park uses the angle at mid-period theta_k + omega_s dt/2.
 // Output: SVPWM duties (min-max zero sequence, pwm_modulator.hpp).
+//
+// Flux reference: psi_r* = M i_d,rated (rated V/f stator flux / Ls at no
+// load) or FocConfig::flux_reference; with field weakening
+// psi_r* <= margin V_max M / (Ls |omega_s|) and i_d* = psi_r*/M (the flux
+// then follows with tau_r). Without it the q voltage saturates above about
+// 1450 rpm, the achieved i_q falls short of the i_q* the slip is computed
+// from, and the orientation is lost (the test suite shows the collapse).
+// Known transient error: the angle integrates the speed feedback, so the
+// ~1 ms lag of a 2 ms encoder window misorients the frame by up to ~0.1 rad
+// during full-torque acceleration; it vanishes at constant speed.
+// step() allocates nothing (fixed-size Eigen types, no containers) and is
+// deterministic (no clocks, no random numbers).
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/pi_controller.hpp"
 #include "drivebench/core/types.hpp"
