@@ -31,7 +31,7 @@
 // 1450 rpm, the achieved i_q falls short of the i_q* the slip is computed
 // from, and the orientation is lost (the test suite shows the collapse).
 // Known transient error: the angle integrates the speed feedback, so the
-// ~1 ms lag of a 2 ms encoder window misorients the frame by up to ~0.1 rad
+// ~1 ms lag of a 2 ms encoder window misorients the frame by up to ~0.13 rad
 // during full-torque acceleration; it vanishes at constant speed.
 // step() allocates nothing (fixed-size Eigen types, no containers) and is
 // deterministic (no clocks, no random numbers).
