@@ -27,8 +27,6 @@ namespace {
 
 using namespace std::chrono_literals;
 
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void on_interrupt(int) { g_interrupted = 1; }
 
 constexpr double kRpmToRadS = 2.0 * M_PI / 60.0;
 
@@ -69,15 +67,14 @@ void ref_speed(const RefOptions& o) {
   std::printf("ref: %s speed %.1f rpm (%.6g rad/s)%s, %d reader(s)\n", w.topic_name().c_str(), o.speed_rpm, o.speed_rpm * kRpmToRadS,
               o.ramp > 0 ? (" ramp " + std::to_string(o.ramp) + " rpm/s from " + std::to_string(o.from_rpm) + " rpm").c_str() : "", w.matched());
   std::fflush(stdout);
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
+  dds::install_stop_handlers();
 
   const long period_ns = static_cast<long>(1e9 / o.rate);
   timespec next{};
   clock_gettime(CLOCK_MONOTONIC, &next);
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t k = 0;
-  for (; !g_interrupted; ++k) {
+  for (; !dds::stop_requested(); ++k) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (o.duration > 0 && t >= o.duration) break;
     // seq counts this writer's samples; sim_time is its wall time since start.

@@ -29,8 +29,6 @@ namespace {
 using namespace std::chrono_literals;
 namespace fs = std::filesystem;
 
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void on_interrupt(int) { g_interrupted = 1; }
 
 struct ReplayOptions {
   std::string file;
@@ -146,8 +144,7 @@ void replay(const ReplayOptions& o) {
   dds::PeerWatch peers(p, s);
   for (auto& t : tracks) t.writer = dds::make_cell_writer(p, t.info->id, drive + "/" + t.info->suffix, dds::TopicClass::Loop);
   status.publish(msg::ComponentState::STARTING);
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
+  dds::install_stop_handlers();
 
   double ready_timeout = o.ready_timeout;
   if (const char* e = std::getenv("DRIVEBENCH_READY_TIMEOUT")) ready_timeout = std::atof(e);
@@ -181,7 +178,7 @@ void replay(const ReplayOptions& o) {
   timespec wall0{};
   clock_gettime(CLOCK_MONOTONIC, &wall0);
   const auto start = std::chrono::steady_clock::now();
-  while (!g_interrupted && ok) {
+  while (!dds::stop_requested() && ok) {
     std::optional<std::uint64_t> seq;
     for (const auto& t : tracks)
       if (t.next < t.rows) seq = std::min(seq.value_or(t.seq(t.next)), t.seq(t.next));
@@ -214,7 +211,7 @@ void replay(const ReplayOptions& o) {
   }
   for (auto& t : tracks) t.writer->wait_for_acknowledgments(10s);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const bool complete = ok && !g_interrupted;
+  const bool complete = ok && !dds::stop_requested();
   status.publish(complete ? msg::ComponentState::FINISHED : (ok ? msg::ComponentState::STOPPED : msg::ComponentState::FAULT), any ? last_seq : 0,
                  any ? last_seq + 1 : 0, 0, 0, "replay of " + o.file);
   std::printf("replay: %llu samples of %zu topic(s), last seq %llu, %.3f s wall (%.0f samples/s)\n", static_cast<unsigned long long>(published),

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "command.hpp"
+#include "drivebench/dds/node_runtime.hpp"
 #include "drivebench/dds/topic_registry.hpp"
 
 namespace drivebench::cli {
@@ -22,12 +23,9 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-volatile std::sig_atomic_t g_interrupted = 0;
-extern "C" void on_interrupt(int) { g_interrupted = 1; }
 /// Ctrl-C ends a running echo/hz cleanly (the participant leaves the domain).
 void catch_interrupt() {
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
+  dds::install_stop_handlers();
 }
 
 struct TopicOptions {
@@ -138,7 +136,7 @@ void echo(const TopicOptions& o) {
   auto last_sample = Clock::now();
   std::optional<Clock::time_point> last_print;
   const auto min_gap = o.rate > 0 ? std::chrono::duration<double>(1.0 / o.rate) : std::chrono::duration<double>(0);
-  while (!g_interrupted && (o.count == 0 || printed < o.count)) {
+  while (!dds::stop_requested() && (o.count == 0 || printed < o.count)) {
     bool got = false;
     if (r->wait(100ms))
       while (r->take(row)) {
@@ -182,7 +180,7 @@ void hz(const TopicOptions& o) {
   std::uint64_t received = 0;
   int done = 0;
   auto last_sample = Clock::now();
-  while (!g_interrupted && (o.windows == 0 || done < o.windows)) {
+  while (!dds::stop_requested() && (o.windows == 0 || done < o.windows)) {
     if (!r->wait(50ms)) {
       if (Clock::now() - last_sample > std::chrono::duration<double>(o.timeout)) no_samples(ref, o, r->matched());
       continue;

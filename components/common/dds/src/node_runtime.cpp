@@ -19,6 +19,11 @@ extern "C" void on_signal(int) { g_stop.store(true); }
 
 bool stop_requested() { return g_stop.load(std::memory_order_relaxed); }
 
+void install_stop_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
 int run_node(const std::string& node, const std::string& help, int argc, char** argv,
              const std::function<int(const config::ScenarioConfig&, const NodeArgs&)>& body,
              const std::function<void(CLI::App&, NodeArgs&)>& extra_options) {
@@ -34,8 +39,7 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
     return app.exit(e);
   }
   if (const char* t = std::getenv("DRIVEBENCH_READY_TIMEOUT")) args.ready_timeout = std::atof(t);
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  install_stop_handlers();
   spdlog::set_pattern("[%H:%M:%S.%e] [" + node + "] [%l] %v");
   try {
     config::ScenarioConfig s = config::load_scenario(args.config_file);

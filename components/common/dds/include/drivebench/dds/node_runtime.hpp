@@ -35,8 +35,10 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
              const std::function<int(const config::ScenarioConfig&, const NodeArgs&)>& body,
              const std::function<void(CLI::App&, NodeArgs&)>& extra_options = {});
 
-/// True once SIGINT or SIGTERM arrived.
+/// True once SIGINT or SIGTERM arrived (after install_stop_handlers()).
 bool stop_requested();
+/// SIGINT/SIGTERM set the stop flag instead of killing the process (run_node does this).
+void install_stop_handlers();
 
 /// Participant of `node` for the scenario's drive and QoS.
 ParticipantOptions participant_options(const config::ScenarioConfig& s, const std::string& node);
