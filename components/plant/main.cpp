@@ -1,7 +1,8 @@
 // drivebench-plant: the emulated bench (inverter + motor + brake + sensors).
 // Publishes measurements and plant truth for step k, then applies the
-// inverter command and load command of step k over one control period.
-//   lockstep: waits for both commands of step k (no step lost);
+// inverter command of step k and the load command of step k-1 over one
+// control period.
+//   lockstep: waits for both commands (no step lost);
 //   real time: paced by CLOCK_MONOTONIC; the newest command applies at the
 //   next period, late commands are counted, and after `late_limit` periods
 //   without a fresh command the inverter is disabled (the motor coasts).
@@ -48,6 +49,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   status.publish(msg::ComponentState::RUNNING);
 
   const std::uint64_t steps = s.steps();
+  const bool has_loadgen = node_present("loadgen");
   std::uint64_t late = 0, missing_in_row = 0, k = 0;
   core::PlantInput input;  // real time: holds the last command received
   input.inverter.enable = false;
@@ -67,8 +69,12 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
     stamp(tr.header());
     truth_w.write(tr);
     if (lockstep) {
+      // The load command of step k-1 applies over step k (the brake's torque
+      // control unit is one period behind, as on the bench); it was computed
+      // in parallel with step k-1, so only the controller is on the critical path.
       bool gap = false;
-      if (!cmd_r.take_seq(k, cmd, 10s, &gap) || !load_r.take_seq(k, load, 10s, &gap)) {
+      const bool load_ok = k == 0 || !has_loadgen || load_r.take_seq(k - 1, load, 10s, &gap);
+      if (!cmd_r.take_seq(k, cmd, 10s, &gap) || !load_ok) {
         if (stop_requested()) break;
         status.event(msg::Severity::FATAL, 1, k, gap ? "lockstep: a command of step " + std::to_string(k) + " was lost"
                                                      : "lockstep: no command for step " + std::to_string(k) + " within 10 s");
@@ -76,7 +82,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
         break;
       }
       input.inverter = from_msg(cmd);
-      input.load_torque = load.torque();
+      input.load_torque = k == 0 || !has_loadgen ? 0.0 : load.torque();
     } else {
       // The command computed from this step's measurement applies at the next period.
       next.tv_nsec += period_ns;

@@ -52,6 +52,7 @@ void run_sim(const SimOptions& o) {
 
   core::EstimatorOutput estimate_prev;   // estimate of step k-1 as the controller receives it
   double reference_prev = 0.0;           // reference of step k-1
+  double load_prev = 0.0;                // load command of step k-1
   const std::uint64_t steps = s.steps();
   const auto wall0 = std::chrono::steady_clock::now();
   for (std::uint64_t k = 0; k < steps; ++k) {
@@ -77,7 +78,7 @@ void run_sim(const SimOptions& o) {
     // Plant process.
     core::PlantInput pin;
     pin.inverter = dds::from_msg(cmd);
-    pin.load_torque = load.torque();
+    pin.load_torque = load_prev;  // the brake follows the load command of step k-1
     plant.step(pin, dt);
 
     const std::int64_t now = dds::monotonic_ns();
@@ -92,6 +93,7 @@ void run_sim(const SimOptions& o) {
     }
     estimate_prev = dds::from_msg(e);
     reference_prev = ref.speed();
+    load_prev = load.torque();
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   file.close();
