@@ -93,8 +93,9 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   if (!wait_matched({reader_match(r0, "plant"), reader_match(r1, "plant"), reader_match(r2, "estimator"), reader_match(r3, "controller"),
                      reader_match(r4, "loadgen"), reader_match(r5, "loadgen")},
                     timeout)) {
-    spdlog::error("topics not matched within {} s", args.ready_timeout);
     rec.stop();
+    if (stop_requested()) return kExitOk;  // asked to stop before the run began: an empty, valid file
+    spdlog::error("topics not matched within {} s", args.ready_timeout);
     return kExitTimeout;
   }
   status.publish(msg::ComponentState::READY);

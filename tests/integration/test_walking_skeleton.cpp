@@ -1,7 +1,13 @@
 // Acceptance of the walking skeleton (issue 2), against the real processes.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
+#include <sstream>
+#include <thread>
 #include <cstring>
 #include <filesystem>
 #include <regex>
@@ -189,4 +195,36 @@ TEST(WalkingSkeleton, FailedChildIsReportedWithNameAndExitCode) {
                              {"DRIVEBENCH_READY_TIMEOUT=3"});
   EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("component plant failed (exit code"), std::string::npos) << r.output;
+}
+
+// SIGTERM to the logger in the middle of a run: it drains, closes the file and
+// exits 0; everything it recorded is readable with ordinary (non-SWMR) tools.
+TEST(WalkingSkeleton, LoggerClosesItsFileOnSigterm) {
+  TempScenario s{variant("sigterm", {{"duration: 6.0", "duration: 30.0"}})};
+  const std::string dir = temp_dir("sigterm");
+  const std::string file = dir + "/run.h5";
+  const std::string env = "DRIVEBENCH_PEERS=estimator,controller,loadgen,logger DRIVEBENCH_DOMAIN=44 ";
+  // The whole bench in real time, in the background; the test stops it.
+  const std::string cmd = env + "sh -c '" + bin("drivebench-logger") + " --config " + s.path + " --mode realtime --out " + file + " > " + dir +
+                          "/logger.log 2>&1 & echo $! > " + dir + "/logger.pid; for c in estimator controller loadgen plant; do " +
+                          bin("drivebench-") + "$c --config " + s.path + " --mode realtime > " + dir + "/$c.log 2>&1 & echo $! >> " + dir +
+                          "/others.pid; done'";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const pid_t logger = std::stoi(read_file(dir + "/logger.pid"));
+  std::this_thread::sleep_for(std::chrono::seconds(8));
+  ASSERT_EQ(kill(logger, SIGTERM), 0);
+  int waited = 0;
+  while (kill(logger, 0) == 0 && waited++ < 200) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const bool logger_gone = kill(logger, 0) != 0;
+  std::stringstream others(read_file(dir + "/others.pid"));
+  for (std::string pid; others >> pid;) kill(std::stoi(pid), SIGTERM);
+  ASSERT_TRUE(logger_gone) << "logger still running 10 s after SIGTERM";
+  const std::string log = read_file(dir + "/logger.log");
+  EXPECT_NE(log.find("logger: " + file), std::string::npos) << log;  // the completeness report was printed
+  // Closed cleanly: h5dump (no SWMR) opens it, and rows were recorded.
+  const auto dump = run_process({"h5dump", "-H", file});
+  EXPECT_EQ(dump.exit_code, 0) << dump.output;
+  record::H5Reader r(file);
+  EXPECT_TRUE(r.recovery_note().empty()) << r.recovery_note();
+  EXPECT_GT(r.rows("drive0/measurements"), 1000u);
 }
