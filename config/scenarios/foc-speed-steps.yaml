@@ -1,11 +1,8 @@
 # Field-oriented control on the thesis' Fig 3.8 speed steps (1200 / 1400 /
-# 1000 rpm at 0 / 2 / 4 s, 1 N m brake), to compare with vf-speed-steps and
-# the DTC scenarios once the FOC controller exists. Loads, but `drivebench
-# sim` and `run` refuse it while `pending` is set (exit code 7).
-# sim time: none (refused at once while pending)
+# 1000 rpm at 0 / 2 / 4 s, 1 N m brake), the reference strategy to compare
+# with vf-speed-steps and the DTC scenarios.
 name: foc-speed-steps
-description: FOC speed steps 1200/1400/1000 rpm, encoder feedback, 1 N m brake (pending the FOC controller)
-pending: "FOC controller not implemented yet (issue 6)"
+description: FOC speed steps 1200/1400/1000 rpm, encoder feedback, 1 N m brake
 duration: 6.0
 control_period: 1.0e-4
 motor: ../motors/thesis-classic.yaml

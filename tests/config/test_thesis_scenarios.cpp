@@ -78,7 +78,9 @@ TEST(ThesisScenarios, ReferencesMatchTheThesisFigures) {
   EXPECT_GT(red.criteria.max_current, 0.0);
   EXPECT_NEAR(rpm(red.player.speed_reference.points.back().second), 300.0, 1e-9);
 
-  EXPECT_FALSE(scenario("foc-speed-steps").pending.empty());
+  const auto foc = scenario("foc-speed-steps");  // the reference strategy, no longer pending
+  EXPECT_TRUE(foc.pending.empty());
+  EXPECT_EQ(foc.controller.kind, core::ControllerConfig::Kind::Foc);
 }
 
 TEST(ThesisScenarios, NedcScenariosPlayTheWholeCycleAtRatedScale) {

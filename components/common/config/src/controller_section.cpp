@@ -32,6 +32,20 @@ core::ControllerConfig parse_controller(const Node& n, Feedback& feedback) {
     d.measured_voltage = dtc->boolean("measured_voltage", d.measured_voltage);
     dtc->finish();
   }
+  if (auto foc = n.optional_child("foc")) {
+    auto& f = c.foc;
+    f.speed_kp = foc->number("speed_kp", f.speed_kp, Range::non_negative());
+    f.speed_ki = foc->number("speed_ki", f.speed_ki, Range::non_negative());
+    f.current_bandwidth = foc->number("current_bandwidth", f.current_bandwidth, Range::positive());
+    f.flux_reference = foc->number("flux_reference", f.flux_reference, Range::non_negative());
+    f.max_torque = foc->number("max_torque", f.max_torque, Range::non_negative());
+    f.magnetisation_time = foc->number("magnetisation_time", f.magnetisation_time, Range::non_negative());
+    f.max_voltage = foc->number("max_voltage", f.max_voltage, Range::non_negative());
+    f.field_weakening = foc->boolean("field_weakening", f.field_weakening);
+    f.voltage_margin = foc->number("voltage_margin", f.voltage_margin, {0.0, 1.0, true, false});
+    f.decoupling = foc->boolean("decoupling", f.decoupling);
+    foc->finish();
+  }
   return c;  // the caller finishes `n` (it also holds `motor`)
 }
 
