@@ -4,8 +4,9 @@
 // control period.
 //   lockstep: waits for both commands (no step lost);
 //   real time: paced by CLOCK_MONOTONIC; the newest command applies at the
-//   next period, late commands are counted, and after `late_limit` periods
-//   without a fresh command the inverter is disabled (the motor coasts).
+//   next period, late commands are counted, and after
+//   plant.protection.command_timeout_steps periods without a fresh command the
+//   plant trips (inverter disabled, the motor coasts, fault event published).
 #include <spdlog/spdlog.h>
 #include <time.h>
 
@@ -18,6 +19,24 @@ using namespace std::chrono_literals;
 namespace {
 
 void stamp(msg::LoopHeader& h) { h.publish_time_ns(monotonic_ns()); }
+
+std::string hex(std::uint32_t v) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%x", v);
+  return b;
+}
+
+std::string describe_faults(std::uint32_t f) {
+  std::string out;
+  auto add = [&](std::uint32_t bit, const char* name) {
+    if (f & bit) out += (out.empty() ? "" : ", ") + std::string(name);
+  };
+  add(core::kFaultOverCurrent, "over-current");
+  add(core::kFaultOverSpeed, "over-speed");
+  add(core::kFaultCommandTimeout, "command timeout");
+  add(core::kFaultBadCommand, "invalid command rejected");
+  return out;
+}
 
 int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   core::Plant plant(s.plant);
@@ -50,7 +69,8 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
 
   const std::uint64_t steps = s.steps();
   const bool has_loadgen = node_present("loadgen");
-  std::uint64_t late = 0, missing_in_row = 0, k = 0;
+  std::uint64_t late = 0, k = 0;
+  std::uint32_t reported_faults = 0;
   core::PlantInput input;  // real time: holds the last command received
   input.inverter.enable = false;
   msg::InverterCommand cmd;
@@ -94,17 +114,18 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
         input.inverter = from_msg(cmd);
       }
       while (load_r.take(load)) input.load_torque = load.torque();
-      if (!fresh) {
-        ++late;
-        if (++missing_in_row >= static_cast<std::uint64_t>(s.realtime.late_limit) && input.inverter.enable) {
-          input.inverter.enable = false;
-          status.event(msg::Severity::ERROR, 2, k, "real time: no fresh command for " + std::to_string(missing_in_row) + " periods: inverter disabled");
-        }
-      } else {
-        missing_in_row = 0;
-      }
+      // A missing command holds the last one; past plant.protection.command_timeout_steps
+      // the plant trips (inverter disabled, fault latched) -- see core::Plant.
+      input.command_fresh = fresh;
+      if (!fresh) ++late;
     }
     plant.step(input, dt);
+    const std::uint32_t faults = plant.measure().faults;
+    if (faults & ~reported_faults) {
+      status.event(msg::Severity::ERROR, faults, k, "plant trip (fault bits 0x" + hex(faults) + "): " + describe_faults(faults & ~reported_faults) +
+                                                      "; inverter disabled, the motor coasts until a fault reset");
+      reported_faults = faults;
+    }
   }
   const std::uint64_t last = k == 0 ? 0 : k - 1;
   meas_w.wait_for_acknowledgments(5s);

@@ -66,7 +66,7 @@ void set_mode(ScenarioConfig& s, TimingMode mode) {
     if (s.qos.loop_reader == "lockstep.reader") s.qos.loop_reader = "loop.reader";
     if (s.qos.record_reader == "lockstep.reader") s.qos.record_reader = "record.reader";
     // The loop writers promise a sample every period; readers accept a little jitter.
-    s.qos.deadline = 0.0;  // set per side by the processes (writer: period, reader: late_limit periods)
+    s.qos.deadline = 0.0;
   } else {
     if (s.qos.loop_writer == "loop.writer") s.qos.loop_writer = "lockstep.writer";
     if (s.qos.loop_reader == "loop.reader") s.qos.loop_reader = "lockstep.reader";
@@ -133,7 +133,6 @@ ScenarioConfig load_scenario(const std::string& path) {
 
   parse_player(root, base, s);  // reference: and load: (after plant: it checks the load model)
   if (auto rt = root.optional_child("realtime")) {
-    s.realtime.late_limit = rt->integer("late_limit", s.realtime.late_limit, 1, 1000000);
     s.realtime.start_delay = rt->number("start_delay", s.realtime.start_delay, Range::non_negative());
     rt->finish();
   }

@@ -35,7 +35,6 @@ enum class TimingMode { Lockstep, Realtime };
 enum class Feedback { Encoder, Estimator };
 
 struct RealtimeConfig {
-  int late_limit = 100;        ///< consecutive periods without a fresh command before the plant disables the inverter
   double start_delay = 0.0;    ///< s of wall time to wait after all components are ready
 };
 
