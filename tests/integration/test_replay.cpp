@@ -98,7 +98,7 @@ const Original& original() {
     r.dir = temp_dir("replay-original");
     r.scenario = short_scenario(r.dir, "0.5");
     r.file = r.dir + "/run.h5";
-    const auto run = run_process({bin("drivebench"), "run", "--scenario", r.scenario, "--out", r.file, "--domain", "50"});
+    const auto run = run_process({bin("drivebench"), "run", "--scenario", r.scenario, "--out", r.file, "--domain", "50", "--report-only"});
     if (run.exit_code != 0) throw std::runtime_error("original run failed:\n" + run.output);
     return r;
   }();
@@ -151,11 +151,17 @@ TEST(Replay, MeasurementsIntoFreshEstimatorReproduceTheEstimateBitForBit) {
   const int logger_rc = logger.wait(60);
   const std::string report = read_file(dir + "/logger.log");
   // The logger expects plant_truth because the "plant" is present, and the
-  // replay does not publish it: the lead's logger change (see the report of
-  // issue 7) turns that into "not produced". Until then only the topics that
-  // were replayed or computed are judged complete.
-  EXPECT_TRUE(logger_rc == 0 || report.find("plant_truth") != std::string::npos) << report;
-  for (const char* t : {"measurements", "estimate", "reference"}) EXPECT_TRUE(report_complete(report, t)) << t << "\n" << report;
+  // replay does not publish it, so it refuses the recording as incomplete
+  // (exit 1) until the logger treats the emulator-only plant_truth as
+  // optional (see the report of issue 7). Either way, only plant_truth may be
+  // missing, and the topics that were replayed or computed are complete.
+  if (logger_rc != 0) {
+    EXPECT_EQ(logger_rc, 1) << report;
+    EXPECT_TRUE(std::regex_search(report, std::regex(R"(plant_truth\s+0\s+)" + std::to_string(kSteps)))) << report;
+  }
+  for (const char* t : {"measurements", "estimate"}) EXPECT_TRUE(report_complete(report, t)) << t << "\n" << report;
+  // reference: no scenario player is present, so the logger expects none, but it recorded the replayed ones.
+  EXPECT_TRUE(std::regex_search(report, std::regex(R"(reference\s+)" + std::to_string(kSteps) + R"(\s+\d+\s+0\s+0)"))) << report;
 
   record::H5Reader a(orig.file), b(dir + "/replay.h5");
   expect_table_equal(a, b, "drive0/estimate", kSteps);
@@ -173,6 +179,7 @@ TEST(Replay, EveryRecordedTopicRoundTripsUnchanged) {
   Background logger({bin("drivebench-logger"), "--config", orig.scenario, "--out", dir + "/replay.h5"}, env, dir + "/logger.log");
   const auto replay = run_process({bin("drivebench"), "replay", orig.file, "--rate", "max", "--domain", "52"}, env);
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
+  std::printf("%s", replay.output.c_str());
   EXPECT_EQ(logger.wait(60), 0) << read_file(dir + "/logger.log");
   record::H5Reader a(orig.file), b(dir + "/replay.h5");
   for (const char* t : {"measurements", "plant_truth", "estimate", "inverter_command", "load_command", "reference"})

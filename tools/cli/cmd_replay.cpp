@@ -143,6 +143,12 @@ void replay(const ReplayOptions& o) {
   dds::StatusReporter status(p, s, "plant");
   dds::PeerWatch peers(p, s);
   for (auto& t : tracks) t.writer = dds::make_cell_writer(p, t.info->id, drive + "/" + t.info->suffix, dds::TopicClass::Loop);
+  // The plant's own topics get a writer even when not replayed: the other
+  // processes wait to match the plant's endpoints before they report READY.
+  std::vector<std::unique_ptr<dds::CellWriter>> silent;
+  for (const auto id : {dds::LoopTopic::Measurements, dds::LoopTopic::PlantTruth})
+    if (std::none_of(tracks.begin(), tracks.end(), [id](const Track& t) { return t.info->id == id; }))
+      silent.push_back(dds::make_cell_writer(p, id, drive + "/" + dds::loop_topic_suffix(id), dds::TopicClass::Loop));
   status.publish(msg::ComponentState::STARTING);
   dds::install_stop_handlers();
 
@@ -151,7 +157,8 @@ void replay(const ReplayOptions& o) {
   const auto timeout = std::chrono::milliseconds(static_cast<long>(ready_timeout * 1000));
   if (rate == 0.0) {
     std::vector<std::pair<std::function<int()>, int>> want;
-    for (auto& t : tracks) want.push_back({[&t] { return t.writer->matched(); }, dds::expected_readers(t.info->suffix, dds::present_nodes())});
+    // The peers only: the plant, which would read commands, is this replay.
+    for (auto& t : tracks) want.push_back({[&t] { return t.writer->matched(); }, dds::expected_readers(t.info->suffix, dds::lockstep_peers())});
     if (!dds::wait_matched(want, timeout)) {
       std::string missing;
       for (std::size_t i = 0; i < tracks.size(); ++i)

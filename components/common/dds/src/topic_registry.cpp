@@ -149,8 +149,6 @@ class TypedCellWriter final : public CellWriter {
   Msg m_;
 };
 
-std::string reliability_name(fdds::ReliabilityQosPolicyKind k) { return k == fdds::RELIABLE_RELIABILITY_QOS ? "reliable" : "best_effort"; }
-
 std::string durability_name(fdds::DurabilityQosPolicyKind k) {
   switch (k) {
     case fdds::VOLATILE_DURABILITY_QOS: return "volatile";
