@@ -6,6 +6,7 @@
 # flux/torque/slip estimates, hence speed, suffer from it. Same criteria as
 # dtc-load-steps (not loosened for the mismatch).
 # sim time: ~3.5 s wall for the 12 s (drivebench sim, Release, 2-core dev box)
+# measured (fast path + kp 0.2/ki 6): FAIL by a hair, max 2.12 %, mean 0.53 % (was 8.9 %)
 name: dtc-load-steps-irs-mismatch
 description: As dtc-load-steps, controller and estimator given the IRS parameter set (Table 2.4), plant the classic one
 duration: 12.0
@@ -24,13 +25,19 @@ estimator:
   phase: a
   harmonics: [5, 7, 11]
   direction: signals
+  # Fast path (speed_estimator.hpp): rotor-flux rotation speed for transients,
+  # the MESOGI-FLL estimate for the steady state (Gamma-limited FLL lag alone
+  # left the speed loop ~no phase margin: +-120 rpm swings).
+  speed_blend_tau: 0.2
+  fast_speed_tau: 0.001
 
 controller:
   type: dtc
   feedback: estimator
   max_current: 6
   motor: ../motors/thesis-irs.yaml   # the controller/estimator view; the plant stays thesis-classic
-  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2}
+  # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
+  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.2, speed_ki: 6.0}
 
 reference:
   speed_rpm: {type: constant, value: 1200}

@@ -4,6 +4,7 @@
 # the whole run after the first settle time, load-step dips included.
 # DTC sends switching states: the plant's inverter model is `switching`.
 # sim time: ~2-3.5 s wall for the 12 s (drivebench sim, Release, 2-core dev box, 3.5-6x real time)
+# measured (drivebench sim, fast path + kp 0.2/ki 6): PASS, max 1.66 %, mean 0.19 %, estimator 0.58 % (was FAIL 10.2 % / 2.1 %: FLL-lagged feedback, start in reverse)
 name: dtc-load-steps
 description: Sensorless DTC at 1200 rpm, brake 0.5/1/1.5/2 N m (thesis Fig 4.14), MESOGI-FLL feedback
 duration: 12.0
@@ -22,12 +23,18 @@ estimator:
   phase: a
   harmonics: [5, 7, 11]
   direction: signals
+  # Fast path (speed_estimator.hpp): rotor-flux rotation speed for transients,
+  # the MESOGI-FLL estimate for the steady state (Gamma-limited FLL lag alone
+  # left the speed loop ~no phase margin: +-120 rpm swings).
+  speed_blend_tau: 0.2
+  fast_speed_tau: 0.001
 
 controller:
   type: dtc
   feedback: estimator
   max_current: 6
-  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2}
+  # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
+  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.2, speed_ki: 6.0}
 
 reference:
   speed_rpm: {type: constant, value: 1200}

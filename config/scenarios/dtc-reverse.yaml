@@ -3,6 +3,7 @@
 # feedback, direction from the phase sequence, 0.5 N m powder brake (opposes
 # rotation both ways).
 # sim time: ~57 s wall for the 70 s on a loaded 2-core dev box (1.2x real time; an idle box should take ~12-20 s, going by the 3.3-6x real time of the short DTC runs)
+# measured (fast path + kp 0.2/ki 6): PASS, 1.50 / 1.69 / 1.58 % max per hold (was FAIL)
 name: dtc-reverse
 description: Sensorless DTC reversal 1200 -> -1200 rpm at 22 s and back at 52 s (thesis Fig 4.15), MESOGI-FLL feedback
 duration: 70.0
@@ -21,11 +22,18 @@ estimator:
   phase: a
   harmonics: [5, 7, 11]
   direction: signals
+  # Fast path (speed_estimator.hpp): rotor-flux rotation speed for transients,
+  # the MESOGI-FLL estimate for the steady state (Gamma-limited FLL lag alone
+  # left the speed loop ~no phase margin: +-120 rpm swings).
+  speed_blend_tau: 0.2
+  fast_speed_tau: 0.001
 
 controller:
   type: dtc
   feedback: estimator
   max_current: 6
+  # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
+  dtc: {speed_kp: 0.2, speed_ki: 6.0}
 
 reference:
   speed_rpm: {type: steps, points: [[0, 1200], [22, -1200], [52, 1200]]}

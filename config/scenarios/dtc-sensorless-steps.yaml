@@ -5,6 +5,7 @@
 # reports its estimator failing at very low speed; 200 rpm (6.9 Hz stator) is
 # the hold that tells where ours stands.
 # sim time: ~4.5 s wall for the 15 s (drivebench sim, Release, 2-core dev box, 3.3x real time)
+# measured (fast path + kp 0.2/ki 6): 1200 1.50 %, 800 0.51 %, 400 3.07 %, 200 96 % (FAIL at 400/200; was 10/170/456 %)
 name: dtc-sensorless-steps
 description: Sensorless DTC speed steps 1200/800/400/200/1200 rpm (thesis Fig 4.13), MESOGI-FLL feedback, 0.5 N m brake
 duration: 15.0
@@ -23,11 +24,18 @@ estimator:
   phase: a
   harmonics: [5, 7, 11]
   direction: signals
+  # Fast path (speed_estimator.hpp): rotor-flux rotation speed for transients,
+  # the MESOGI-FLL estimate for the steady state (Gamma-limited FLL lag alone
+  # left the speed loop ~no phase margin: +-120 rpm swings).
+  speed_blend_tau: 0.2
+  fast_speed_tau: 0.001
 
 controller:
   type: dtc
   feedback: estimator
   max_current: 6
+  # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
+  dtc: {speed_kp: 0.2, speed_ki: 6.0}
 
 reference:
   speed_rpm: {type: steps, points: [[0, 1200], [3, 800], [6, 400], [9, 200], [12, 1200]]}

@@ -47,3 +47,47 @@ StatorFluxOutput StatorFluxEstimator::step(const AlphaBeta& v_s, const AlphaBeta
 }
 
 }  // namespace drivebench::core
+
+namespace drivebench::core {
+
+void RotorFluxSpeed::reset() {
+  psi_s_.setZero();
+  hp_.setZero();
+  psi_r_.setZero();
+  i_prev_.setZero();
+  first_ = true;
+  valid_ = false;
+  omega_m_ = omega_psi_ = 0.0;
+}
+
+double RotorFluxSpeed::step(const AlphaBeta& v_s, const AlphaBeta& i_s, double dt) {
+  if (first_) {
+    i_prev_ = i_s;
+    first_ = false;
+  }
+  // High-pass corner scaled with the flux rotation (fast decay of the
+  // magnetisation DC once the flux turns, no drift at rest), and its gain
+  // and phase at the rotation speed w undone: H(jw) = jw / (jw + wc), so
+  // psi = psi_hp (1 + wc / (j w)) = psi_hp - j (wc / w) psi_hp.
+  const double w_abs = std::abs(omega_psi_);
+  const double wc = std::clamp(0.1 * w_abs, 0.5, omega_c_);
+  hp_ = (hp_ + dt * (v_s - 0.5 * rs_ * (i_s + i_prev_))) / (1.0 + wc * dt);
+  i_prev_ = i_s;
+  const double ratio = std::copysign(wc / std::max(w_abs, 10.0 * wc), omega_psi_);
+  psi_s_ = hp_ + ratio * AlphaBeta(hp_[1], -hp_[0]);
+  const AlphaBeta prev = psi_r_;
+  psi_r_ = lr_m_ * (psi_s_ - sigma_ls_ * i_s);
+  const double r2 = psi_r_.squaredNorm();
+  // 0.1 Wb: far below the ~0.9 Wb working flux, far above the integrator noise.
+  valid_ = r2 > 0.01 && prev.squaredNorm() > 0.01;
+  if (!valid_) return omega_m_;
+  const double w_psi = std::atan2(cross(prev, psi_r_), prev.dot(psi_r_)) / dt;
+  const double te = 1.5 * p_ * cross(psi_s_, i_s);
+  const double w_sl = rr_ * te / (1.5 * p_ * r2);
+  const double a = tau_ > 0.0 ? 1.0 - std::exp(-dt / tau_) : 1.0;
+  omega_psi_ += a * (w_psi - omega_psi_);
+  omega_m_ += a * ((w_psi - w_sl) / p_ - omega_m_);
+  return omega_m_;
+}
+
+}  // namespace drivebench::core

@@ -50,6 +50,13 @@ void MesogiFll::reset() {
   last_.gated = true;
 }
 
+void MesogiFll::set_omega(double omega) {
+  if (!std::isfinite(omega)) return;
+  omega_ = std::clamp(std::abs(omega), kTwoPi * config_.f_min, kTwoPi * config_.f_max);
+  last_.omega = omega_;
+  last_.frequency = omega_ / kTwoPi;
+}
+
 MesogiFllOutput MesogiFll::step(double v, double dt) {
   if (!std::isfinite(v) || !std::isfinite(dt) || !(dt > 0.0)) {
     ++rejected_;

@@ -30,6 +30,8 @@ void validate_common(const EstimatorConfig& c, const MotorParameters& motor) {
   require(std::isfinite(c.mras_kp) && c.mras_kp >= 0.0, "mras_kp must be >= 0");
   require(std::isfinite(c.mras_ki) && c.mras_ki >= 0.0, "mras_ki must be >= 0");
   require(std::isfinite(c.direction_tau) && c.direction_tau > 0.0, "direction_tau must be > 0");
+  require(std::isfinite(c.speed_blend_tau) && c.speed_blend_tau >= 0.0, "speed_blend_tau must be >= 0");
+  require(std::isfinite(c.fast_speed_tau) && c.fast_speed_tau >= 0.0, "fast_speed_tau must be >= 0");
 }
 
 SogiFllConfig sogi_fll_config(const EstimatorConfig& c) {
@@ -178,12 +180,15 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
       : EstimatorBase(config, motor, true),
         fll_(mesogi_fll_config(config)),
         flux_(motor, config.flux_k, config.omega_f),
-        slip_(motor) {
+        slip_(motor),
+        fast_(motor, config.fast_speed_tau) {
     reset();
   }
   void reset() override {
     fll_.reset();
     flux_.reset();
+    fast_.reset();
+    bias_ = far_time_ = 0.0;
     te_f_ = psi_f_ = 0.0;
     reset_base();
     out_.slip = 0.0;
@@ -205,6 +210,7 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
     out_.omega_s = omega_s;
     out_.slip = s.slip;
     out_.omega_m = s.omega_m;
+    if (config_.speed_blend_tau > 0.0) out_.omega_m = blend(clarke(in.v_abc), i_s, f.omega, s.omega_m, dt);
     out_.i_filtered = {f.alpha, f.beta};
     out_.dc_offset = f.dc;
     out_.psi_s = fl.psi_s;
@@ -217,9 +223,27 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
   }
 
  private:
+  /// Fast path (see EstimatorConfig::speed_blend_tau): rotor-flux speed plus
+  /// the low-passed offset of the thesis estimate from it, FLL re-seeding.
+  double blend(const AlphaBeta& v_s, const AlphaBeta& i_s, double fll_omega, double thesis, double dt) {
+    const double fast = fast_.step(v_s, i_s, dt);
+    if (!fast_.valid()) return thesis;
+    const double w = std::abs(fast_.omega_psi());  // the rotor flux turns at w_s
+    const bool far = std::abs(fll_omega - w) > 0.25 * w + kTwoPi * 2.0;
+    far_time_ = far ? far_time_ + dt : 0.0;
+    if (far_time_ > 0.02) {
+      fll_.set_omega(w);
+      far_time_ = 0.0;
+    }
+    if (!far) bias_ += (1.0 - std::exp(-dt / config_.speed_blend_tau)) * (thesis - fast - bias_);
+    return fast + bias_;
+  }
+
   MesogiFll fll_;
   StatorFluxEstimator flux_;
   SlipEstimator slip_;
+  RotorFluxSpeed fast_;
+  double bias_ = 0.0, far_time_ = 0.0;
   double te_f_ = 0.0, psi_f_ = 0.0;
 };
 

@@ -35,6 +35,9 @@ core::EstimatorConfig parse_estimator(const Node& n) {
   c.mras_kp = n.number("mras_kp", c.mras_kp, Range::non_negative());
   c.mras_ki = n.number("mras_ki", c.mras_ki, Range::non_negative());
   c.direction_tau = n.number("direction_tau", c.direction_tau, Range::positive());
+  // MESOGI-FLL fast path for closed-loop sensorless use (0 = thesis estimate only).
+  c.speed_blend_tau = n.number("speed_blend_tau", c.speed_blend_tau, Range::non_negative());
+  c.fast_speed_tau = n.number("fast_speed_tau", c.fast_speed_tau, Range::non_negative());
   n.finish();
   return c;
 }

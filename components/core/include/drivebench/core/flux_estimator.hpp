@@ -48,3 +48,47 @@ class StatorFluxEstimator {
 };
 
 }  // namespace drivebench::core
+
+namespace drivebench::core {
+
+/// Fast rotor speed from the rotation of the rotor flux (voltage model),
+/// for the transient part of a sensorless speed estimate.
+///   psi_s = integral(v_s - Rs i_s), high-passed at wc = clamp(0.1 |w_psi|,
+///           0.5, omega_c) rad/s (drift-free; no tuning frequency, so it works
+///           at rest and while the FLL has not locked), with the high-pass
+///           gain and phase at w_psi compensated,
+///   psi_r = Lr/M (psi_s - sigma Ls i_s)  (the switching ripple of psi_s and
+///           sigma Ls i_s cancels: the rotor flux is smooth),
+///   w_psi = d angle(psi_r)/dt (angle increment per sample),
+///   w_sl  = Rr Te / (3/2 p |psi_r|^2), Te = 3/2 p cross(psi_s, i_s)
+///           (the dynamic slip of rotor-flux orientation, not a steady-state law),
+///   omega_m = (w_psi - w_sl) / p, low-passed with tau (exact first-order step).
+/// Discretisation: forward Euler integrator with the trapezoid Rs drop (v_s is
+/// the period-mean voltage), backward-Euler high-pass.
+class RotorFluxSpeed {
+ public:
+  RotorFluxSpeed() = default;
+  RotorFluxSpeed(const MotorParameters& motor, double tau, double omega_c = 10.0)
+      : rs_(motor.Rs), rr_(motor.Rr), lr_m_(motor.Lr / motor.M), sigma_ls_(motor.sigma() * motor.Ls),
+        p_(motor.pole_pairs), tau_(tau), omega_c_(omega_c) {}
+  void reset();
+  /// v_s, i_s amplitude-invariant alpha-beta; returns the mechanical speed, rad/s.
+  double step(const AlphaBeta& v_s, const AlphaBeta& i_s, double dt);
+  double omega_m() const { return omega_m_; }
+  double omega_psi() const { return omega_psi_; }   ///< filtered rotation of psi_r, elec rad/s (signed)
+  const AlphaBeta& psi_s() const { return psi_s_; }
+  const AlphaBeta& psi_r() const { return psi_r_; }
+  /// True once the rotor flux is large enough for its angle to mean something.
+  bool valid() const { return valid_; }
+
+ private:
+  double rs_ = 0.0, rr_ = 0.0, lr_m_ = 1.0, sigma_ls_ = 0.0;
+  int p_ = 2;
+  double tau_ = 0.002, omega_c_ = 10.0;
+  AlphaBeta psi_s_ = AlphaBeta::Zero(), psi_r_ = AlphaBeta::Zero(), i_prev_ = AlphaBeta::Zero();
+  AlphaBeta hp_ = AlphaBeta::Zero();  ///< high-passed integral, before the gain/phase correction
+  bool first_ = true, valid_ = false;
+  double omega_m_ = 0.0, omega_psi_ = 0.0;
+};
+
+}  // namespace drivebench::core

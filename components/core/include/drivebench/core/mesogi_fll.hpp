@@ -59,6 +59,9 @@ class MesogiFll {
 
   const MesogiFllConfig& config() const { return config_; }
   double omega() const { return omega_; }
+  /// Re-seeds the FLL frequency (clamped to [f_min, f_max]), e.g. from an
+  /// aiding estimate when the FLL has lost lock; the SOGI states are kept.
+  void set_omega(double omega);
   std::uint32_t rejected_samples() const { return rejected_; }
   /// alpha output of harmonic unit j (order config().harmonics[j])
   double harmonic_alpha(std::size_t j) const { return harmonics_[j].alpha(); }

@@ -50,6 +50,17 @@ struct EstimatorConfig {
   double mras_kp = 100.0;          ///< MRAS adaptation P gain, rad/s per unit error (>= 0)
   double mras_ki = 20000.0;        ///< MRAS adaptation I gain, rad/s^2 per unit error (>= 0)
   double direction_tau = 0.02;     ///< s, filter of the phase-sequence direction detector (> 0)
+  // Kind::MesogiFll only: fast path for closed-loop sensorless use. The FLL
+  // speed lags the rotor by tens of ms (SOGI + FLL dynamics, ~1/Gamma), which
+  // leaves a speed loop little phase margin. With speed_blend_tau > 0 the
+  // output is the rotor-flux rotation speed (RotorFluxSpeed, ~ms lag) plus a
+  // low-pass (speed_blend_tau) of the difference between the thesis estimate
+  // and it: in steady state the output is the thesis' MESOGI-FLL estimate,
+  // in transients the fast one. The FLL is then also re-seeded from the flux
+  // rotation when it is more than 25 % + 2 Hz off for 20 ms (start from
+  // rest, lost lock through zero speed).
+  double speed_blend_tau = 0.0;    ///< s, >= 0; 0 = thesis estimate only
+  double fast_speed_tau = 0.002;   ///< s, >= 0, low-pass of the fast rotor-flux speed
 };
 
 class SpeedEstimator {
