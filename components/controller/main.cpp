@@ -44,17 +44,10 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
   msg::Reference r;
   double speed_reference = 0.0;
   core::EstimatorOutput estimate;
-  std::uint64_t k = 0, processed = 0;
-  std::optional<std::uint64_t> final_seq;
   int exit_code = kExitOk;
-  while (!stop_requested()) {
-    const bool got = lockstep ? meas_r.take_seq(k, m, 200ms) : (meas_r.wait(200ms) && meas_r.take_latest(m));
-    if (!got) {
-      if (!final_seq) final_seq = peers.plant_finished();
-      if (final_seq && (processed == 0 || k > *final_seq)) break;
-      continue;
-    }
-    k = m.header().seq();
+  MeasurementFollower follow(meas_r, peers, status, lockstep);
+  while (follow.next(m)) {
+    const std::uint64_t k = m.header().seq();
     if (lockstep) {
       if (k > 0 && use_estimate) {
         if (!est_r.take_seq(k - 1, e, 10s)) {
@@ -85,16 +78,9 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
     auto c = to_msg(out, in, make_header(k, k, m.header().sim_time()));
     c.header().publish_time_ns(monotonic_ns());
     cmd_w.write(c);
-    ++processed;
-    if (processed == 1) status.publish(msg::ComponentState::RUNNING, k, processed);
-    ++k;
-    if (final_seq && k > *final_seq) break;
-    if ((processed & 0x3FF) == 0 && !final_seq) final_seq = peers.plant_finished();
+    follow.done();
   }
-  cmd_w.wait_for_acknowledgments(5s);
-  status.publish(exit_code == kExitOk ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, k == 0 ? 0 : k - 1, processed);
-  std::printf("controller: steps=%llu\n", static_cast<unsigned long long>(processed));
-  status.drain(3s);
+  follow.finish("controller", exit_code == kExitOk, [&] { cmd_w.wait_for_acknowledgments(5s); });
   return exit_code;
 }
 

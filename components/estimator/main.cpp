@@ -35,21 +35,9 @@ int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
   msg::Measurements m;
   msg::Reference ref;
   double speed_reference = 0.0;
-  std::uint64_t k = 0, processed = 0;
-  std::optional<std::uint64_t> final_seq;
-  while (!stop_requested()) {
-    bool got = false;
-    if (lockstep) {
-      got = meas_r.take_seq(k, m, 200ms);
-    } else {
-      got = meas_r.wait(200ms) && meas_r.take_latest(m);
-    }
-    if (!got) {
-      if (!final_seq) final_seq = peers.plant_finished();
-      if (final_seq && (processed == 0 || k > *final_seq)) break;
-      continue;
-    }
-    k = m.header().seq();
+  MeasurementFollower follow(meas_r, peers, status, lockstep);
+  while (follow.next(m)) {
+    const std::uint64_t k = m.header().seq();
     if (needs_reference) {
       if (lockstep) {
         if (k > 0 && node_present("loadgen") && ref_r.take_seq(k - 1, ref, 10s)) speed_reference = ref.speed();
@@ -63,16 +51,9 @@ int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
     auto e = to_msg(out, make_header(k, k, m.header().sim_time()));
     e.header().publish_time_ns(monotonic_ns());
     est_w.write(e);
-    ++processed;
-    if (processed == 1) status.publish(msg::ComponentState::RUNNING, k, processed);
-    ++k;
-    if (final_seq && k > *final_seq) break;
-    if ((processed & 0x3FF) == 0 && !final_seq) final_seq = peers.plant_finished();
+    follow.done();
   }
-  est_w.wait_for_acknowledgments(5s);
-  status.publish(msg::ComponentState::FINISHED, k == 0 ? 0 : k - 1, processed);
-  std::printf("estimator: steps=%llu\n", static_cast<unsigned long long>(processed));
-  status.drain(3s);
+  follow.finish("estimator", true, [&] { est_w.wait_for_acknowledgments(5s); });
   return kExitOk;
 }
 

@@ -29,16 +29,9 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
   status.publish(msg::ComponentState::READY);
 
   msg::Measurements m;
-  std::uint64_t k = 0, processed = 0;
-  std::optional<std::uint64_t> final_seq;
-  while (!stop_requested()) {
-    const bool got = lockstep ? meas_r.take_seq(k, m, 200ms) : (meas_r.wait(200ms) && meas_r.take_latest(m));
-    if (!got) {
-      if (!final_seq) final_seq = peers.plant_finished();
-      if (final_seq && (processed == 0 || k > *final_seq)) break;
-      continue;
-    }
-    k = m.header().seq();
+  MeasurementFollower follow(meas_r, peers, status, lockstep);
+  while (follow.next(m)) {
+    const std::uint64_t k = m.header().seq();
     const auto out = player.step({m.header().sim_time(), m.encoder_speed()}, dt);
     auto l = load_to_msg(out.load_torque, make_header(k, k, m.header().sim_time()));
     auto r = reference_to_msg(out.speed_reference, make_header(k, k, m.header().sim_time()));
@@ -46,17 +39,12 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
     ref_w.write(r);
     l.header().publish_time_ns(monotonic_ns());
     load_w.write(l);
-    ++processed;
-    if (processed == 1) status.publish(msg::ComponentState::RUNNING, k, processed);
-    ++k;
-    if (final_seq && k > *final_seq) break;
-    if ((processed & 0x3FF) == 0 && !final_seq) final_seq = peers.plant_finished();
+    follow.done();
   }
-  load_w.wait_for_acknowledgments(5s);
-  ref_w.wait_for_acknowledgments(5s);
-  status.publish(msg::ComponentState::FINISHED, k == 0 ? 0 : k - 1, processed);
-  std::printf("loadgen: steps=%llu\n", static_cast<unsigned long long>(processed));
-  status.drain(3s);
+  follow.finish("loadgen", true, [&] {
+    load_w.wait_for_acknowledgments(5s);
+    ref_w.wait_for_acknowledgments(5s);
+  });
   return kExitOk;
 }
 

@@ -139,6 +139,37 @@ std::optional<std::uint64_t> PeerWatch::plant_finished() {
   return std::nullopt;
 }
 
+bool MeasurementFollower::next(msg::Measurements& m) {
+  using namespace std::chrono_literals;
+  while (!stop_requested()) {
+    if (final_seq_ && next_seq_ > *final_seq_ && processed_ > 0) return false;
+    const bool got = lockstep_ ? reader_.take_seq(next_seq_, m, 200ms) : (reader_.wait(200ms) && reader_.take_latest(m));
+    if (got) {
+      next_seq_ = m.header().seq();
+      return true;
+    }
+    if (!final_seq_) final_seq_ = peers_.plant_finished();
+    if (final_seq_ && (processed_ == 0 || next_seq_ > *final_seq_)) return false;
+  }
+  return false;
+}
+
+void MeasurementFollower::done() {
+  ++processed_;
+  if (processed_ == 1) status_.publish(msg::ComponentState::RUNNING, next_seq_, processed_);
+  ++next_seq_;
+  // The plant's FINISHED status is polled now and then, not every step.
+  if ((processed_ & 0x3FF) == 0 && !final_seq_) final_seq_ = peers_.plant_finished();
+}
+
+void MeasurementFollower::finish(const std::string& node, bool ok, const std::function<void()>& flush) {
+  using namespace std::chrono_literals;
+  if (flush) flush();
+  status_.publish(ok ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, last_seq(), processed_);
+  std::printf("%s: steps=%llu\n", node.c_str(), static_cast<unsigned long long>(processed_));
+  status_.drain(3s);
+}
+
 bool wait_matched(const std::vector<std::pair<std::function<int()>, int>>& matched, std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {

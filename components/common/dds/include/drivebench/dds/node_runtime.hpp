@@ -89,6 +89,34 @@ bool node_present(const std::string& node);
 /// The peers plus the plant.
 std::vector<std::string> present_nodes();
 
+/// The measurement-driven loop shared by the estimator, controller and load
+/// generator: in lockstep it hands out measurement k in order, in real time
+/// the newest one; it ends once the plant has finished and its last step was
+/// processed (or on SIGINT/SIGTERM).
+class MeasurementFollower {
+ public:
+  MeasurementFollower(Reader<msg::Measurements>& reader, PeerWatch& peers, StatusReporter& status, bool lockstep)
+      : reader_(reader), peers_(peers), status_(status), lockstep_(lockstep) {}
+  /// The next measurement to process; false when the run is over.
+  bool next(msg::Measurements& m);
+  /// Marks the current step done (publishes RUNNING after the first one).
+  void done();
+  std::uint64_t processed() const { return processed_; }
+  /// Last step processed (0 if none).
+  std::uint64_t last_seq() const { return next_seq_ == 0 ? 0 : next_seq_ - 1; }
+  /// Publishes FINISHED (or FAULT) after `flush` ran, prints "<node>: steps=N".
+  void finish(const std::string& node, bool ok, const std::function<void()>& flush);
+
+ private:
+  Reader<msg::Measurements>& reader_;
+  PeerWatch& peers_;
+  StatusReporter& status_;
+  bool lockstep_;
+  std::uint64_t next_seq_ = 0;
+  std::uint64_t processed_ = 0;
+  std::optional<std::uint64_t> final_seq_;
+};
+
 /// Waits until `matched()` of every entity reaches its wanted count (discovery).
 bool wait_matched(const std::vector<std::pair<std::function<int()>, int>>& matched, std::chrono::milliseconds timeout);
 
