@@ -1,3 +1,8 @@
+add_library(drivebench_controller_node STATIC controller_node.cpp)
+target_include_directories(drivebench_controller_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(drivebench_controller_node PUBLIC drivebench_dds)
+target_compile_options(drivebench_controller_node PRIVATE ${DRIVEBENCH_WARNINGS})
+
 add_executable(drivebench-controller main.cpp)
-target_link_libraries(drivebench-controller PRIVATE drivebench_dds)
+target_link_libraries(drivebench-controller PRIVATE drivebench_controller_node)
 target_compile_options(drivebench-controller PRIVATE ${DRIVEBENCH_WARNINGS})

@@ -1,3 +1,8 @@
+add_library(drivebench_estimator_node STATIC estimator_node.cpp)
+target_include_directories(drivebench_estimator_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(drivebench_estimator_node PUBLIC drivebench_dds)
+target_compile_options(drivebench_estimator_node PRIVATE ${DRIVEBENCH_WARNINGS})
+
 add_executable(drivebench-estimator main.cpp)
-target_link_libraries(drivebench-estimator PRIVATE drivebench_dds)
+target_link_libraries(drivebench-estimator PRIVATE drivebench_estimator_node)
 target_compile_options(drivebench-estimator PRIVATE ${DRIVEBENCH_WARNINGS})

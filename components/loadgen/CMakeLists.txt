@@ -1,3 +1,8 @@
+add_library(drivebench_loadgen_node STATIC loadgen_node.cpp)
+target_include_directories(drivebench_loadgen_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(drivebench_loadgen_node PUBLIC drivebench_dds)
+target_compile_options(drivebench_loadgen_node PRIVATE ${DRIVEBENCH_WARNINGS})
+
 add_executable(drivebench-loadgen main.cpp)
-target_link_libraries(drivebench-loadgen PRIVATE drivebench_dds)
+target_link_libraries(drivebench-loadgen PRIVATE drivebench_loadgen_node)
 target_compile_options(drivebench-loadgen PRIVATE ${DRIVEBENCH_WARNINGS})

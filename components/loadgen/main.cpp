@@ -1,55 +1,5 @@
-// drivebench-loadgen: the scenario player. For every measurement k it
-// publishes the load (brake) torque demand and the speed reference of step k.
-#include <spdlog/spdlog.h>
-
-#include "drivebench/dds/node_runtime.hpp"
-
-using namespace drivebench;
-using namespace drivebench::dds;
-using namespace std::chrono_literals;
-
-namespace {
-
-int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
-  core::ScenarioPlayer player(s.player);
-  const double dt = s.control_period;
-  const bool lockstep = s.mode == config::TimingMode::Lockstep;
-  Participant p(participant_options(s, "loadgen"));
-  StatusReporter status(p, s, "loadgen");
-  PeerWatch peers(p, s);
-  auto meas_r = p.reader<msg::Measurements>(topic_name<msg::Measurements>(s.drive), TopicClass::Loop);
-  auto load_w = p.writer<msg::LoadCommand>(topic_name<msg::LoadCommand>(s.drive), TopicClass::Loop);
-  auto ref_w = p.writer<msg::Reference>(topic_name<msg::Reference>(s.drive), TopicClass::Loop);
-  status.publish(msg::ComponentState::STARTING);
-  const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
-  if (!wait_matched({writer_match(load_w), writer_match(ref_w), reader_match(meas_r, "plant")}, timeout)) {
-    spdlog::error("topics not matched within {} s", args.ready_timeout);
-    return kExitTimeout;
-  }
-  status.publish(msg::ComponentState::READY);
-
-  msg::Measurements m;
-  MeasurementFollower follow(meas_r, peers, status, lockstep);
-  while (follow.next(m)) {
-    const std::uint64_t k = m.header().seq();
-    const auto out = player.step({m.header().sim_time(), m.encoder_speed()}, dt);
-    auto l = load_to_msg(out.load_torque, make_header(k, k, m.header().sim_time()));
-    auto r = reference_to_msg(out.speed_reference, make_header(k, k, m.header().sim_time()));
-    r.header().publish_time_ns(monotonic_ns());
-    ref_w.write(r);
-    l.header().publish_time_ns(monotonic_ns());
-    load_w.write(l);
-    follow.done();
-  }
-  follow.finish("loadgen", true, [&] {
-    load_w.wait_for_acknowledgments(5s);
-    ref_w.wait_for_acknowledgments(5s);
-  });
-  return kExitOk;
-}
-
-}  // namespace
+#include "loadgen_node.hpp"
 
 int main(int argc, char** argv) {
-  return run_node("loadgen", "drivebench-loadgen: speed reference and load torque of the scenario", argc, argv, run_loadgen);
+  return run_node("loadgen", "drivebench-loadgen: speed reference and load torque of the scenario", argc, argv, drivebench::nodes::run_loadgen);
 }

@@ -5,6 +5,6 @@ add_executable(integration_tests test_walking_skeleton.cpp test_topic_tools.cpp 
 target_link_libraries(integration_tests PRIVATE drivebench_record drivebench_config GTest::gtest_main)
 target_compile_definitions(integration_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-add_dependencies(integration_tests drivebench drivebench-plant drivebench-estimator drivebench-controller
+add_dependencies(integration_tests drivebench drivebench-plant drivebench-estimator drivebench-controller drivebench-composite
                  drivebench-loadgen drivebench-logger)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 600)

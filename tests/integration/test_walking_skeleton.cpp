@@ -228,3 +228,28 @@ TEST(WalkingSkeleton, LoggerClosesItsFileOnSigterm) {
   EXPECT_TRUE(r.recovery_note().empty()) << r.recovery_note();
   EXPECT_GT(r.rows("drive0/measurements"), 1000u);
 }
+
+// The same components composed into one process (drivebench-composite) give
+// the same numbers as the separate processes and as sim.
+TEST(WalkingSkeleton, ComposedComponentsEqualSim) {
+  TempScenario s{variant("compose", {{"duration: 6.0", "duration: 1.0"}})};
+  const std::string dir = temp_dir("compose");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--out", dir + "/run.h5", "--domain", "45", "--compose",
+                                "plant,estimator,controller,loadgen", "--report-only"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto sim = run_process({bin("drivebench"), "sim", "--scenario", s.path, "--out", dir + "/sim.h5"});
+  ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;  // 1 s is too short for every window's criterion
+  record::H5Reader a(dir + "/run.h5"), b(dir + "/sim.h5");
+  for (const auto& t : kLoopTables) {
+    const std::string table = "drive0/" + t;
+    SCOPED_TRACE(table);
+    ASSERT_EQ(a.rows(table), 10000u);
+    for (const auto& f : a.fields(table)) {
+      if (f.type != record::FieldType::Float64) continue;
+      const auto x = a.read_f64(table, f.name), y = b.read_f64(table, f.name);
+      if (f.name == "publish_time_ns") continue;
+      ASSERT_EQ(x.size(), y.size());
+      for (std::size_t k = 0; k < x.size(); ++k) ASSERT_EQ(std::memcmp(&x[k], &y[k], sizeof(double)), 0) << f.name << " row " << k;
+    }
+  }
+}

@@ -125,11 +125,11 @@ int shell(const std::string& cmd, std::string* out) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-LoopResult lockstep_loop(const BenchOptions& o, const std::string& dir) {
+LoopResult lockstep_loop(const BenchOptions& o, const std::string& dir, const std::string& extra) {
   std::string out;
   const std::string file = dir + "/loop.h5";
   const int rc = shell("'" + self() + "' run --report-only --scenario '" + o.scenario + "' --out '" + file + "' --domain " +
-                           std::to_string(o.domain + 1),
+                           std::to_string(o.domain + 1) + " " + extra,
                        &out);
   if (rc != 0) throw CommandFailure(1, "bench: lockstep run failed:\n" + out);
   record::H5Reader r(file);
@@ -162,10 +162,13 @@ void run_bench(BenchOptions o) {
   // One lockstep step is one round trip plant -> controller -> plant.
   const double reference_rate = pp.mean_us > 0 ? 1e6 / pp.mean_us : 0.0;
   std::printf("  reference step rate (1 round trip per step, from the mean RTT): %.0f steps/s\n", reference_rate);
-  const auto loop = lockstep_loop(o, dir);
+  const auto loop = lockstep_loop(o, dir, "");
   std::printf("  five-process lockstep loop (%llu steps): %.0f steps/s = %.2fx real time at 10 kHz, %.0f %% of the reference\n",
               static_cast<unsigned long long>(loop.steps), loop.steps_per_second, loop.steps_per_second / 10000.0,
               reference_rate > 0 ? 100.0 * loop.steps_per_second / reference_rate : 0.0);
+  const auto composed = lockstep_loop(o, dir, "--compose plant,estimator,controller,loadgen");
+  std::printf("  composed loop (plant+estimator+controller+loadgen in one process, logger apart): %.0f steps/s = %.2fx real time\n",
+              composed.steps_per_second, composed.steps_per_second / 10000.0);
   const double sim_rec = sim_speed(o, dir, true);
   const double sim_norec = sim_speed(o, dir, false);
   std::printf("  in-process sim: %.0f steps/s with full-rate recording, %.0f steps/s without (%.1fx / %.1fx real time)\n", sim_rec, sim_norec,
@@ -175,7 +178,7 @@ void run_bench(BenchOptions o) {
     j << "{\n  \"host\": \"" << host << "\",\n  \"cores\": " << std::thread::hardware_concurrency() << ",\n  \"profile\": \"" << o.profile
       << "\",\n  \"ping_pong\": {\"samples\": " << pp.samples << ", \"rtt_p50_us\": " << pp.p50_us << ", \"rtt_p99_us\": " << pp.p99_us
       << ", \"rtt_max_us\": " << pp.max_us << ", \"rtt_mean_us\": " << pp.mean_us << "},\n  \"reference_steps_per_s\": " << reference_rate
-      << ",\n  \"lockstep_steps_per_s\": " << loop.steps_per_second << ",\n  \"sim_steps_per_s_recording\": " << sim_rec
+      << ",\n  \"lockstep_steps_per_s\": " << loop.steps_per_second << ",\n  \"composed_steps_per_s\": " << composed.steps_per_second << ",\n  \"sim_steps_per_s_recording\": " << sim_rec
       << ",\n  \"sim_steps_per_s_no_recording\": " << sim_norec << "\n}\n";
     std::printf("  JSON: %s\n", o.json.c_str());
   }

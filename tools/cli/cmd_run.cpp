@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <cstdio>
@@ -35,6 +36,7 @@ struct RunOptions {
   bool report_only = false;  ///< print the criteria but do not fail on them
   double timeout = 0.0;  ///< s of wall time; 0 = derived from the scenario
   std::vector<std::string> components{"plant", "estimator", "controller", "loadgen", "logger"};
+  std::vector<std::string> compose;  ///< components run together in one drivebench-composite process
 };
 
 struct Child {
@@ -133,16 +135,30 @@ void run(const RunOptions& o) {
   std::vector<std::string> env{"DRIVEBENCH_PEERS=" + peers};
   if (o.domain >= 0) env.push_back("DRIVEBENCH_DOMAIN=" + std::to_string(o.domain));
 
+  auto composed = [&](const std::string& c) { return std::find(o.compose.begin(), o.compose.end(), c) != o.compose.end(); };
+  for (const auto& c : o.compose) {
+    if (c == "logger") throw CommandFailure(2, "--compose: the logger runs in its own process");
+    if (std::find(o.components.begin(), o.components.end(), c) == o.components.end())
+      throw CommandFailure(2, "--compose: '" + c + "' is not among the components to start");
+  }
+  // The process that holds the plant ends the scenario.
+  const std::string ender = composed("plant") ? "composite" : "plant";
   std::vector<Child> children;
   // The plant starts last: it waits for every peer to be ready anyway.
   std::vector<std::string> order;
+  if (!o.compose.empty() && !composed("plant")) order.push_back("composite");
   for (const auto& c : o.components)
-    if (c != "plant") order.push_back(c);
-  order.push_back("plant");
+    if (c != "plant" && !composed(c)) order.push_back(c);
+  order.push_back(composed("plant") ? "composite" : "plant");
   for (const auto& name : order) {
     const fs::path exe = bin_dir() / ("drivebench-" + name);
     if (!fs::exists(exe)) throw CommandFailure(1, "component binary not found: " + exe.string());
     std::vector<std::string> argv{exe.string(), "--config", s.file};
+    if (name == "composite") {
+      std::string list;
+      for (const auto& c : o.compose) list += (list.empty() ? "" : ",") + c;
+      argv.insert(argv.end(), {"--nodes", list});
+    }
     if (!o.mode.empty()) argv.insert(argv.end(), {"--mode", o.mode});
     if (name == "logger") argv.insert(argv.end(), {"--out", fs::absolute(out).string()});
     Child c{name, -1, 0, false, (logdir / (name + ".log")).string()};
@@ -163,10 +179,10 @@ void run(const RunOptions& o) {
   };
   // Wait for the plant (it ends the scenario); a component failing earlier aborts the run.
   bool aborted = false;
-  while (!find("plant").exited && elapsed() < budget) {
+  while (!find(ender).exited && elapsed() < budget) {
     reap(children, false);
     for (auto& c : children)
-      if (c.exited && failed(c) && c.name != "plant") aborted = true;
+      if (c.exited && failed(c) && c.name != ender) aborted = true;
     if (aborted) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -206,7 +222,7 @@ void run(const RunOptions& o) {
   if (!ok) throw CommandFailure(1, aborted ? "run aborted: a component failed" : "run failed: see the component logs above");
 
   auto summary = summarize_run(out, s);
-  summary.late_commands = parse_late(find("plant").log);
+  summary.late_commands = parse_late(find(ender).log);
   print_summary(summary, s, "run");
   std::printf("  recorded: %s\n", out.c_str());
   if (!summary.passed && !o.report_only) throw CommandFailure(6, "scenario criteria failed");
@@ -220,6 +236,7 @@ const bool registered = register_command(
        app.add_option("--out", o->out, "output HDF5 file (default runs/<timestamp>/run.h5)");
        app.add_option("--domain", o->domain, "DDS domain override (isolates concurrent benches)");
        app.add_option("--timeout", o->timeout, "wall-clock limit in s (default from the scenario)");
+       app.add_option("--compose", o->compose, "run these components in one process (drivebench-composite)")->delimiter(',');
        app.add_flag("--report-only", o->report_only, "print the criteria without failing on them");
        app.add_option("--components", o->components, "components to start (default: all five)")->delimiter(',');
        app.callback([o] { run(*o); });

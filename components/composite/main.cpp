@@ -1,0 +1,63 @@
+// drivebench-composite: several components in one process (like ROS 2
+// composable nodes), each on its own thread with its own participant, the same
+// code and the same topics as the separate processes. Fast DDS delivers
+// between participants of one process without the shared-memory transport.
+//   drivebench-composite --config SCENARIO --nodes estimator,controller,loadgen
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <cstdio>
+#include <thread>
+
+#include "controller_node.hpp"
+#include "estimator_node.hpp"
+#include "loadgen_node.hpp"
+#include "plant_node.hpp"
+
+namespace nodes = drivebench::nodes;
+namespace config = drivebench::config;
+
+int main(int argc, char** argv) {
+  std::vector<std::string> nodes{"estimator", "controller", "loadgen"};
+  return drivebench::dds::run_node(
+      "composite", "drivebench-composite: several drivebench components in one process", argc, argv,
+      [&](const config::ScenarioConfig& s, const drivebench::dds::NodeArgs& args) {
+        using Run = int (*)(const config::ScenarioConfig&, const drivebench::dds::NodeArgs&);
+        const std::map<std::string, Run> known{{"plant", nodes::run_plant},
+                                                {"estimator", nodes::run_estimator},
+                                                {"controller", nodes::run_controller},
+                                                {"loadgen", nodes::run_loadgen}};
+        std::vector<std::thread> threads;
+        std::vector<int> codes(nodes.size(), 0);
+        for (std::size_t i = 0; i < nodes.size(); ++i) {
+          auto it = known.find(nodes[i]);
+          if (it == known.end()) {
+            std::fprintf(stderr, "drivebench-composite: --nodes: unknown component '%s' (known: plant, estimator, controller, loadgen)\n",
+                         nodes[i].c_str());
+            return static_cast<int>(drivebench::dds::kExitConfig);
+          }
+        }
+        for (std::size_t i = 0; i < nodes.size(); ++i) {
+          const Run run = known.at(nodes[i]);
+          threads.emplace_back([&, i, run] {
+            try {
+              codes[i] = run(s, args);
+            } catch (const std::exception& e) {
+              std::fprintf(stderr, "drivebench-composite: %s: %s\n", nodes[i].c_str(), e.what());
+              codes[i] = drivebench::dds::kExitFailure;
+            }
+          });
+        }
+        for (auto& t : threads) t.join();
+        int worst = 0;
+        for (std::size_t i = 0; i < nodes.size(); ++i)
+          if (codes[i] != 0) {
+            std::fprintf(stderr, "drivebench-composite: component %s exited with %d\n", nodes[i].c_str(), codes[i]);
+            worst = codes[i];
+          }
+        return worst;
+      },
+      [&](CLI::App& app, drivebench::dds::NodeArgs&) {
+        app.add_option("--nodes", nodes, "components to run in this process")->delimiter(',');
+      });
+}

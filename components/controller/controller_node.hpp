@@ -1,0 +1,10 @@
+#pragma once
+#include "drivebench/dds/node_runtime.hpp"
+
+namespace drivebench::nodes {
+
+/// The controller component: runs until the scenario ends; returns a dds::ExitCode.
+/// Used by drivebench-controller and by drivebench-composite (several components in one process).
+int run_controller(const config::ScenarioConfig& s, const dds::NodeArgs& args);
+
+}  // namespace drivebench::nodes

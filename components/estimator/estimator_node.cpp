@@ -1,0 +1,60 @@
+// drivebench-estimator: runs the configured speed estimator on every
+// measurement and publishes the estimate of the same step.
+//   lockstep: processes measurement k in order (and, only with the thesis'
+//   direction-from-reference option, the reference of step k-1);
+//   real time: always the newest measurement.
+#include <spdlog/spdlog.h>
+
+#include "estimator_node.hpp"
+
+using namespace drivebench;
+using namespace drivebench::dds;
+using namespace std::chrono_literals;
+
+namespace drivebench::nodes {
+
+int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
+  auto estimator = core::make_speed_estimator(s.estimator, s.controller_motor);
+  const double dt = s.control_period;
+  const bool lockstep = s.mode == config::TimingMode::Lockstep;
+  const bool needs_reference = s.estimator.direction == core::EstimatorConfig::Direction::FromReference;
+  Participant p(participant_options(s, "estimator"));
+  StatusReporter status(p, s, "estimator");
+  PeerWatch peers(p, s);
+  auto meas_r = p.reader<msg::Measurements>(topic_name<msg::Measurements>(s.drive), TopicClass::Loop);
+  auto ref_r = p.reader<msg::Reference>(topic_name<msg::Reference>(s.drive), TopicClass::Loop);
+  auto est_w = p.writer<msg::Estimate>(topic_name<msg::Estimate>(s.drive), TopicClass::Loop);
+  status.publish(msg::ComponentState::STARTING);
+  const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
+  if (!wait_matched({writer_match(est_w), reader_match(meas_r, "plant"), reader_match(ref_r, "loadgen")}, timeout)) {
+    spdlog::error("topics not matched within {} s", args.ready_timeout);
+    return kExitTimeout;
+  }
+  status.publish(msg::ComponentState::READY);
+
+  msg::Measurements m;
+  msg::Reference ref;
+  double speed_reference = 0.0;
+  MeasurementFollower follow(meas_r, peers, status, lockstep);
+  while (follow.next(m)) {
+    const std::uint64_t k = m.header().seq();
+    if (needs_reference) {
+      if (lockstep) {
+        if (k > 0 && node_present("loadgen") && ref_r.take_seq(k - 1, ref, 10s)) speed_reference = ref.speed();
+      } else if (ref_r.take_latest(ref)) {
+        speed_reference = ref.speed();
+      }
+    } else {
+      ref_r.take_latest(ref);  // keep-all readers must be drained even when unused
+    }
+    const auto out = estimator->step(estimator_input(from_msg(m), speed_reference), dt);
+    auto e = to_msg(out, make_header(k, k, m.header().sim_time()));
+    e.header().publish_time_ns(monotonic_ns());
+    est_w.write(e);
+    follow.done();
+  }
+  follow.finish("estimator", true, [&] { est_w.wait_for_acknowledgments(5s); });
+  return kExitOk;
+}
+
+}  // namespace drivebench::nodes

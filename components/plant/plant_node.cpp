@@ -1,0 +1,145 @@
+// drivebench-plant: the emulated bench (inverter + motor + brake + sensors).
+// Publishes measurements and plant truth for step k, then applies the
+// inverter command of step k and the load command of step k-1 over one
+// control period.
+//   lockstep: waits for both commands (no step lost);
+//   real time: paced by CLOCK_MONOTONIC; the newest command applies at the
+//   next period, late commands are counted, and after
+//   plant.protection.command_timeout_steps periods without a fresh command the
+//   plant trips (inverter disabled, the motor coasts, fault event published).
+#include <spdlog/spdlog.h>
+#include <time.h>
+
+#include "plant_node.hpp"
+
+using namespace drivebench;
+using namespace drivebench::dds;
+using namespace std::chrono_literals;
+
+namespace {
+
+void stamp(msg::LoopHeader& h) { h.publish_time_ns(monotonic_ns()); }
+
+std::string hex(std::uint32_t v) {
+  char b[16];
+  std::snprintf(b, sizeof b, "%x", v);
+  return b;
+}
+
+std::string describe_faults(std::uint32_t f) {
+  std::string out;
+  auto add = [&](std::uint32_t bit, const char* name) {
+    if (f & bit) out += (out.empty() ? "" : ", ") + std::string(name);
+  };
+  add(core::kFaultOverCurrent, "over-current");
+  add(core::kFaultOverSpeed, "over-speed");
+  add(core::kFaultCommandTimeout, "command timeout");
+  add(core::kFaultBadCommand, "invalid command rejected");
+  return out;
+}
+
+}  // namespace
+
+namespace drivebench::nodes {
+
+int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
+  core::Plant plant(s.plant);
+  const double dt = s.control_period;
+  const bool lockstep = s.mode == config::TimingMode::Lockstep;
+  auto popts = participant_options(s, "plant");
+  Participant p(popts);
+  StatusReporter status(p, s, "plant");
+  PeerWatch peers(p, s);
+  auto meas_w = p.writer<msg::Measurements>(topic_name<msg::Measurements>(s.drive), TopicClass::Loop);
+  auto truth_w = p.writer<msg::PlantTruth>(topic_name<msg::PlantTruth>(s.drive), TopicClass::Loop);
+  auto cmd_r = p.reader<msg::InverterCommand>(topic_name<msg::InverterCommand>(s.drive), TopicClass::Loop);
+  auto load_r = p.reader<msg::LoadCommand>(topic_name<msg::LoadCommand>(s.drive), TopicClass::Loop);
+  status.publish(msg::ComponentState::STARTING);
+
+  const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
+  if (!wait_matched({writer_match(meas_w), writer_match(truth_w), reader_match(cmd_r, "controller"), reader_match(load_r, "loadgen")}, timeout)) {
+    spdlog::error("no controller/load generator matched within {} s", args.ready_timeout);
+    status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "peers not found");
+    return kExitTimeout;
+  }
+  status.publish(msg::ComponentState::READY);
+  const auto peer_list = lockstep_peers();
+  if (!peers.wait_ready(peer_list, timeout)) {
+    spdlog::error("peers not ready within {} s", args.ready_timeout);
+    status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "peers not ready");
+    return kExitTimeout;
+  }
+  status.publish(msg::ComponentState::RUNNING);
+
+  const std::uint64_t steps = s.steps();
+  const bool has_loadgen = node_present("loadgen");
+  std::uint64_t late = 0, k = 0;
+  std::uint32_t reported_faults = 0;
+  core::PlantInput input;  // real time: holds the last command received
+  input.inverter.enable = false;
+  msg::InverterCommand cmd;
+  msg::LoadCommand load;
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  const long period_ns = static_cast<long>(dt * 1e9);
+  int exit_code = kExitOk;
+  for (; k < steps && !stop_requested(); ++k) {
+    const double t = static_cast<double>(k) * dt;
+    auto h = make_header(k, k, t);
+    auto m = to_msg(plant.measure(), h);
+    auto tr = to_msg(plant.truth(), h);
+    stamp(m.header());
+    meas_w.write(m);
+    stamp(tr.header());
+    truth_w.write(tr);
+    if (lockstep) {
+      // The load command of step k-1 applies over step k (the brake's torque
+      // control unit is one period behind, as on the bench); it was computed
+      // in parallel with step k-1, so only the controller is on the critical path.
+      bool gap = false;
+      const bool load_ok = k == 0 || !has_loadgen || load_r.take_seq(k - 1, load, 10s, &gap);
+      if (!cmd_r.take_seq(k, cmd, 10s, &gap) || !load_ok) {
+        if (stop_requested()) break;
+        status.event(msg::Severity::FATAL, 1, k, gap ? "lockstep: a command of step " + std::to_string(k) + " was lost"
+                                                     : "lockstep: no command for step " + std::to_string(k) + " within 10 s");
+        exit_code = kExitTimeout;
+        break;
+      }
+      input.inverter = from_msg(cmd);
+      input.load_torque = k == 0 || !has_loadgen ? 0.0 : load.torque();
+    } else {
+      // The command computed from this step's measurement applies at the next period.
+      next.tv_nsec += period_ns;
+      while (next.tv_nsec >= 1000000000) { next.tv_nsec -= 1000000000; ++next.tv_sec; }
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      bool fresh = false;
+      while (cmd_r.take(cmd)) {
+        if (cmd.header().seq() == k) fresh = true;
+        input.inverter = from_msg(cmd);
+      }
+      while (load_r.take(load)) input.load_torque = load.torque();
+      // A missing command holds the last one; past plant.protection.command_timeout_steps
+      // the plant trips (inverter disabled, fault latched) -- see core::Plant.
+      input.command_fresh = fresh;
+      if (!fresh) ++late;
+    }
+    plant.step(input, dt);
+    const std::uint32_t faults = plant.measure().faults;
+    if (faults & ~reported_faults) {
+      status.event(msg::Severity::ERROR, faults, k, "plant trip (fault bits 0x" + hex(faults) + "): " + describe_faults(faults & ~reported_faults) +
+                                                      "; inverter disabled, the motor coasts until a fault reset");
+      reported_faults = faults;
+    }
+  }
+  const std::uint64_t last = k == 0 ? 0 : k - 1;
+  meas_w.wait_for_acknowledgments(5s);
+  truth_w.wait_for_acknowledgments(5s);
+  status.publish(exit_code == kExitOk ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, last, k, late, plant.measure().faults,
+                 "late_commands=" + std::to_string(late));
+  spdlog::info("finished: {} steps, {} late commands", k, late);
+  std::printf("plant: steps=%llu late_commands=%llu\n", static_cast<unsigned long long>(k), static_cast<unsigned long long>(late));
+  status.drain(3s);
+  return exit_code;
+}
+
+}  // namespace drivebench::nodes
