@@ -105,6 +105,21 @@ const Original& original() {
   return o;
 }
 
+/// The same scenario from `drivebench sim` (same layout and values, no DDS): cheap input for the other tests.
+const Original& simulated() {
+  static const Original o = [] {
+    Original r;
+    r.dir = temp_dir("replay-sim");
+    r.scenario = short_scenario(r.dir, "0.5");
+    r.file = r.dir + "/sim.h5";
+    const auto run = run_process({bin("drivebench"), "sim", "--scenario", r.scenario, "--out", r.file});
+    // Exit 6: the scenario's criteria cannot be judged in 0.5 s (sim has no --report-only); the file is complete.
+    if (run.exit_code != 0 && run.exit_code != 6) throw std::runtime_error("sim failed:\n" + run.output);
+    return r;
+  }();
+  return o;
+}
+
 /// Every field of `table` except publish_time_ns equal bit for bit in both files.
 void expect_table_equal(const record::H5Reader& a, const record::H5Reader& b, const std::string& table, std::uint64_t rows) {
   SCOPED_TRACE(table);
@@ -173,13 +188,12 @@ TEST(Replay, MeasurementsIntoFreshEstimatorReproduceTheEstimateBitForBit) {
 // Every loop topic through replay -> DDS -> logger: the inverse mapping of
 // every message type, and a logger that sees a complete lockstep run.
 TEST(Replay, EveryRecordedTopicRoundTripsUnchanged) {
-  const auto& orig = original();
+  const auto& orig = simulated();
   const std::string dir = temp_dir("replay-all");
   const std::vector<std::string> env{"DRIVEBENCH_PEERS=logger", "DRIVEBENCH_DOMAIN=52"};
   Background logger({bin("drivebench-logger"), "--config", orig.scenario, "--out", dir + "/replay.h5"}, env, dir + "/logger.log");
   const auto replay = run_process({bin("drivebench"), "replay", orig.file, "--rate", "max", "--domain", "52"}, env);
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
-  std::printf("%s", replay.output.c_str());
   EXPECT_EQ(logger.wait(60), 0) << read_file(dir + "/logger.log");
   record::H5Reader a(orig.file), b(dir + "/replay.h5");
   for (const char* t : {"measurements", "plant_truth", "estimate", "inverter_command", "load_command", "reference"})
@@ -187,7 +201,7 @@ TEST(Replay, EveryRecordedTopicRoundTripsUnchanged) {
 }
 
 TEST(Replay, RefusesUnknownTopicsAndMissingFiles) {
-  const auto& orig = original();
+  const auto& orig = simulated();
   auto r = run_process({bin("drivebench"), "replay", orig.file, "--topics", "measurements,torque_demand", "--domain", "53"});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("torque_demand"), std::string::npos) << r.output;
