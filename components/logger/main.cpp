@@ -104,6 +104,11 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   // its final seq arrived (or a drain timeout passed), or until signalled.
   std::optional<std::uint64_t> final_seq;
   std::optional<std::chrono::steady_clock::time_point> drain_deadline;
+  // plant_truth comes only from an emulator (a hardware bridge or `drivebench
+  // replay` may not publish it): it is expected only once a sample of it arrived.
+  auto expected_topic = [&](int t) {
+    return node_present(kProducer[t]) && (t != static_cast<int>(LoopTopic::PlantTruth) || counters[t].any);
+  };
   while (!stop_requested()) {
     std::this_thread::sleep_for(20ms);
     if (!final_seq) final_seq = peers.plant_finished();
@@ -111,7 +116,7 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
     if (!drain_deadline) drain_deadline = std::chrono::steady_clock::now() + 5s;
     bool complete = true;
     for (int t = 0; t < kTopics; ++t)
-      if (node_present(kProducer[t]) && (!counters[t].any || counters[t].last_seq < *final_seq)) complete = false;
+      if (expected_topic(t) && (!counters[t].any || counters[t].last_seq < *final_seq)) complete = false;
     if (complete || std::chrono::steady_clock::now() > *drain_deadline) break;
   }
   for (auto* r : readers) r->set_listener(nullptr);
@@ -124,7 +129,7 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   std::printf("logger: %s\n", out.c_str());
   std::printf("  %-18s %10s %10s %8s %8s\n", "topic", "received", "expected", "gaps", "drops");
   for (int t = 0; t < kTopics; ++t) {
-    const bool present = node_present(kProducer[t]);
+    const bool present = expected_topic(t);
     const std::uint64_t expected = present && final_seq ? *final_seq + 1 : 0;
     const std::uint64_t rec_n = counters[t].received;
     std::uint64_t gaps = counters[t].gaps + (expected > 0 && counters[t].any && counters[t].last_seq + 1 < expected ? expected - counters[t].last_seq - 1 : 0);
