@@ -1,5 +1,7 @@
 #pragma once
 // Runs a command for a test and captures its exit code and output.
+#include <sys/types.h>
+
 #include <string>
 #include <vector>
 
@@ -16,5 +18,17 @@ std::string source(const std::string& rel);   ///< path in the source tree
 std::string temp_dir(const std::string& name);  ///< fresh directory under the test's temp root
 void write_file(const std::string& path, const std::string& text);
 std::string read_file(const std::string& path);
+
+/// A process started in the background with its output in a log file;
+/// killed (SIGKILL) if still running when destroyed.
+struct Background {
+  pid_t pid = -1;
+  std::string log;
+  Background(const std::vector<std::string>& argv, std::string log_file, const std::vector<std::string>& env = {});
+  /// Exit code, or -1 if it had to be killed (after `timeout_s`) or died of a signal.
+  int wait(double timeout_s);
+  std::string output() const { return read_file(log); }
+  ~Background();
+};
 
 }  // namespace drivebench::testing

@@ -24,50 +24,6 @@ using namespace drivebench::testing;
 
 namespace {
 
-/// A process started in the background with its output in a log file.
-struct Background {
-  pid_t pid = -1;
-  std::string log;
-  Background(const std::vector<std::string>& argv, const std::vector<std::string>& env, std::string log_file) : log(std::move(log_file)) {
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    std::vector<std::string> env_store(env);
-    for (char** e = environ; *e; ++e) env_store.emplace_back(*e);  // the first definition of a name wins in getenv
-    std::vector<char*> args, envp;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    for (auto& kv : env_store) envp.push_back(kv.data());
-    envp.push_back(nullptr);
-    if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), envp.data()) != 0) pid = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  /// Exit code, or -1 if it had to be killed (after `timeout_s`) or died of a signal.
-  int wait(double timeout_s) {
-    if (pid < 0) return -1;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    int st = 0;
-    for (;;) {
-      if (waitpid(pid, &st, WNOHANG) == pid) break;
-      if (std::chrono::steady_clock::now() > deadline) {
-        kill(pid, SIGKILL);
-        waitpid(pid, &st, 0);
-        pid = -1;
-        return -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    pid = -1;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  }
-  ~Background() {
-    if (pid > 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, nullptr, 0);
-    }
-  }
-};
 
 /// The default scenario shortened to `duration`, with absolute motor and QoS paths.
 std::string short_scenario(const std::string& dir, const std::string& duration) {
@@ -157,8 +113,8 @@ TEST(Replay, MeasurementsIntoFreshEstimatorReproduceTheEstimateBitForBit) {
   const auto& orig = original();
   const std::string dir = temp_dir("replay-estimator");
   const std::vector<std::string> env{"DRIVEBENCH_PEERS=estimator,logger", "DRIVEBENCH_DOMAIN=51"};
-  Background estimator({bin("drivebench-estimator"), "--config", orig.scenario}, env, dir + "/estimator.log");
-  Background logger({bin("drivebench-logger"), "--config", orig.scenario, "--out", dir + "/replay.h5"}, env, dir + "/logger.log");
+  Background estimator({bin("drivebench-estimator"), "--config", orig.scenario}, dir + "/estimator.log", env);
+  Background logger({bin("drivebench-logger"), "--config", orig.scenario, "--out", dir + "/replay.h5"}, dir + "/logger.log", env);
   const auto replay = run_process({bin("drivebench"), "replay", orig.file, "--rate", "max", "--topics", "measurements,reference", "--domain", "51"}, env);
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   EXPECT_NE(replay.output.find("last seq " + std::to_string(kSteps - 1)), std::string::npos) << replay.output;
@@ -191,7 +147,7 @@ TEST(Replay, EveryRecordedTopicRoundTripsUnchanged) {
   const auto& orig = simulated();
   const std::string dir = temp_dir("replay-all");
   const std::vector<std::string> env{"DRIVEBENCH_PEERS=logger", "DRIVEBENCH_DOMAIN=52"};
-  Background logger({bin("drivebench-logger"), "--config", orig.scenario, "--out", dir + "/replay.h5"}, env, dir + "/logger.log");
+  Background logger({bin("drivebench-logger"), "--config", orig.scenario, "--out", dir + "/replay.h5"}, dir + "/logger.log", env);
   const auto replay = run_process({bin("drivebench"), "replay", orig.file, "--rate", "max", "--domain", "52"}, env);
   ASSERT_EQ(replay.exit_code, 0) << replay.output;
   EXPECT_EQ(logger.wait(60), 0) << read_file(dir + "/logger.log");

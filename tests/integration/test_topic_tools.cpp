@@ -24,51 +24,6 @@ using namespace drivebench::testing;
 
 namespace {
 
-/// A process started in the background with its output in a log file.
-struct Background {
-  pid_t pid = -1;
-  std::string log;
-  Background(const std::vector<std::string>& argv, std::string log_file, const std::vector<std::string>& env = {}) : log(std::move(log_file)) {
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    std::vector<std::string> env_store(env);
-    for (char** e = environ; *e; ++e) env_store.emplace_back(*e);  // the first definition of a name wins in getenv
-    std::vector<char*> args, envp;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    for (auto& kv : env_store) envp.push_back(kv.data());
-    envp.push_back(nullptr);
-    if (posix_spawn(&pid, args[0], &fa, nullptr, args.data(), envp.data()) != 0) pid = -1;
-    posix_spawn_file_actions_destroy(&fa);
-  }
-  /// Exit code, or -1 if it had to be killed (after `timeout_s`) or died of a signal.
-  int wait(double timeout_s) {
-    if (pid < 0) return -1;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    int st = 0;
-    for (;;) {
-      if (waitpid(pid, &st, WNOHANG) == pid) break;
-      if (std::chrono::steady_clock::now() > deadline) {
-        kill(pid, SIGKILL);
-        waitpid(pid, &st, 0);
-        pid = -1;
-        return -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    pid = -1;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  }
-  std::string output() const { return read_file(log); }
-  ~Background() {
-    if (pid > 0) {
-      kill(pid, SIGKILL);
-      waitpid(pid, nullptr, 0);
-    }
-  }
-};
 
 /// The default scenario shortened to `duration`, with absolute motor and QoS paths.
 std::string short_scenario(const std::string& dir, const std::string& duration) {
