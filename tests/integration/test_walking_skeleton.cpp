@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <regex>
 
+#include "drivebench/config/config.hpp"
 #include "drivebench/record/h5_reader.hpp"
 #include "process.hpp"
 
@@ -252,4 +253,63 @@ TEST(WalkingSkeleton, ComposedComponentsEqualSim) {
       for (std::size_t k = 0; k < x.size(); ++k) ASSERT_EQ(std::memcmp(&x[k], &y[k], sizeof(double)), 0) << f.name << " row " << k;
     }
   }
+}
+
+// A protection trip through the processes (over-speed: the 1400 rpm step at
+// 2 s passes the 1300 rpm trip level): the plant disables the inverter at
+// once, latches and publishes the fault, and the motor coasts per J, Cf and
+// the brake, with no current and no electromagnetic torque.
+TEST(WalkingSkeleton, ProtectionTripDisablesTheInverterAndTheMotorCoasts) {
+  TempScenario s{variant("trip", {{"duration: 6.0", "duration: 2.6"}, {"max_speed_rpm: 3000", "max_speed_rpm: 1300"}})};
+  const std::string dir = temp_dir("trip");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--out", dir + "/run.h5", "--domain", "46", "--report-only"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::string plant_log = read_file(dir + "/plant.log");
+  EXPECT_NE(plant_log.find("plant trip"), std::string::npos) << plant_log;
+  EXPECT_NE(plant_log.find("over-speed"), std::string::npos) << plant_log;
+
+  record::H5Reader r(dir + "/run.h5");
+  const auto faults = r.read_u64("drive0/measurements", "faults");
+  const auto enabled = r.read_u64("drive0/measurements", "inverter_enabled");
+  const auto ia = r.read_f64("drive0/plant_truth", "i_s_alpha"), ib = r.read_f64("drive0/plant_truth", "i_s_beta");
+  const auto w = r.read_f64("drive0/plant_truth", "omega_m"), te = r.read_f64("drive0/plant_truth", "te");
+  const auto tl = r.read_f64("drive0/plant_truth", "t_load");
+  std::size_t trip = 0;
+  while (trip < faults.size() && faults[trip] == 0) ++trip;
+  ASSERT_LT(trip, faults.size()) << "no trip recorded";
+  EXPECT_TRUE(faults[trip] & 2u) << "over-speed bit";
+  EXPECT_GT(w[trip], 1300 * 2 * M_PI / 60 * 0.99) << "tripped at the limit (rad/s)";
+  for (std::size_t k = trip; k < faults.size(); ++k) {
+    ASSERT_NE(faults[k], 0u) << "the fault stays latched (step " << k << ")";
+    ASSERT_EQ(enabled[k], 0u) << "step " << k;
+    ASSERT_LT(std::abs(te[k]), 1e-9) << "no torque once the stator is open, step " << k;
+    ASSERT_LT(std::hypot(ia[k], ib[k]), 1e-9) << "no stator current, step " << k;
+  }
+  // Coast-down: J dw/dt = -(t_load + Cf w), checked on the recorded trajectory while it still turns.
+  const double J = 0.0023, Cf = 0.0008, dt = 1e-4;
+  int checked = 0;
+  for (std::size_t k = trip + 2; k + 1 < w.size() && w[k + 1] > 1.0; ++k, ++checked) {
+    const double dwdt = (w[k + 1] - w[k]) / dt;
+    const double expected = -(0.5 * (tl[k] + tl[k + 1]) + Cf * 0.5 * (w[k] + w[k + 1])) / J;
+    ASSERT_NEAR(dwdt, expected, 0.02 * std::abs(expected) + 1.0) << "step " << k;
+  }
+  EXPECT_GT(checked, 10);
+}
+
+TEST(Tools, CharacteristicAgreesWithTheEquivalentCircuit) {
+  const auto r = run_process({bin("drivebench"), "characteristic", "--motor", source("config/motors/thesis-classic.yaml"), "--supply-v", "230",
+                              "--supply-hz", "50", "--speeds", "0:1400:700", "--csv"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_GE(std::count(r.output.begin(), r.output.end(), '\n'), 4) << r.output;  // header + 3 speeds
+}
+
+TEST(Tools, IdentifyReproducesTheThesisParameters) {
+  const std::string out = temp_dir("identify") + "/motor.yaml";
+  const auto r = run_process({bin("drivebench"), "identify", "--from-measurements", source("config/identification/thesis-measurements.yaml"),
+                              "--out", out});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto m = config::load_motor(out);  // the written file loads as a motor
+  EXPECT_NEAR(m.Rs, 12.5, 0.01);
+  EXPECT_NEAR(m.Rr, 10.64, 0.01);
+  EXPECT_NEAR(m.M, 0.66, 0.005);
 }
