@@ -98,6 +98,12 @@ TEST(WalkingSkeleton, LockstepRunEqualsSimAndTracksTheSpeedSteps) {
     }
     EXPECT_GT(n, 4000);
   }
+  // The scenario report's distance is the integral of the true wheel speed (R 0.23 m, gear 2).
+  std::smatch dm;
+  ASSERT_TRUE(std::regex_search(sim.output, dm, std::regex(R"(distance ([0-9.]+) km)"))) << sim.output;
+  double distance = 0.0;
+  for (double wk : speed) distance += wk * 1e-4 * 0.23 / 2.0;
+  EXPECT_NEAR(std::stod(dm[1]), distance / 1000.0, 0.0011) << sim.output;
   // The logger's completeness report: received equals expected for each topic, no gaps.
   const std::string report = read_file(dir + "/logger.log");
   for (const auto& t : kLoopTables) {

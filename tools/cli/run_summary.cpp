@@ -31,6 +31,25 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
   for (std::size_t k = 0; k < ia.size() && k < ib.size(); ++k)
     out.max_current = std::max(out.max_current, std::hypot(ia[k], ib[k]));
 
+  // Scenario report: electrical input power from the true stator voltage and
+  // current (amplitude-invariant Clarke: P = 3/2 (v_a i_a + v_b i_b)), shaft torque.
+  {
+    const auto va = r.read_f64(d + "plant_truth", "v_s_alpha");
+    const auto vb = r.read_f64(d + "plant_truth", "v_s_beta");
+    const auto te = r.read_f64(d + "plant_truth", "te");
+    core::ScenarioReportConfig rc;
+    rc.wheel_radius = s.player.vehicle.vehicle.wheel_radius;
+    rc.gear_ratio = s.player.vehicle.vehicle.gear_ratio;
+    rc.tracking_band = s.criteria.speed_tracking_percent / 100.0 * s.plant.motor.rated_speed;
+    core::ScenarioReport report(rc);
+    const std::size_t n = std::min({t.size(), w.size(), ref.size(), va.size(), vb.size(), te.size(), ia.size(), ib.size()});
+    for (std::size_t k = 0; k < n; ++k) {
+      const double p = 1.5 * (va[k] * ia[k] + vb[k] * ib[k]);
+      report.add({t[k], k > 0 ? ref[k - 1] : 0.0, w[k], te[k], p});
+    }
+    out.report = report.summary();
+  }
+
   // Steady-state windows: from `settle_time` after each reference change to the next change.
   // The reference of step k is applied by the controller at step k+1.
   const std::size_t n = std::min({t.size(), w.size(), ref.size()});
@@ -109,6 +128,11 @@ void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const s
               static_cast<unsigned long long>(r.steps), r.simulated_seconds, r.wall_seconds, r.steps_per_second,
               r.wall_seconds > 0 ? r.simulated_seconds / r.wall_seconds : 0.0, r.max_current);
   if (s.mode == config::TimingMode::Realtime) std::printf("  late commands: %llu\n", static_cast<unsigned long long>(r.late_commands));
+  const auto& rep = r.report;
+  std::printf("  report: distance %.3f km, energy drawn %.2f Wh, regenerated %.2f Wh (%.1f Wh/km net), peak torque %.2f N m, "
+              "peak power %.0f W drawn / %.0f W regenerated, %.2f s outside the %.1f %% band\n",
+              rep.distance / 1000.0, rep.energy_drawn_wh, rep.energy_regenerated_wh, rep.net_wh_per_km, rep.peak_torque, rep.peak_power_drawn,
+              rep.peak_power_regenerated, rep.time_outside_band, s.criteria.speed_tracking_percent);
   std::printf("  criteria (speed band %.2f %% after %.2f s): %s\n", s.criteria.speed_tracking_percent, s.criteria.settle_time,
               r.passed ? "PASS" : "FAIL");
   for (const auto& f : r.failures) std::printf("    - %s\n", f.c_str());

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "drivebench/config/config.hpp"
+#include "drivebench/core/scenario_player.hpp"
 
 namespace drivebench::cli {
 
@@ -24,6 +25,7 @@ struct RunSummary {
   double max_current = 0.0;            ///< A peak, plant truth
   std::vector<SegmentResult> segments;
   std::uint64_t late_commands = 0;     ///< real time only
+  core::ScenarioSummary report;        ///< distance, energy, peaks (vehicle terms through the scenario's R and gr)
   bool passed = true;
   std::vector<std::string> failures;
 };
