@@ -16,6 +16,7 @@ bindir=$root/build/bin
 duration=1.0
 out=$(mktemp -d /tmp/drivebench-netns.XXXXXX)
 domain=$((100 + $$ % 100))
+qos=${DRIVEBENCH_QOS_FILE:-$root/config/qos/drivebench-udp.xml}   # the profiles file (absolute)
 while [ $# -gt 0 ]; do
   case $1 in
     --bin) bindir=$2; shift 2 ;;
@@ -53,7 +54,7 @@ ip -n "$nsb" link set "$vb" up
 scen=$out/two-hosts.yaml
 sed -e "s|^duration: 6.0 |duration: $duration |" \
     -e "s|motor: ../motors/|motor: $root/config/motors/|" \
-    -e "s|  file: ../qos/drivebench.xml|  file: $root/config/qos/drivebench-udp.xml\n  participant: udp.client|" \
+    -e "s|  file: ../qos/drivebench.xml|  file: $qos\n  participant: udp.client|" \
     "$root/config/scenarios/vf-speed-steps.yaml" > "$scen"
 
 ip netns exec "$nsa" /usr/bin/fast-discovery-server -i 0 -l 10.77.0.1 -p 11811 > "$out/discovery-server.log" 2>&1 &

@@ -13,8 +13,8 @@
      mechanism over /dev/shm; with it off every sample goes through UDP).
   The discovery server address below is the one of deploy/two-hosts.yaml
   (10.77.0.1:11811, server id 0). On real machines, copy this file and change
-  the address, or set ROS_DISCOVERY_SERVER=ADDR:PORT on every process, which
-  Fast DDS applies over the profile.
+  the address: ROS_DISCOVERY_SERVER does not override this server list (Fast
+  DDS 2.9 applies it only to SIMPLE-discovery participants; measured).
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
