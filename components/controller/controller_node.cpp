@@ -50,7 +50,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
     const std::uint64_t k = m.header().seq();
     if (lockstep) {
       if (k > 0 && use_estimate) {
-        if (!est_r.take_seq(k - 1, e, 10s)) {
+        if (!est_r.take_seq(k - 1, e, args.peer_timeout_ms())) {
           status.event(msg::Severity::FATAL, 10, k, "lockstep: estimate of step " + std::to_string(k - 1) + " missing");
           exit_code = kExitTimeout;
           break;
@@ -58,7 +58,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
         estimate = from_msg(e);
       }
       if (k > 0 && node_present("loadgen")) {
-        if (!ref_r.take_seq(k - 1, r, 10s)) {
+        if (!ref_r.take_seq(k - 1, r, args.peer_timeout_ms())) {
           status.event(msg::Severity::FATAL, 11, k, "lockstep: reference of step " + std::to_string(k - 1) + " missing");
           exit_code = kExitTimeout;
           break;

@@ -40,7 +40,7 @@ int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
     const std::uint64_t k = m.header().seq();
     if (needs_reference) {
       if (lockstep) {
-        if (k > 0 && node_present("loadgen") && ref_r.take_seq(k - 1, ref, 10s)) speed_reference = ref.speed();
+        if (k > 0 && node_present("loadgen") && ref_r.take_seq(k - 1, ref, args.peer_timeout_ms())) speed_reference = ref.speed();
       } else if (ref_r.take_latest(ref)) {
         speed_reference = ref.speed();
       }

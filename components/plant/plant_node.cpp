@@ -97,11 +97,11 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
       // control unit is one period behind, as on the bench); it was computed
       // in parallel with step k-1, so only the controller is on the critical path.
       bool gap = false;
-      const bool load_ok = k == 0 || !has_loadgen || load_r.take_seq(k - 1, load, 10s, &gap);
-      if (!cmd_r.take_seq(k, cmd, 10s, &gap) || !load_ok) {
+      const bool load_ok = k == 0 || !has_loadgen || load_r.take_seq(k - 1, load, args.peer_timeout_ms(), &gap);
+      if (!cmd_r.take_seq(k, cmd, args.peer_timeout_ms(), &gap) || !load_ok) {
         if (stop_requested()) break;
         status.event(msg::Severity::FATAL, 1, k, gap ? "lockstep: a command of step " + std::to_string(k) + " was lost"
-                                                     : "lockstep: no command for step " + std::to_string(k) + " within 10 s");
+                                                     : "lockstep: no command for step " + std::to_string(k) + " within " + std::to_string(static_cast<long>(args.peer_timeout)) + " s");
         exit_code = kExitTimeout;
         break;
       }

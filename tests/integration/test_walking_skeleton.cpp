@@ -199,7 +199,7 @@ TEST(WalkingSkeleton, FailedChildIsReportedWithNameAndExitCode) {
   // A deployment without a controller: the plant times out waiting for commands.
   const auto r = run_process({bin("drivebench"), "run", "--scenario", kScenario, "--out", temp_dir("nochild") + "/run.h5", "--domain", "43",
                               "--components", "plant,loadgen,logger", "--timeout", "60"},
-                             {"DRIVEBENCH_READY_TIMEOUT=3"});
+                             {"DRIVEBENCH_READY_TIMEOUT=3", "DRIVEBENCH_PEER_TIMEOUT=5"});
   EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("component plant failed (exit code"), std::string::npos) << r.output;
 }

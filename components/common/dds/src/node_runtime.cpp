@@ -32,6 +32,7 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
   app.add_option("--config", args.config_file, "scenario YAML file (config/scenarios/*.yaml)")->required();
   app.add_option("--mode", args.mode, "timing mode override")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--ready-timeout", args.ready_timeout, "seconds to wait for the other components");
+  app.add_option("--peer-timeout", args.peer_timeout, "lockstep: seconds without a peer's sample before it counts as lost");
   if (extra_options) extra_options(app, args);
   try {
     app.parse(argc, argv);
@@ -39,6 +40,7 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
     return app.exit(e);
   }
   if (const char* t = std::getenv("DRIVEBENCH_READY_TIMEOUT")) args.ready_timeout = std::atof(t);
+  if (const char* t = std::getenv("DRIVEBENCH_PEER_TIMEOUT")) args.peer_timeout = std::atof(t);
   install_stop_handlers();
   spdlog::set_pattern("[%H:%M:%S.%e] [" + node + "] [%l] %v");
   try {

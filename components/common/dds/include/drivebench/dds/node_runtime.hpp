@@ -26,6 +26,11 @@ struct NodeArgs {
   std::string mode;       ///< "", "lockstep" or "realtime" (overrides the scenario)
   std::string out;        ///< logger: output file
   double ready_timeout = 20.0;  ///< s to wait for peers
+  /// s a lockstep component waits for a peer's sample of the step before it
+  /// declares the peer lost. Generous: a loaded 2-core machine can stall a
+  /// process for seconds, and lockstep must never fail for being slow.
+  double peer_timeout = 30.0;
+  std::chrono::milliseconds peer_timeout_ms() const { return std::chrono::milliseconds(static_cast<long>(peer_timeout * 1000)); }
 };
 
 /// Parses the command line, loads and validates the scenario, installs the
