@@ -1,5 +1,7 @@
 #include "drivebench/core/drive_controller.hpp"
 
+#include <cmath>
+
 #include <stdexcept>
 
 #include "drivebench/core/dtc.hpp"
@@ -18,6 +20,25 @@ std::unique_ptr<DriveController> make_drive_controller(const ControllerConfig& c
       return std::make_unique<FocController>(config, motor);
   }
   throw std::invalid_argument("make_drive_controller: unknown controller kind");
+}
+
+std::optional<std::string> check_tunable(const std::string& name, double value, double min, bool strict) {
+  if (!std::isfinite(value)) return name + " must be a finite number";
+  if (strict ? !(value > min) : !(value >= min))
+    return name + " must be " + (strict ? "> " : ">= ") + std::to_string(min) + " (got " + std::to_string(value) + ")";
+  return std::nullopt;
+}
+
+ParameterResult DriveController::set_parameter(const std::string& name, double value) {
+  ParameterResult r;
+  std::string known;
+  for (const auto& [n, v] : parameters()) {
+    known += (known.empty() ? "" : ", ") + n;
+    if (n == name) r.value = v;
+  }
+  r.reason = "unknown parameter '" + name + "' (tunable: " + (known.empty() ? std::string("none") : known) + ")";
+  (void)value;
+  return r;
 }
 
 }  // namespace drivebench::core

@@ -211,4 +211,32 @@ ControllerOutput DtcController::step(const ControllerInput& in, double dt) {
   return out;
 }
 
+std::vector<std::pair<std::string, double>> DtcController::parameters() const {
+  return {{"speed_kp", speed_pi_.config().kp}, {"speed_ki", speed_pi_.config().ki}, {"flux_band", cfg_.flux_band},
+          {"torque_band", cfg_.torque_band}};
+}
+
+ParameterResult DtcController::set_parameter(const std::string& name, double value) {
+  const bool band = name == "flux_band" || name == "torque_band";
+  if (!band && name != "speed_kp" && name != "speed_ki") return DriveController::set_parameter(name, value);
+  ParameterResult r;
+  if (auto why = check_tunable(name, value, 0.0, band)) {
+    r.reason = *why;
+  } else if (name == "flux_band") {
+    cfg_.flux_band = value;
+    flux_hyst_ = FluxHysteresis(value);
+    r.accepted = true;
+  } else if (name == "torque_band") {
+    cfg_.torque_band = value;
+    torque_hyst_ = TorqueHysteresis(value);
+    r.accepted = true;
+  } else {
+    speed_pi_.set_gains(name == "speed_kp" ? value : speed_pi_.config().kp, name == "speed_ki" ? value : speed_pi_.config().ki);
+    r.accepted = true;
+  }
+  for (const auto& [n, v] : parameters())
+    if (n == name) r.value = v;
+  return r;
+}
+
 }  // namespace drivebench::core

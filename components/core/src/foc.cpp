@@ -173,4 +173,22 @@ ControllerOutput FocController::step(const ControllerInput& in, double dt) {
   return out;
 }
 
+std::vector<std::pair<std::string, double>> FocController::parameters() const {
+  return {{"speed_kp", speed_pi_.config().kp}, {"speed_ki", speed_pi_.config().ki}};
+}
+
+ParameterResult FocController::set_parameter(const std::string& name, double value) {
+  if (name != "speed_kp" && name != "speed_ki") return DriveController::set_parameter(name, value);
+  ParameterResult r;
+  if (auto why = check_tunable(name, value, 0.0, false)) {
+    r.reason = *why;
+  } else {
+    speed_pi_.set_gains(name == "speed_kp" ? value : speed_pi_.config().kp, name == "speed_ki" ? value : speed_pi_.config().ki);
+    r.accepted = true;
+  }
+  for (const auto& [n, v] : parameters())
+    if (n == name) r.value = v;
+  return r;
+}
+
 }  // namespace drivebench::core

@@ -49,4 +49,11 @@ double PiController::step(double error, double dt) {
   return u_sat;
 }
 
+void PiController::set_gains(double kp, double ki) {
+  if (!(kp >= 0.0) || !std::isfinite(kp) || !(ki >= 0.0) || !std::isfinite(ki))
+    throw std::invalid_argument("PI gains must be finite and >= 0");
+  config_.kp = kp;
+  config_.ki = ki;
+}
+
 }  // namespace drivebench::core

@@ -129,4 +129,25 @@ ControllerOutput VfController::step(const ControllerInput& in, double dt) {
   return out;
 }
 
+std::vector<std::pair<std::string, double>> VfController::parameters() const {
+  return {{"kp", pi_.config().kp}, {"ki", pi_.config().ki}, {"boost_voltage", cfg_.boost_voltage}};
+}
+
+ParameterResult VfController::set_parameter(const std::string& name, double value) {
+  if (name != "kp" && name != "ki" && name != "boost_voltage") return DriveController::set_parameter(name, value);
+  ParameterResult r;
+  if (auto why = check_tunable(name, value, 0.0, false)) {
+    r.reason = *why;
+  } else if (name == "boost_voltage") {
+    cfg_.boost_voltage = value;
+    r.accepted = true;
+  } else {
+    pi_.set_gains(name == "kp" ? value : pi_.config().kp, name == "ki" ? value : pi_.config().ki);
+    r.accepted = true;
+  }
+  for (const auto& [n, v] : parameters())
+    if (n == name) r.value = v;
+  return r;
+}
+
 }  // namespace drivebench::core

@@ -2,6 +2,10 @@
 // Drive control strategies behind one interface, selected by config.
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "drivebench/core/motor_parameters.hpp"
 #include "drivebench/core/plant.hpp"
@@ -111,11 +115,27 @@ struct ControllerConfig {
   FocConfig foc;                 ///< used by Kind::Foc (last, so positional initialisers of the others still work)
 };
 
+/// Answer to a runtime parameter change (ControlDesk-style tuning).
+struct ParameterResult {
+  bool accepted = false;
+  double value = 0.0;      ///< the value in force after the request
+  std::string reason;      ///< why it was refused (empty when accepted)
+};
+
+/// Why `value` is not acceptable for tunable `name` (finite, >= min or > min
+/// when `strict`), or nothing.
+std::optional<std::string> check_tunable(const std::string& name, double value, double min, bool strict);
+
 class DriveController {
  public:
   virtual ~DriveController() = default;
   virtual void reset() = 0;
   virtual ControllerOutput step(const ControllerInput& in, double dt) = 0;
+  /// Changes a tunable parameter between steps (names per strategy: see
+  /// `parameter_names()`); out-of-range or unknown names are refused with a reason.
+  virtual ParameterResult set_parameter(const std::string& name, double value);
+  /// The tunable parameters of this strategy and their current values.
+  virtual std::vector<std::pair<std::string, double>> parameters() const { return {}; }
 };
 
 /// throws std::invalid_argument for an invalid config

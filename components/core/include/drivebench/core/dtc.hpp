@@ -121,6 +121,8 @@ class DtcController final : public DriveController {
   DtcController(const ControllerConfig& config, const MotorParameters& motor);  ///< throws std::invalid_argument
   void reset() override;
   ControllerOutput step(const ControllerInput& in, double dt) override;
+  ParameterResult set_parameter(const std::string& name, double value) override;
+  std::vector<std::pair<std::string, double>> parameters() const override;
 
   const StatorFluxObserver& observer() const { return observer_; }
   double torque_estimate() const { return te_; }

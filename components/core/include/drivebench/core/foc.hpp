@@ -50,6 +50,8 @@ class FocController final : public DriveController {
   FocController(const ControllerConfig& config, const MotorParameters& motor);  ///< throws std::invalid_argument
   void reset() override;
   ControllerOutput step(const ControllerInput& in, double dt) override;
+  ParameterResult set_parameter(const std::string& name, double value) override;
+  std::vector<std::pair<std::string, double>> parameters() const override;
 
   /// Flux angle theta_k (rad, electrical) used for the Park transform of the
   /// currents sampled at the last step.

@@ -32,6 +32,10 @@ class PiController {
   double step(double error, double dt);
   /// Changes the limits at run time (e.g. speed-dependent torque/slip limits).
   void set_limits(double out_min, double out_max);
+  /// Changes the gains at run time (operator tuning); the integral state is
+  /// kept, so the output does not jump by more than the proportional change.
+  /// Throws std::invalid_argument for a negative or non-finite gain.
+  void set_gains(double kp, double ki);
 
   double integral() const { return integral_; }
   double output() const { return output_; }

@@ -31,6 +31,8 @@ class VfController final : public DriveController {
   VfController(const ControllerConfig& config, const MotorParameters& motor);  ///< throws std::invalid_argument
   void reset() override;
   ControllerOutput step(const ControllerInput& in, double dt) override;
+  ParameterResult set_parameter(const std::string& name, double value) override;
+  std::vector<std::pair<std::string, double>> parameters() const override;
 
   double stator_angle() const { return theta_; }
   double max_slip_pulsation() const { return max_slip_; }
