@@ -26,6 +26,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
   auto est_r = p.reader<msg::Estimate>(topic_name<msg::Estimate>(s.drive), TopicClass::Loop);
   auto ref_r = p.reader<msg::Reference>(topic_name<msg::Reference>(s.drive), TopicClass::Loop);
   auto cmd_w = p.writer<msg::InverterCommand>(topic_name<msg::InverterCommand>(s.drive), TopicClass::Loop);
+  ParameterServer params(p, s, "controller");
   status.publish(msg::ComponentState::STARTING);
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
   if (!wait_matched({writer_match(cmd_w), reader_match(meas_r, "plant"), reader_match(est_r, "estimator"), reader_match(ref_r, "loadgen")},
@@ -71,6 +72,9 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
     }
     // Keep-all readers must be drained even when unused, or they stop acknowledging.
     if (!use_estimate) est_r.take_latest(e);
+    // Operator tuning applies between two steps (ControlDesk-style).
+    params.poll([&](const std::string& name, double value) { return controller->set_parameter(name, value); },
+                [&] { return controller->parameters(); });
     const auto meas = from_msg(m);
     const double feedback = use_estimate ? estimate.omega_m : meas.encoder_speed;
     const auto in = controller_input(meas, speed_reference, feedback);

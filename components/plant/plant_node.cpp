@@ -54,6 +54,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   auto truth_w = p.writer<msg::PlantTruth>(topic_name<msg::PlantTruth>(s.drive), TopicClass::Loop);
   auto cmd_r = p.reader<msg::InverterCommand>(topic_name<msg::InverterCommand>(s.drive), TopicClass::Loop);
   auto load_r = p.reader<msg::LoadCommand>(topic_name<msg::LoadCommand>(s.drive), TopicClass::Loop);
+  ParameterServer params(p, s, "plant");
   status.publish(msg::ComponentState::STARTING);
 
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
@@ -123,6 +124,24 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
       input.command_fresh = fresh;
       if (!fresh) ++late;
     }
+    // `drivebench fault reset` = parameter plant.fault_reset: clears the latched trip at this step.
+    input.fault_reset = false;
+    params.poll(
+        [&](const std::string& name, double value) {
+          core::ParameterResult r;
+          if (name != "fault_reset") {
+            r.reason = "unknown parameter '" + name + "' (the plant takes: fault_reset)";
+          } else if (value != 1.0) {
+            r.reason = "fault_reset takes the value 1";
+          } else {
+            input.fault_reset = true;
+            r.accepted = true;
+            r.value = 1.0;
+            reported_faults = 0;
+          }
+          return r;
+        },
+        [] { return std::vector<std::pair<std::string, double>>{{"fault_reset", 0.0}}; });
     plant.step(input, dt);
     const std::uint32_t faults = plant.measure().faults;
     if (faults & ~reported_faults) {

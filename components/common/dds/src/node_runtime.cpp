@@ -141,6 +141,42 @@ std::optional<std::uint64_t> PeerWatch::plant_finished() {
   return std::nullopt;
 }
 
+ParameterServer::ParameterServer(Participant& p, const config::ScenarioConfig& s, const std::string& node)
+    : node_(node),
+      requests_(p.reader<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(s.drive), TopicClass::Event)),
+      acks_(p.writer<msg::ParameterAck>(topic_name<msg::ParameterAck>(s.drive), TopicClass::Event)) {}
+
+void ParameterServer::poll(const Handler& handler, const Lister& lister) {
+  msg::ParameterRequest req;
+  while (requests_.take(req)) {
+    if (req.node().to_string() != node_) continue;
+    if (auto it = answered_.find(req.request_id()); it != answered_.end()) {
+      acks_.write(it->second);
+      continue;
+    }
+    const std::string name = req.name().to_string();
+    core::ParameterResult r;
+    if (name == "*") {
+      r.accepted = true;
+      for (const auto& [n, v] : lister()) r.reason += (r.reason.empty() ? "" : ", ") + n + "=" + std::to_string(v);
+    } else {
+      r = handler(name, req.value());
+    }
+    msg::ParameterAck ack;
+    ack.request_id(req.request_id());
+    ack.node(node_);
+    ack.name(name);
+    ack.accepted(r.accepted);
+    ack.value(r.value);
+    ack.reason(r.reason);
+    acks_.write(ack);
+    if (answered_.size() >= 256) answered_.erase(answered_.begin());
+    answered_.emplace(req.request_id(), ack);
+    if (name != "*")
+      spdlog::info("parameter {}.{} = {}: {}{}", node_, name, req.value(), r.accepted ? "accepted" : "refused: ", r.reason);
+  }
+}
+
 bool MeasurementFollower::next(msg::Measurements& m) {
   using namespace std::chrono_literals;
   while (!stop_requested()) {

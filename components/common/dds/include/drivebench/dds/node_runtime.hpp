@@ -94,6 +94,28 @@ bool node_present(const std::string& node);
 /// The peers plus the plant.
 std::vector<std::string> present_nodes();
 
+/// Answers runtime parameter requests addressed to this node (topic
+/// `<drive>/parameters`) on `<drive>/parameter_acks`. A request with name "*"
+/// lists the node's tunables in the answer's reason. Requests are idempotent
+/// by id, so a requester may resend until it hears back (a request written
+/// while discovery is still matching can otherwise go unanswered).
+class ParameterServer {
+ public:
+  using Handler = std::function<core::ParameterResult(const std::string& name, double value)>;
+  using Lister = std::function<std::vector<std::pair<std::string, double>>()>;
+  ParameterServer(Participant& p, const config::ScenarioConfig& s, const std::string& node);
+  /// Handles whatever arrived since the last call (cheap when nothing did).
+  void poll(const Handler& handler, const Lister& lister);
+
+ private:
+  std::string node_;
+  Reader<msg::ParameterRequest> requests_;
+  Writer<msg::ParameterAck> acks_;
+  /// Answers already given, by request id: a repeated request (the operator
+  /// tool resends until it hears back) gets the same answer, applied once.
+  std::map<std::uint64_t, msg::ParameterAck> answered_;
+};
+
 /// The measurement-driven loop shared by the estimator, controller and load
 /// generator: in lockstep it hands out measurement k in order, in real time
 /// the newest one; it ends once the plant has finished and its last step was

@@ -1,0 +1,54 @@
+// Operator commands against a running bench: runtime parameters through the
+// parameter topic, acknowledged or refused with the reason, and fault reset.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "process.hpp"
+
+using namespace drivebench::testing;
+
+TEST(Operator, ParametersAreAcknowledgedOrRefusedWithTheReason) {
+  const std::string dir = temp_dir("operator");
+  std::string text = read_file(source("config/scenarios/vf-speed-steps.yaml"));
+  auto replace = [&](const std::string& from, const std::string& to) { text.replace(text.find(from), from.size(), to); };
+  replace("duration: 6.0", "duration: 25.0");  // outlives every command below
+  replace("motor: ../motors/thesis-classic.yaml", "motor: " + source("config/motors/thesis-classic.yaml"));
+  replace("file: ../qos/drivebench.xml", "file: " + source("config/qos/drivebench.xml"));
+  write_file(dir + "/rt.yaml", text);
+  Background bench({bin("drivebench"), "run", "--scenario", dir + "/rt.yaml", "--mode", "realtime", "--out", dir + "/run.h5", "--domain", "47",
+                    "--report-only"},
+                   dir + "/bench.log");
+  const std::string domain = "47";
+  const auto list = run_process({bin("drivebench"), "param", "list", "controller", "--domain", domain, "--timeout", "30"});
+  ASSERT_EQ(list.exit_code, 0) << list.output << read_file(dir + "/bench.log");
+  EXPECT_NE(list.output.find("kp="), std::string::npos) << list.output;
+
+  const auto reset = run_process({bin("drivebench"), "fault", "reset", "--domain", domain});
+  EXPECT_EQ(reset.exit_code, 0) << reset.output;
+  EXPECT_NE(reset.output.find("plant.fault_reset = 1: accepted"), std::string::npos) << reset.output;
+
+  const auto ok = run_process({bin("drivebench"), "param", "set", "controller.kp", "2", "--domain", domain});
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("controller.kp = 2: accepted"), std::string::npos) << ok.output;
+
+  const auto neg = run_process({bin("drivebench"), "param", "set", "controller.kp", "-1", "--domain", domain});
+  EXPECT_EQ(neg.exit_code, 2) << neg.output;
+  EXPECT_NE(neg.output.find("refused: kp must be >= 0"), std::string::npos) << neg.output;
+  EXPECT_NE(neg.output.find("value in force: 2"), std::string::npos) << "the accepted change stays: " << neg.output;
+
+  const auto unknown = run_process({bin("drivebench"), "param", "set", "controller.bogus", "1", "--domain", domain});
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("unknown parameter 'bogus'"), std::string::npos) << unknown.output;
+
+  const auto bad = run_process({bin("drivebench"), "param", "set", "controllerkp", "1", "--domain", domain});
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_EQ(bench.wait(180), 0) << read_file(dir + "/bench.log");
+}
+
+TEST(Operator, NoAnswerIsReported) {
+  const auto r = run_process({bin("drivebench"), "param", "set", "controller.kp", "1", "--domain", "48", "--timeout", "1"});
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("no answer from 'controller'"), std::string::npos) << r.output;
+}

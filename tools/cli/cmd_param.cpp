@@ -1,0 +1,116 @@
+// drivebench param set NODE.NAME VALUE | param list NODE | fault reset:
+// operator commands over the parameter topic (ControlDesk-style tuning). Each
+// request is answered by the node on parameter_acks: accepted (with the value
+// now in force) or refused with the reason.
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <thread>
+
+#include "command.hpp"
+#include "drivebench/dds/node_runtime.hpp"
+#include "drivebench/dds/topic_registry.hpp"
+
+namespace drivebench::cli {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct ParamOptions {
+  std::string target;   ///< NODE.NAME (set) or NODE (list)
+  double value = 0.0;
+  double timeout = 5.0; ///< s to wait for the answer
+  int domain = dds::default_domain();
+  std::string drive = "drive0";
+  std::string qos;
+};
+
+/// Sends one request and waits for its answer; returns the process exit code.
+int request(const ParamOptions& o, const std::string& node, const std::string& name, double value) {
+  dds::register_type_objects();
+  dds::Participant p(dds::tool_participant(o.drive + "/param", o.domain, dds::find_qos_file(o.qos)));
+  auto w = p.writer<msg::ParameterRequest>(dds::topic_name<msg::ParameterRequest>(o.drive), dds::TopicClass::Event);
+  auto r = p.reader<msg::ParameterAck>(dds::topic_name<msg::ParameterAck>(o.drive), dds::TopicClass::Event);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long>(o.timeout * 1000));
+  dds::wait_matched({{[&w] { return w.matched(); }, 1}, {[&r] { return r.matched(); }, 1}}, std::chrono::milliseconds(static_cast<long>(o.timeout * 1000)));
+  // A random id tells our answer from answers to other operators.
+  const std::uint64_t id = std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32);
+  msg::ParameterRequest req;
+  req.request_id(id);
+  req.node(node);
+  req.name(name);
+  req.value(value);
+  msg::ParameterAck ack;
+  // Resent every 0.5 s until answered: the node answers a repeated id once
+  // more without applying it again.
+  auto next_send = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (std::chrono::steady_clock::now() >= next_send) {
+      w.write(req);
+      next_send += 500ms;
+    }
+    if (!r.wait(100ms)) continue;
+    while (r.take(ack)) {
+      if (ack.request_id() != id) continue;
+      if (name == "*") {
+        std::printf("%s: %s\n", node.c_str(), ack.reason().c_str());
+        return 0;
+      }
+      if (ack.accepted()) {
+        std::printf("%s.%s = %.10g: accepted\n", node.c_str(), name.c_str(), ack.value());
+        return 0;
+      }
+      std::fprintf(stderr, "%s.%s = %.10g: refused: %s (value in force: %.10g)\n", node.c_str(), name.c_str(), value, ack.reason().c_str(),
+                   ack.value());
+      return 2;
+    }
+  }
+  std::fprintf(stderr, "no answer from '%s' on %s within %.1f s (is it running on domain %d?)\n", node.c_str(),
+               dds::topic_name<msg::ParameterRequest>(o.drive).c_str(), o.timeout, o.domain);
+  return 4;
+}
+
+void common(CLI::App& app, ParamOptions& o) {
+  app.add_option("--domain", o.domain, "DDS domain");
+  app.add_option("--drive", o.drive, "drive instance");
+  app.add_option("--timeout", o.timeout, "seconds to wait for the answer");
+  app.add_option("--qos", o.qos, "QoS profiles file");
+}
+
+const bool registered_param = register_command({"param", "change or list runtime parameters of a running component", [](CLI::App& app) {
+  app.require_subcommand(1);
+  auto set = app.add_subcommand("set", "param set NODE.NAME VALUE (e.g. controller.kp 2.0)");
+  auto o = std::make_shared<ParamOptions>();
+  set->add_option("target", o->target, "NODE.NAME")->required();
+  set->add_option("value", o->value, "new value (SI units)")->required();
+  common(*set, *o);
+  set->callback([o] {
+    const auto dot = o->target.find('.');
+    if (dot == std::string::npos || dot == 0 || dot + 1 == o->target.size())
+      throw CommandFailure(2, "param set: '" + o->target + "' is not NODE.NAME (e.g. controller.kp)");
+    const int rc = request(*o, o->target.substr(0, dot), o->target.substr(dot + 1), o->value);
+    if (rc != 0) throw CommandFailure(rc, "");
+  });
+  auto list = app.add_subcommand("list", "param list NODE: the tunables of a running component and their values");
+  auto l = std::make_shared<ParamOptions>();
+  list->add_option("node", l->target, "component (controller, plant)")->required();
+  common(*list, *l);
+  list->callback([l] {
+    const int rc = request(*l, l->target, "*", 0.0);
+    if (rc != 0) throw CommandFailure(rc, "");
+  });
+}});
+
+const bool registered_fault = register_command({"fault", "fault reset: clear the plant's latched trip", [](CLI::App& app) {
+  app.require_subcommand(1);
+  auto reset = app.add_subcommand("reset", "re-enable the inverter after a trip (the controller must command enable)");
+  auto o = std::make_shared<ParamOptions>();
+  common(*reset, *o);
+  reset->callback([o] {
+    const int rc = request(*o, "plant", "fault_reset", 1.0);
+    if (rc != 0) throw CommandFailure(rc, "");
+  });
+}});
+
+}  // namespace
+}  // namespace drivebench::cli
