@@ -56,13 +56,16 @@
     </data_reader>
 
     <!-- Real time: the newest sample is the only useful one. Best effort,
-         keep-last 1; the deadline is set from the control period by the
-         process (it is not known here). -->
+         keep-last 1. Data-sharing is OFF on every best-effort profile: with
+         Fast DDS 2.9.1 a data-sharing reader of a keep-last-1 writer crashed
+         (SIGSEGV in DataSharingListener::process_new_data) in about one real-
+         time run in six; the shared-memory transport carries them instead. -->
     <data_writer profile_name="loop.writer">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
@@ -73,6 +76,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -84,6 +88,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>1024</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
@@ -135,6 +140,7 @@
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>

@@ -29,6 +29,10 @@ std::optional<std::string> check_tunable(const std::string& name, double value, 
   return std::nullopt;
 }
 
+void require_tunable(const std::string& name, double value, double min, bool strict) {
+  if (auto why = check_tunable(name, value, min, strict)) throw std::invalid_argument(*why);
+}
+
 ParameterResult DriveController::set_parameter(const std::string& name, double value) {
   ParameterResult r;
   std::string known;

@@ -103,11 +103,7 @@ const AlphaBeta& StatorFluxObserver::step(const AlphaBeta& v, const AlphaBeta& i
 
 // ----------------------------------------------------------- DTC controller
 namespace {
-void nonneg(const char* name, double v) {
-  if (!std::isfinite(v) || v < 0.0)
-    throw std::invalid_argument(std::string("DtcConfig.") + name + " must be finite and >= 0 (got " +
-                                std::to_string(v) + ")");
-}
+void nonneg(const char* name, double v) { require_tunable(std::string("DtcConfig.") + name, v, 0.0, false); }
 }  // namespace
 
 DtcController::DtcController(const ControllerConfig& config, const MotorParameters& motor)

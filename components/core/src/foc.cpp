@@ -13,11 +13,7 @@ namespace drivebench::core {
 double rated_magnetising_current(const MotorParameters& motor) { return motor.rated_flux() / motor.Ls; }
 
 namespace {
-void nonneg(const char* name, double v) {
-  if (!std::isfinite(v) || v < 0.0)
-    throw std::invalid_argument(std::string("FocConfig.") + name + " must be finite and >= 0 (got " +
-                                std::to_string(v) + ")");
-}
+void nonneg(const char* name, double v) { require_tunable(std::string("FocConfig.") + name, v, 0.0, false); }
 }  // namespace
 
 FocController::FocController(const ControllerConfig& config, const MotorParameters& motor)

@@ -17,11 +17,7 @@ double default_max_slip_pulsation(const MotorParameters& motor) {
 }
 
 namespace {
-void check_finite_nonneg(const char* name, double v) {
-  if (!std::isfinite(v) || v < 0.0)
-    throw std::invalid_argument(std::string("VfConfig.") + name + " must be finite and >= 0 (got " +
-                                std::to_string(v) + ")");
-}
+void check_finite_nonneg(const char* name, double v) { require_tunable(std::string("VfConfig.") + name, v, 0.0, false); }
 }  // namespace
 
 VfController::VfController(const ControllerConfig& config, const MotorParameters& motor)

@@ -125,6 +125,8 @@ struct ParameterResult {
 /// Why `value` is not acceptable for tunable `name` (finite, >= min or > min
 /// when `strict`), or nothing.
 std::optional<std::string> check_tunable(const std::string& name, double value, double min, bool strict);
+/// The same check for configuration: throws std::invalid_argument with the reason.
+void require_tunable(const std::string& name, double value, double min, bool strict);
 
 class DriveController {
  public:
