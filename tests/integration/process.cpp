@@ -57,6 +57,22 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
+std::string scenario_variant(const std::string& dir, const std::string& name, std::vector<std::pair<std::string, std::string>> edits) {
+  std::string text = read_file(source("config/scenarios/vf-speed-steps.yaml"));
+  edits.push_back({"file: ../qos/drivebench.xml", "file: " + source("config/qos/drivebench.xml")});
+  bool motor_edited = false;
+  for (const auto& e : edits) motor_edited = motor_edited || e.first.rfind("motor:", 0) == 0;
+  if (!motor_edited) edits.push_back({"motor: ../motors/thesis-classic.yaml", "motor: " + source("config/motors/thesis-classic.yaml")});
+  for (const auto& [from, to] : edits) {
+    const auto pos = text.find(from);
+    if (pos == std::string::npos) throw std::runtime_error("scenario_variant: '" + from + "' not in the default scenario");
+    text.replace(pos, from.size(), to);
+  }
+  const std::string path = dir + "/" + name + ".yaml";
+  write_file(path, text);
+  return path;
+}
+
 // clang-format off
 Background::Background(const std::vector<std::string>& argv, std::string log_file, const std::vector<std::string>& env) : log(std::move(log_file)) {
     posix_spawn_file_actions_t fa;

@@ -3,6 +3,7 @@
 #include <sys/types.h>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace drivebench::testing {
@@ -18,6 +19,15 @@ std::string source(const std::string& rel);   ///< path in the source tree
 std::string temp_dir(const std::string& name);  ///< fresh directory under the test's temp root
 void write_file(const std::string& path, const std::string& text);
 std::string read_file(const std::string& path);
+
+/// The default scenario (config/scenarios/vf-speed-steps.yaml) with `edits`
+/// applied (each `from` must occur), its motor and QoS paths made absolute,
+/// written as `dir`/`name`.yaml; returns the path.
+std::string scenario_variant(const std::string& dir, const std::string& name, std::vector<std::pair<std::string, std::string>> edits);
+/// The default scenario shortened to `duration` (seconds, as written in YAML).
+inline std::string short_scenario(const std::string& dir, const std::string& duration) {
+  return scenario_variant(dir, "vf-short", {{"duration: 6.0", "duration: " + duration}});
+}
 
 /// A process started in the background with its output in a log file;
 /// killed (SIGKILL) if still running when destroyed.

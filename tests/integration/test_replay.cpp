@@ -25,22 +25,6 @@ using namespace drivebench::testing;
 namespace {
 
 
-/// The default scenario shortened to `duration`, with absolute motor and QoS paths.
-std::string short_scenario(const std::string& dir, const std::string& duration) {
-  std::string text = read_file(source("config/scenarios/vf-speed-steps.yaml"));
-  const std::vector<std::pair<std::string, std::string>> edits = {
-      {"duration: 6.0", "duration: " + duration},
-      {"file: ../qos/drivebench.xml", "file: " + source("config/qos/drivebench.xml")},
-      {"motor: ../motors/thesis-classic.yaml", "motor: " + source("config/motors/thesis-classic.yaml")}};
-  for (const auto& [from, to] : edits) {
-    const auto pos = text.find(from);
-    if (pos == std::string::npos) throw std::runtime_error("short_scenario: '" + from + "' not in the default scenario");
-    text.replace(pos, from.size(), to);
-  }
-  const std::string path = dir + "/vf-short.yaml";
-  write_file(path, text);
-  return path;
-}
 
 constexpr std::uint64_t kSteps = 5000;  // 0.5 s at 10 kHz
 

@@ -24,21 +24,10 @@ namespace {
 const std::string kScenario = source("config/scenarios/vf-speed-steps.yaml");
 const std::vector<std::string> kLoopTables = {"measurements", "plant_truth", "estimate", "inverter_command", "load_command", "reference"};
 
-/// The default scenario with some lines replaced, written to a temporary
-/// directory with its motor and QoS paths made absolute.
+/// The default scenario with some lines replaced, in a fresh temporary directory.
 std::string variant(const std::string& name, std::vector<std::pair<std::string, std::string>> edits, const std::string& extra = "") {
-  std::string text = read_file(kScenario);
-  edits.push_back({"file: ../qos/drivebench.xml", "file: " + source("config/qos/drivebench.xml")});
-  bool motor_edited = false;
-  for (const auto& e : edits) motor_edited = motor_edited || e.first.rfind("motor:", 0) == 0;
-  if (!motor_edited) edits.push_back({"motor: ../motors/thesis-classic.yaml", "motor: " + source("config/motors/thesis-classic.yaml")});
-  for (const auto& [from, to] : edits) {
-    const auto pos = text.find(from);
-    if (pos == std::string::npos) throw std::runtime_error("variant: '" + from + "' not in the default scenario");
-    text.replace(pos, from.size(), to);
-  }
-  const std::string path = temp_dir("scenario-" + name) + "/" + name + ".yaml";
-  write_file(path, text + extra);
+  const std::string path = scenario_variant(temp_dir("scenario-" + name), name, std::move(edits));
+  if (!extra.empty()) write_file(path, read_file(path) + extra);
   return path;
 }
 
