@@ -1,5 +1,11 @@
 #include "process.hpp"
 
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "drivebench/record/h5_reader.hpp"
+
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -55,6 +61,34 @@ std::string read_file(const std::string& path) {
   std::stringstream ss;
   ss << f.rdbuf();
   return ss.str();
+}
+
+void expect_identical_loop_tables(const std::string& run_file, const std::string& sim_file, std::uint64_t steps) {
+  static const std::vector<std::string> tables = {"measurements", "plant_truth", "estimate", "inverter_command", "load_command", "reference"};
+  record::H5Reader a(run_file), b(sim_file);
+  for (const auto& t : tables) {
+    const std::string table = "drive0/" + t;
+    SCOPED_TRACE(table);
+    ASSERT_EQ(a.rows(table), steps);
+    ASSERT_EQ(b.rows(table), steps);
+    // No missing or repeated seq: exactly 0 .. N-1 in order.
+    const auto seq = a.read_u64(table, "seq");
+    for (std::uint64_t k = 0; k < steps; ++k) ASSERT_EQ(seq[k], k) << "first wrong seq at row " << k;
+    for (const auto& f : a.fields(table)) {
+      if (f.name == "publish_time_ns") continue;  // wall-clock stamps differ by nature
+      SCOPED_TRACE(f.name);
+      if (f.type == record::FieldType::Float64) {
+        const auto x = a.read_f64(table, f.name), y = b.read_f64(table, f.name);
+        ASSERT_EQ(x.size(), y.size());
+        for (std::size_t k = 0; k < x.size(); ++k)
+          ASSERT_EQ(std::memcmp(&x[k], &y[k], sizeof(double)), 0) << "row " << k << ": " << x[k] << " vs " << y[k];
+      } else if (f.type == record::FieldType::Int64) {
+        ASSERT_EQ(a.read_i64(table, f.name), b.read_i64(table, f.name));
+      } else {
+        ASSERT_EQ(a.read_u64(table, f.name), b.read_u64(table, f.name));
+      }
+    }
+  }
 }
 
 std::string scenario_variant(const std::string& dir, const std::string& name, std::vector<std::pair<std::string, std::string>> edits) {

@@ -2,6 +2,7 @@
 // Runs a command for a test and captures its exit code and output.
 #include <sys/types.h>
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,6 +20,11 @@ std::string source(const std::string& rel);   ///< path in the source tree
 std::string temp_dir(const std::string& name);  ///< fresh directory under the test's temp root
 void write_file(const std::string& path, const std::string& text);
 std::string read_file(const std::string& path);
+
+/// Asserts (gtest) that two run files hold the same loop tables: `steps` rows
+/// each, seq exactly 0..steps-1 in the first, and every field but
+/// publish_time_ns identical bit for bit (the same core code saw the same doubles).
+void expect_identical_loop_tables(const std::string& run_file, const std::string& sim_file, std::uint64_t steps);
 
 /// The default scenario (config/scenarios/vf-speed-steps.yaml) with `edits`
 /// applied (each `from` must occur), its motor and QoS paths made absolute,

@@ -19,7 +19,6 @@ using namespace drivebench::testing;
 
 namespace {
 
-const std::vector<std::string> kLoopTables = {"measurements", "plant_truth", "estimate", "inverter_command", "load_command", "reference"};
 const std::string kDiscoveryServer = "/usr/bin/fast-discovery-server";
 
 std::string ip_binary() {
@@ -177,27 +176,5 @@ TEST(MultiHost, TwoNamespacesOverUdpEqualSingleHost) {
   const auto sim = run_process({bin("drivebench"), "sim", "--scenario", scen, "--out", dir + "/sim.h5"});
   ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;  // 0.5 s is too short for the criteria windows
 
-  record::H5Reader a(dir + "/run.h5"), b(dir + "/sim.h5");
-  for (const auto& t : kLoopTables) {
-    const std::string table = "drive0/" + t;
-    SCOPED_TRACE(table);
-    ASSERT_EQ(a.rows(table), steps);
-    ASSERT_EQ(b.rows(table), steps);
-    const auto seq = a.read_u64(table, "seq");
-    for (std::uint64_t k = 0; k < steps; ++k) ASSERT_EQ(seq[k], k) << "first wrong seq at row " << k;
-    for (const auto& f : a.fields(table)) {
-      if (f.name == "publish_time_ns") continue;  // wall-clock stamps differ by nature
-      SCOPED_TRACE(f.name);
-      if (f.type == record::FieldType::Float64) {
-        const auto x = a.read_f64(table, f.name), y = b.read_f64(table, f.name);
-        ASSERT_EQ(x.size(), y.size());
-        for (std::size_t k = 0; k < x.size(); ++k)
-          ASSERT_EQ(std::memcmp(&x[k], &y[k], sizeof(double)), 0) << "row " << k << ": " << x[k] << " vs " << y[k];
-      } else if (f.type == record::FieldType::Int64) {
-        ASSERT_EQ(a.read_i64(table, f.name), b.read_i64(table, f.name));
-      } else {
-        ASSERT_EQ(a.read_u64(table, f.name), b.read_u64(table, f.name));
-      }
-    }
-  }
+  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", steps);
 }

@@ -48,31 +48,9 @@ TEST(WalkingSkeleton, LockstepRunEqualsSimAndTracksTheSpeedSteps) {
   const auto sim = run_process({bin("drivebench"), "sim", "--scenario", kScenario, "--out", dir + "/sim.h5"});
   ASSERT_EQ(sim.exit_code, 0) << sim.output;
 
-  record::H5Reader a(dir + "/run.h5"), b(dir + "/sim.h5");
-  const std::uint64_t steps = 60000;
-  for (const auto& t : kLoopTables) {
-    const std::string table = "drive0/" + t;
-    SCOPED_TRACE(table);
-    ASSERT_EQ(a.rows(table), steps);
-    ASSERT_EQ(b.rows(table), steps);
-    // No missing or repeated seq: exactly 0 .. N-1 in order.
-    const auto seq = a.read_u64(table, "seq");
-    for (std::uint64_t k = 0; k < steps; ++k) ASSERT_EQ(seq[k], k) << "first wrong seq at row " << k;
-    for (const auto& f : a.fields(table)) {
-      if (f.name == "publish_time_ns") continue;  // wall-clock stamps differ by nature
-      SCOPED_TRACE(f.name);
-      if (f.type == record::FieldType::Float64) {
-        const auto x = a.read_f64(table, f.name), y = b.read_f64(table, f.name);
-        for (std::size_t k = 0; k < x.size(); ++k)
-          // Bit-for-bit: the same core code sees the same doubles in both.
-          ASSERT_EQ(std::memcmp(&x[k], &y[k], sizeof(double)), 0) << "row " << k << ": " << x[k] << " vs " << y[k];
-      } else if (f.type == record::FieldType::Int64) {
-        ASSERT_EQ(a.read_i64(table, f.name), b.read_i64(table, f.name));
-      } else {
-        ASSERT_EQ(a.read_u64(table, f.name), b.read_u64(table, f.name));
-      }
-    }
-  }
+  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 60000);
+  if (HasFatalFailure()) return;
+  record::H5Reader a(dir + "/run.h5");
   // Speed tracking in steady state: last 0.5 s of each reference step.
   const auto time = a.read_f64("drive0/plant_truth", "sim_time");
   const auto speed = a.read_f64("drive0/plant_truth", "omega_m");
@@ -235,19 +213,8 @@ TEST(WalkingSkeleton, ComposedComponentsEqualSim) {
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const auto sim = run_process({bin("drivebench"), "sim", "--scenario", s.path, "--out", dir + "/sim.h5"});
   ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;  // 1 s is too short for every window's criterion
-  record::H5Reader a(dir + "/run.h5"), b(dir + "/sim.h5");
-  for (const auto& t : kLoopTables) {
-    const std::string table = "drive0/" + t;
-    SCOPED_TRACE(table);
-    ASSERT_EQ(a.rows(table), 10000u);
-    for (const auto& f : a.fields(table)) {
-      if (f.type != record::FieldType::Float64) continue;
-      const auto x = a.read_f64(table, f.name), y = b.read_f64(table, f.name);
-      if (f.name == "publish_time_ns") continue;
-      ASSERT_EQ(x.size(), y.size());
-      for (std::size_t k = 0; k < x.size(); ++k) ASSERT_EQ(std::memcmp(&x[k], &y[k], sizeof(double)), 0) << f.name << " row " << k;
-    }
-  }
+  // Now also checks seq and the integer fields, as the other equality tests do.
+  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 10000);
 }
 
 // A protection trip through the processes (over-speed: the 1400 rpm step at
