@@ -22,7 +22,7 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
   auto ref_w = p.writer<msg::Reference>(topic_name<msg::Reference>(s.drive), TopicClass::Loop);
   status.publish(msg::ComponentState::STARTING);
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
-  if (!wait_matched({writer_match(load_w), writer_match(ref_w), reader_match(meas_r, "plant")}, timeout)) {
+  if (!wait_matched({writer_match(load_w), writer_match(ref_w), reader_match(meas_r)}, timeout)) {
     spdlog::error("topics not matched within {} s", args.ready_timeout);
     return kExitTimeout;
   }

@@ -60,7 +60,7 @@ class RecordingListener : public fdds::DataReaderListener {
 };
 
 constexpr int kTopics = static_cast<int>(LoopTopic::Count);
-const char* const kProducer[kTopics] = {"plant", "plant", "estimator", "controller", "loadgen", "loadgen"};
+const char* const kSuffix[kTopics] = {"measurements", "plant_truth", "estimate", "inverter_command", "load_command", "reference"};
 
 int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   const std::string out = args.out.empty() ? "run.h5" : args.out;
@@ -90,8 +90,8 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   auto r5 = attach(p.reader<msg::Reference>(topic_name<msg::Reference>(s.drive), TopicClass::Record), LoopTopic::Reference, msg::Reference{});
   status.publish(msg::ComponentState::STARTING);
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
-  if (!wait_matched({reader_match(r0, "plant"), reader_match(r1, "plant"), reader_match(r2, "estimator"), reader_match(r3, "controller"),
-                     reader_match(r4, "loadgen"), reader_match(r5, "loadgen")},
+  if (!wait_matched({reader_match(r0), reader_match(r1), reader_match(r2), reader_match(r3),
+                     reader_match(r4), reader_match(r5)},
                     timeout)) {
     rec.stop();
     if (stop_requested()) return kExitOk;  // asked to stop before the run began: an empty, valid file
@@ -107,7 +107,7 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   // plant_truth comes only from an emulator (a hardware bridge or `drivebench
   // replay` may not publish it): it is expected only once a sample of it arrived.
   auto expected_topic = [&](int t) {
-    return node_present(kProducer[t]) && (t != static_cast<int>(LoopTopic::PlantTruth) || counters[t].any);
+    return expected_writers(kSuffix[t], present_nodes()) > 0 && (t != static_cast<int>(LoopTopic::PlantTruth) || counters[t].any);
   };
   while (!stop_requested()) {
     std::this_thread::sleep_for(20ms);

@@ -58,7 +58,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   status.publish(msg::ComponentState::STARTING);
 
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
-  if (!wait_matched({writer_match(meas_w), writer_match(truth_w), reader_match(cmd_r, "controller"), reader_match(load_r, "loadgen")}, timeout)) {
+  if (!wait_matched({writer_match(meas_w), writer_match(truth_w), reader_match(cmd_r), reader_match(load_r)}, timeout)) {
     spdlog::error("no controller/load generator matched within {} s", args.ready_timeout);
     status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "peers not found");
     return kExitTimeout;
@@ -73,7 +73,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   status.publish(msg::ComponentState::RUNNING);
 
   const std::uint64_t steps = s.steps();
-  const bool has_loadgen = node_present("loadgen");
+  const bool has_loadgen = expected_writers("load_command", present_nodes()) > 0;
   std::uint64_t late = 0, k = 0;
   std::uint32_t reported_faults = 0;
   core::PlantInput input;  // real time: holds the last command received

@@ -230,7 +230,7 @@ std::vector<std::string> lockstep_peers() {
 
 int expected_readers(const std::string& topic_suffix, const std::vector<std::string>& nodes) {
   static const std::map<std::string, std::vector<std::string>> readers{
-      {"measurements", {"estimator", "controller", "loadgen", "logger"}},
+      {"measurements", {"estimator", "controller", "loadgen", "logger", "commissioning"}},
       {"plant_truth", {"logger"}},
       {"estimate", {"controller", "logger"}},
       {"inverter_command", {"plant", "logger"}},
@@ -243,6 +243,26 @@ int expected_readers(const std::string& topic_suffix, const std::vector<std::str
   for (const auto& r : it->second)
     for (const auto& present : nodes)
       if (r == present) ++n;
+  return n;
+}
+
+int expected_writers(const std::string& topic_suffix, const std::vector<std::string>& nodes) {
+  // The commissioning run (drivebench identify) drives the inverter and the
+  // brake in place of the controller and the load generator.
+  static const std::map<std::string, std::vector<std::string>> writers{
+      {"measurements", {"plant"}},
+      {"plant_truth", {"plant"}},
+      {"estimate", {"estimator"}},
+      {"inverter_command", {"controller", "commissioning"}},
+      {"load_command", {"loadgen", "commissioning"}},
+      {"reference", {"loadgen"}},
+  };
+  int n = 0;
+  auto it = writers.find(topic_suffix);
+  if (it == writers.end()) return 0;
+  for (const auto& w : it->second)
+    for (const auto& present : nodes)
+      if (w == present) ++n;
   return n;
 }
 

@@ -89,6 +89,9 @@ std::vector<std::string> lockstep_peers();
 /// run: a writer waits for that many matches before its first sample, so a
 /// volatile reliable topic loses nothing to discovery.
 int expected_readers(const std::string& topic_suffix, const std::vector<std::string>& nodes);
+/// How many writers of a loop topic `nodes` bring (the controller or the
+/// commissioning run write inverter commands, ...).
+int expected_writers(const std::string& topic_suffix, const std::vector<std::string>& nodes);
 /// True if `node` is among the peers or is the plant.
 bool node_present(const std::string& node);
 /// The peers plus the plant.
@@ -152,10 +155,10 @@ template <class Msg>
 std::pair<std::function<int()>, int> writer_match(Writer<Msg>& w) {
   return {[&w] { return w.matched(); }, expected_readers(TopicType<Msg>::suffix, present_nodes())};
 }
-/// A reader that must match its writer if the writing node is present.
+/// A reader and the number of writers of its topic among the present nodes.
 template <class Msg>
-std::pair<std::function<int()>, int> reader_match(Reader<Msg>& r, const std::string& writer_node) {
-  return {[&r] { return r.matched(); }, node_present(writer_node) ? 1 : 0};
+std::pair<std::function<int()>, int> reader_match(Reader<Msg>& r) {
+  return {[&r] { return r.matched(); }, expected_writers(TopicType<Msg>::suffix, present_nodes())};
 }
 
 
