@@ -219,8 +219,9 @@ TEST(WalkingSkeleton, ComposedComponentsEqualSim) {
 
 // A protection trip through the processes (over-speed: the 1400 rpm step at
 // 2 s passes the 1300 rpm trip level): the plant disables the inverter at
-// once, latches and publishes the fault, and the motor coasts per J, Cf and
-// the brake, with no current and no electromagnetic torque.
+// once, latches and publishes the fault, the currents freewheel to zero
+// through the diodes, and the motor coasts per J, Cf and the brake, with no
+// current and no electromagnetic torque.
 TEST(WalkingSkeleton, ProtectionTripDisablesTheInverterAndTheMotorCoasts) {
   TempScenario s{variant("trip", {{"duration: 6.0", "duration: 2.6"}, {"max_speed_rpm: 3000", "max_speed_rpm: 1300"}})};
   const std::string dir = temp_dir("trip");
@@ -241,16 +242,23 @@ TEST(WalkingSkeleton, ProtectionTripDisablesTheInverterAndTheMotorCoasts) {
   ASSERT_LT(trip, faults.size()) << "no trip recorded";
   EXPECT_TRUE(faults[trip] & 2u) << "over-speed bit";
   EXPECT_GT(w[trip], 1300 * 2 * M_PI / 60 * 0.99) << "tripped at the limit (rad/s)";
+  // The currents freewheel through the diodes to zero (well under 1 ms = 10
+  // steps at the thesis parameters), never growing; then the stator is open.
+  std::size_t open = trip;
+  while (open < faults.size() && std::hypot(ia[open], ib[open]) != 0.0) ++open;
+  ASSERT_LT(open, trip + 10) << "stator current still flowing 1 ms after the trip";
   for (std::size_t k = trip; k < faults.size(); ++k) {
     ASSERT_NE(faults[k], 0u) << "the fault stays latched (step " << k << ")";
     ASSERT_EQ(enabled[k], 0u) << "step " << k;
-    ASSERT_LT(std::abs(te[k]), 1e-9) << "no torque once the stator is open, step " << k;
-    ASSERT_LT(std::hypot(ia[k], ib[k]), 1e-9) << "no stator current, step " << k;
+    if (k > trip) ASSERT_LE(std::hypot(ia[k], ib[k]), std::hypot(ia[k - 1], ib[k - 1]) + 1e-12) << "step " << k;
+    if (k < open) continue;
+    ASSERT_EQ(te[k], 0.0) << "no torque once the stator is open, step " << k;
+    ASSERT_EQ(std::hypot(ia[k], ib[k]), 0.0) << "no stator current, step " << k;
   }
   // Coast-down: J dw/dt = -(t_load + Cf w), checked on the recorded trajectory while it still turns.
   const double J = 0.0023, Cf = 0.0008, dt = 1e-4;
   int checked = 0;
-  for (std::size_t k = trip + 2; k + 1 < w.size() && w[k + 1] > 1.0; ++k, ++checked) {
+  for (std::size_t k = open + 1; k + 1 < w.size() && w[k + 1] > 1.0; ++k, ++checked) {
     const double dwdt = (w[k + 1] - w[k]) / dt;
     const double expected = -(0.5 * (tl[k] + tl[k + 1]) + Cf * 0.5 * (w[k] + w[k + 1])) / J;
     ASSERT_NEAR(dwdt, expected, 0.02 * std::abs(expected) + 1.0) << "step " << k;

@@ -65,6 +65,58 @@ void InductionMotor::integrate(const AlphaBeta& v0, const AlphaBeta& vm, const A
   x_.theta_m = x0[5];
 }
 
+InductionMotor::SubstepFlow InductionMotor::integrate_partly_open(const AlphaBeta& v_fixed, const AlphaBeta& n,
+                                                                  double t_load, double h) {
+  const Coefficients c = c_;
+  const double hold = speed_held_ ? 0.0 : 1.0;
+  const double na = n[0], nb = n[1];
+  // Same right-hand side as integrate(), with the open-phase voltage computed
+  // from the state; also returns the applied voltage and power of the stage.
+  auto f = [&c, hold, t_load, na, nb, &v_fixed](const double* x, double* dx, double* v, double& p) {
+    const double isa = c.a_ss * x[0] - c.a_sr * x[2];
+    const double isb = c.a_ss * x[1] - c.a_sr * x[3];
+    const double ira = c.a_rr * x[2] - c.a_rs * x[0];
+    const double irb = c.a_rr * x[3] - c.a_rs * x[1];
+    const double wr = c.p * x[4];
+    dx[2] = -c.Rr * ira - wr * x[3];
+    dx[3] = -c.Rr * irb + wr * x[2];
+    const double e = na * (c.Rs * isa + c.m_over_lr * dx[2]) + nb * (c.Rs * isb + c.m_over_lr * dx[3]);
+    v[0] = v_fixed[0] + na * e;
+    v[1] = v_fixed[1] + nb * e;
+    dx[0] = v[0] - c.Rs * isa;
+    dx[1] = v[1] - c.Rs * isb;
+    const double te = c.kt * (x[0] * isb - x[1] * isa);
+    dx[4] = hold * (te - t_load - c.Cf * x[4]) * c.inv_J;
+    dx[5] = x[4];
+    p = 1.5 * (v[0] * isa + v[1] * isb);
+  };
+  double x0[6] = {x_.psi_s[0], x_.psi_s[1], x_.psi_r[0], x_.psi_r[1], x_.omega_m, x_.theta_m};
+  double k1[6], k2[6], k3[6], k4[6], xt[6];
+  double v1[2], v2[2], v3[2], v4[2], p1, p2, p3, p4;
+  f(x0, k1, v1, p1);
+  for (int i = 0; i < 6; ++i) xt[i] = x0[i] + 0.5 * h * k1[i];
+  f(xt, k2, v2, p2);
+  for (int i = 0; i < 6; ++i) xt[i] = x0[i] + 0.5 * h * k2[i];
+  f(xt, k3, v3, p3);
+  for (int i = 0; i < 6; ++i) xt[i] = x0[i] + h * k3[i];
+  f(xt, k4, v4, p4);
+  const double h6 = h / 6.0;
+  for (int i = 0; i < 6; ++i) x0[i] += h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  x_.psi_s = {x0[0], x0[1]};
+  x_.psi_r = {x0[2], x0[3]};
+  x_.omega_m = x0[4];
+  x_.theta_m = x0[5];
+  SubstepFlow flow;
+  flow.v_mean = {(v1[0] + 2.0 * v2[0] + 2.0 * v3[0] + v4[0]) / 6.0, (v1[1] + 2.0 * v2[1] + 2.0 * v3[1] + v4[1]) / 6.0};
+  flow.p_in = (p1 + 2.0 * p2 + 2.0 * p3 + p4) / 6.0;
+  return flow;
+}
+
+void InductionMotor::zero_current_along(const AlphaBeta& n) {
+  // i_s = a_ss psi_s - a_sr psi_r: moving psi_s by -n (n.i_s) / a_ss cancels n.i_s.
+  x_.psi_s -= n * (n.dot(stator_current()) / c_.a_ss);
+}
+
 void InductionMotor::open_stator() { x_.psi_s = c_.m_over_lr * x_.psi_r; }
 
 void InductionMotor::integrate_open_stator(double t_load, double h) {

@@ -49,9 +49,28 @@ class InductionMotor {
   /// switches open): i_s = 0, psi_s = M/Lr psi_r, Te = 0, the rotor flux
   /// decays with Lr/Rr while the shaft coasts under load and friction.
   void integrate_open_stator(double t_load, double h);
-  /// Sets i_s = 0 at once (the currents freewheel to zero through the diodes
-  /// against Vdc within a fraction of a control period); psi_r is continuous.
+  /// Sets i_s = 0 at once (psi_s = M/Lr psi_r, psi_r continuous). The plant
+  /// uses it only to remove the rounding residual once the freewheeling
+  /// currents have reached zero; a trip itself goes through the diodes.
   void open_stator();
+
+  /// What one partly clamped sub-step applied at the terminals.
+  struct SubstepFlow {
+    AlphaBeta v_mean = AlphaBeta::Zero();  ///< mean stator voltage over the sub-step (RK4 weights), V
+    double p_in = 0.0;                     ///< mean input power 3/2 v_s.i_s (RK4 weights), W
+  };
+  /// One RK4 sub-step with the stator voltage partly imposed by the terminals
+  /// (inverter switches off, diodes conducting): v_s = v_fixed + n (n.e),
+  /// where n is the unit alpha-beta direction of ONE open phase (its diode
+  /// blocks; n = 0 when all three phases conduct) and n.e = n.(Rs i_s + M/Lr
+  /// d psi_r/dt) is the terminal voltage that keeps n.i_s constant, i.e. the
+  /// open phase's current at zero. RK4 keeps that linear invariant exactly.
+  /// v_fixed must be orthogonal to n.
+  SubstepFlow integrate_partly_open(const AlphaBeta& v_fixed, const AlphaBeta& n, double t_load, double h);
+  /// Removes the component of i_s along the unit direction n (a phase whose
+  /// diode has just blocked) by moving psi_s along n; the step is only the
+  /// tiny residual left by the zero-crossing search.
+  void zero_current_along(const AlphaBeta& n);
 
   AlphaBeta stator_current() const;
   AlphaBeta rotor_current() const;

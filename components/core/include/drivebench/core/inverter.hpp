@@ -40,6 +40,11 @@ class Inverter {
   /// Mean phase-to-neutral voltages over the sub-step [t, t + h] with the
   /// phase currents i_abc at its start (used for dead time and drops).
   Abc phase_voltages(double t, double h, const Abc& i_abc) const;
+  /// Leg voltage (to the DC- rail) with both switches of the leg off, set by
+  /// the anti-parallel diode that carries the phase current of sign s: s > 0
+  /// (out of the leg into the motor) lower diode, 0 - Vd; s < 0 upper diode,
+  /// Vdc + Vd. A leg whose current is zero blocks and has no imposed voltage.
+  double diode_leg_voltage(int s) const { return s > 0 ? -c_.device_drop : c_.vdc + c_.device_drop; }
   /// Leg high-side duty as latched (0/1 in the Switching model).
   const Abc& leg_duty() const { return duty_; }
 

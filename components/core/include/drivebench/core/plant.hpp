@@ -69,6 +69,9 @@ struct PlantTruth {
   bool inverter_enabled = false;        ///< switches actually driven at the end of the period
   std::uint64_t rejected_commands = 0;  ///< invalid commands refused since reset
   std::uint64_t missed_commands = 0;    ///< periods without a fresh command since reset
+  /// Energy the freewheeling diodes returned to the DC link since reset
+  /// (inverter off, currents decaying against Vdc), J.
+  double e_freewheel = 0.0;
 };
 
 struct InverterConfig {
