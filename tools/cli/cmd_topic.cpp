@@ -124,7 +124,58 @@ void info(const TopicOptions& o) {
     std::printf("warning: the domain uses type %s for this topic, drivebench expects %s\n", it->type_name.c_str(), ref.info->type_name.c_str());
 }
 
+const char* severity_name(msg::Severity s) {
+  switch (s) {
+    case msg::Severity::INFO: return "INFO";
+    case msg::Severity::WARNING: return "WARNING";
+    case msg::Severity::ERROR: return "ERROR";
+    case msg::Severity::FATAL: return "FATAL";
+  }
+  return "UNKNOWN";
+}
+
+/// `echo events`: not a loop topic (no run-file schema), so printed from the
+/// typed Event. The reader uses the events profile (reliable, transient-local)
+/// so a monitor started after a trip still gets the retained events; events
+/// are rare and kept-last, so this reader cannot slow the loop.
+void echo_events(const TopicOptions& o, const std::string& full_name) {
+  static const std::vector<std::string> fields = {"node", "severity", "code", "seq", "text"};
+  if (!o.field.empty() && std::find(fields.begin(), fields.end(), o.field) == fields.end())
+    throw CommandFailure(2, "topic " + full_name + " has no field '" + o.field + "' (fields: " + join(fields, ", ") + ")");
+  auto p = monitor_participant(o, "echo");
+  auto r = p->reader<msg::Event>(full_name, dds::TopicClass::Event);
+  catch_interrupt();
+  int printed = 0;
+  auto last_sample = Clock::now();
+  msg::Event e;
+  while (!dds::stop_requested() && (o.count == 0 || printed < o.count)) {
+    if (!r.wait(100ms) || !r.take(e)) {
+      if (Clock::now() - last_sample > std::chrono::duration<double>(o.timeout)) {
+        throw CommandFailure(4, "no sample on " + full_name + " within " + std::to_string(o.timeout) + " s on domain " +
+                                    std::to_string(o.domain) + (r.matched() == 0 ? " (no writer matched: is a bench running there?)" : ""));
+      }
+      continue;
+    }
+    last_sample = Clock::now();
+    const std::string values[] = {e.node().to_string(), severity_name(e.severity()), std::to_string(e.code()), std::to_string(e.seq()), e.text()};
+    if (!o.field.empty()) {
+      const auto i = std::find(fields.begin(), fields.end(), o.field) - fields.begin();
+      std::printf("%s\n", values[i].c_str());
+    } else {
+      for (std::size_t i = 0; i < fields.size(); ++i) std::printf("%s: %s\n", fields[i].c_str(), values[i].c_str());
+      std::printf("---\n");
+    }
+    std::fflush(stdout);
+    ++printed;
+  }
+}
+
 void echo(const TopicOptions& o) {
+  // events: the suffix alone or <drive>/events.
+  if (o.topic == "events" || (o.topic.size() > 7 && o.topic.compare(o.topic.size() - 7, 7, "/events") == 0)) {
+    echo_events(o, o.topic == "events" ? o.drive + "/events" : o.topic);
+    return;
+  }
   const auto ref = resolve(o);
   std::optional<std::size_t> field;
   if (!o.field.empty()) field = resolve_field(ref, o.field);
@@ -230,9 +281,9 @@ const bool registered = register_command(
        i->add_option("--wait", o->wait, "s of discovery");
        i->callback([o] { info(*o); });
 
-       auto* e = app.add_subcommand("echo", "prints samples of a loop topic, every field by name or one field");
+       auto* e = app.add_subcommand("echo", "prints samples of a loop topic or of events, every field by name or one field");
        common(e);
-       e->add_option("topic", o->topic, "topic: suffix (estimate) or full name (drive0/estimate)")->required();
+       e->add_option("topic", o->topic, "topic: suffix (estimate, events) or full name (drive0/estimate)")->required();
        e->add_option("--field", o->field, "print only this field's value, one per line");
        e->add_option("--count", o->count, "samples to print (default: until Ctrl-C)")->check(CLI::NonNegativeNumber);
        e->add_option("--rate", o->rate, "print at most this many samples per second")->check(CLI::NonNegativeNumber);
