@@ -1,5 +1,6 @@
 // drivebench-loadgen: the scenario player. For every measurement k it
-// publishes the load (brake) torque demand and the speed reference of step k.
+// publishes the load (brake) torque demand -- or, in dynamometer mode, the
+// shaft speed demand -- and the speed reference of step k.
 #include <spdlog/spdlog.h>
 
 #include "loadgen_node.hpp"
@@ -33,7 +34,7 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
   while (follow.next(m)) {
     const std::uint64_t k = m.header().seq();
     const auto out = player.step({m.header().sim_time(), m.encoder_speed()}, dt);
-    auto l = load_to_msg(out.load_torque, make_header(k, k, m.header().sim_time()));
+    auto l = load_to_msg(out.load_torque, make_header(k, k, m.header().sim_time()), out.load_speed);
     auto r = reference_to_msg(out.speed_reference, make_header(k, k, m.header().sim_time()));
     r.header().publish_time_ns(monotonic_ns());
     ref_w.write(r);

@@ -108,6 +108,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
       }
       input.inverter = from_msg(cmd);
       input.load_torque = k == 0 || !has_loadgen ? 0.0 : load.torque();
+      input.imposed_speed = k == 0 || !has_loadgen ? 0.0 : load.speed();  // dynamometer: same one-step lag
     } else {
       // The command computed from this step's measurement applies at the next period.
       next.tv_nsec += period_ns;
@@ -118,7 +119,10 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
         if (cmd.header().seq() == k) fresh = true;
         input.inverter = from_msg(cmd);
       }
-      while (load_r.take(load)) input.load_torque = load.torque();
+      while (load_r.take(load)) {
+        input.load_torque = load.torque();
+        input.imposed_speed = load.speed();
+      }
       // A missing command holds the last one; past plant.protection.command_timeout_steps
       // the plant trips (inverter disabled, fault latched) -- see core::Plant.
       input.command_fresh = fresh;

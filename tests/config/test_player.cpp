@@ -196,3 +196,42 @@ TEST_F(Player, VehicleWithDriveCycleAndReferenceInertia) {
                                kVehicle + "}\n", false),
                   "reference.drive_cycle.vehicle");
 }
+
+// Dynamometer mode: load.speed_rpm is the shaft speed the load generator
+// demands when plant.mechanics.imposed_speed is on; each needs the other.
+TEST_F(Player, DynamometerSpeedProfileParsesAndPlays) {
+  write("dyno.csv", "time_s,rpm\n0,0\n1,900\n");
+  auto s = load("plant:\n  mechanics: {imposed_speed: true}\nload:\n  speed_rpm: {type: ramps, points: [[0, 0], [0.5, 1500]]}\n");
+  EXPECT_TRUE(s.plant.mechanics.imposed_speed);
+  EXPECT_TRUE(s.player.dynamometer);
+  ASSERT_EQ(s.player.load_speed.kind, core::ProfileSpec::Kind::Ramps);
+  EXPECT_DOUBLE_EQ(s.player.load_speed.points[1].second, core::rpm_to_rad_s(1500.0));  // rpm in, rad/s inside
+  core::ScenarioPlayer player(s.player);
+  const auto out = player.step({0.25, 0.0}, 1e-4);
+  EXPECT_NEAR(out.load_speed, core::rpm_to_rad_s(750.0), 1e-9);
+  EXPECT_EQ(out.load_torque, 0.0);
+  // Same profile types as the torque and the reference, tables included.
+  s = load("plant:\n  mechanics: {imposed_speed: true}\nload:\n  speed_rpm: {type: table, csv: dyno.csv, value_column: rpm}\n");
+  EXPECT_NEAR(core::Profile(s.player.load_speed).target(0.5), core::rpm_to_rad_s(450.0), 1e-9);
+  // Without the dynamometer the player demands no speed.
+  s = load("load:\n  torque: {type: constant, value: 1.0}\n");
+  EXPECT_FALSE(s.player.dynamometer);
+  EXPECT_EQ(core::ScenarioPlayer(s.player).step({0.25, 0.0}, 1e-4).load_speed, 0.0);
+}
+
+TEST_F(Player, DynamometerErrorsNameTheKey) {
+  auto e = error_of("plant:\n  mechanics: {imposed_speed: true}\n");
+  EXPECT_CONTAINS(e, "scenario.yaml: load.speed_rpm: missing");
+  EXPECT_CONTAINS(e, "plant.mechanics.imposed_speed");
+  e = error_of("plant:\n  mechanics: {imposed_speed: true}\nload:\n  torque: {type: constant, value: 1.0}\n");
+  EXPECT_CONTAINS(e, "load.speed_rpm: missing");
+  e = error_of("load:\n  speed_rpm: {type: constant, value: 1000}\n");
+  EXPECT_CONTAINS(e, "scenario.yaml: load.speed_rpm:");
+  EXPECT_CONTAINS(e, "needs plant.mechanics.imposed_speed: true");
+  e = error_of("plant:\n  mechanics: {imposed_speed: false}\nload:\n  speed_rpm: {type: constant, value: 1000}\n");
+  EXPECT_CONTAINS(e, "needs plant.mechanics.imposed_speed: true");
+  e = error_of("plant:\n  mechanics: {imposed_speed: true}\nload:\n  speed_rpm: {type: constant, value: 1000}\n  torque: {type: constant, value: 1.0}\n");
+  EXPECT_CONTAINS(e, "load.speed_rpm: give load.speed_rpm (dynamometer) or load.torque, not both");
+  EXPECT_CONTAINS(error_of("plant:\n  mechanics: {imposed_speed: true}\nload:\n  speed_rpm: {type: tabel}\n"), "load.speed_rpm.type");
+  EXPECT_CONTAINS(error_of("plant:\n  mechanics: {imposed_speed: true}\nload:\n  speed_rpm: {type: constant, value: 3, valeu: 3}\n"), "load.speed_rpm.valeu");
+}

@@ -56,6 +56,8 @@ plant:
     harmonic_7: 0.15
     harmonic_11: 0.1
     seed: 42
+load:
+  speed_rpm: {type: constant, value: 0}  # imposed_speed needs the dynamometer's speed profile
 )");
   const auto& p = s.plant;
   EXPECT_EQ(p.protection.command_timeout_steps, 0);

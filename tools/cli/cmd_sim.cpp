@@ -53,6 +53,7 @@ void run_sim(const SimOptions& o) {
   core::EstimatorOutput estimate_prev;   // estimate of step k-1 as the controller receives it
   double reference_prev = 0.0;           // reference of step k-1
   double load_prev = 0.0;                // load command of step k-1
+  double load_speed_prev = 0.0;          // dynamometer speed demand of step k-1
   const std::uint64_t steps = s.steps();
   const auto wall0 = std::chrono::steady_clock::now();
   for (std::uint64_t k = 0; k < steps; ++k) {
@@ -70,7 +71,7 @@ void run_sim(const SimOptions& o) {
     // Load generator process.
     const auto scen = player.step({m.header().sim_time(), m.encoder_speed()}, dt);
     auto ref = dds::reference_to_msg(scen.speed_reference, h);
-    auto load = dds::load_to_msg(scen.load_torque, h);
+    auto load = dds::load_to_msg(scen.load_torque, h, scen.load_speed);
     // Controller process: measurement k, estimate and reference of step k-1.
     const double feedback = use_estimate ? estimate_prev.omega_m : meas.encoder_speed;
     const auto in = dds::controller_input(meas, reference_prev, feedback);
@@ -79,6 +80,7 @@ void run_sim(const SimOptions& o) {
     core::PlantInput pin;
     pin.inverter = dds::from_msg(cmd);
     pin.load_torque = load_prev;  // the brake follows the load command of step k-1
+    pin.imposed_speed = load_speed_prev;  // so does the dynamometer
     plant.step(pin, dt);
 
     const std::int64_t now = dds::monotonic_ns();
@@ -94,6 +96,7 @@ void run_sim(const SimOptions& o) {
     estimate_prev = dds::from_msg(e);
     reference_prev = ref.speed();
     load_prev = load.torque();
+    load_speed_prev = load.speed();
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   file.close();

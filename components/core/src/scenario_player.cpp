@@ -25,7 +25,7 @@ ProfileSpec speed_spec(const ScenarioPlayerConfig& c) {
 }  // namespace
 
 ScenarioPlayer::ScenarioPlayer(const ScenarioPlayerConfig& config)
-    : cfg_(config), speed_(speed_spec(config)), load_(config.load_torque) {
+    : cfg_(config), speed_(speed_spec(config)), load_(config.load_torque), load_speed_(config.load_speed) {
   if (cfg_.load_source == ScenarioPlayerConfig::LoadSource::Vehicle)
     vehicle_ = std::make_unique<VehicleLoad>(cfg_.vehicle);
 }
@@ -33,6 +33,7 @@ ScenarioPlayer::ScenarioPlayer(const ScenarioPlayerConfig& config)
 void ScenarioPlayer::reset() {
   speed_.reset();
   load_.reset();
+  load_speed_.reset();
   if (vehicle_) vehicle_->reset();
 }
 
@@ -56,6 +57,7 @@ ScenarioOutput ScenarioPlayer::step(const ScenarioInput& in, double dt) {
   } else {
     out.load_torque = load_.step(in.t, dt);
   }
+  if (cfg_.dynamometer) out.load_speed = load_speed_.step(in.t, dt);
   return out;
 }
 

@@ -240,9 +240,23 @@ void parse_player(const Node& root, const std::string& base, ScenarioConfig& s) 
   const std::string& scenario = root.file();
   std::optional<Node> vehicle_node;
 
+  const bool dyno = s.plant.mechanics.imposed_speed;
+  bool speed = false;
   if (auto load = root.optional_child("load")) {
     const bool torque = load->has("torque"), vehicle = load->has("vehicle");
+    speed = load->has("speed_rpm");
     if (torque && vehicle) load->fail("vehicle", "give either load.torque or load.vehicle, not both");
+    // Dynamometer: the load generator demands the shaft speed; the load torque
+    // is then whatever holds it there, so a torque demand would be ignored.
+    if (speed && !dyno)
+      load->fail("speed_rpm", "a speed demand drives a dynamometer: it needs plant.mechanics.imposed_speed: true");
+    if (speed && (torque || vehicle))
+      load->fail("speed_rpm", std::string("give load.speed_rpm (dynamometer) or load.") + (torque ? "torque" : "vehicle") +
+                                  ", not both (an imposed speed leaves the load torque to the dynamometer)");
+    if (speed) {
+      p.load_speed = parse_signal(load->child("speed_rpm"), core::kTwoPi / 60.0, base, &s.data_files);
+      p.dynamometer = true;
+    }
     if (torque) p.load_torque = parse_signal(load->child("torque"), 1.0, base, &s.data_files);
     if (vehicle) {
       const Node v = load->child("vehicle");
@@ -270,6 +284,8 @@ void parse_player(const Node& root, const std::string& base, ScenarioConfig& s) 
     }
     load->finish();
   }
+  if (dyno && !speed)
+    root.fail("load.speed_rpm", "missing: plant.mechanics.imposed_speed: true needs the dynamometer's speed profile (rpm, like reference.speed_rpm)");
 
   const auto ref = root.optional_child("reference");
   if (!ref) root.fail("reference", "missing required section (reference.speed_rpm or reference.drive_cycle)");

@@ -96,6 +96,7 @@ template <class V> void visit(const msg::InverterCommand& m, V& v) {
 template <class V> void visit(const msg::LoadCommand& m, V& v) {
   visit_header(m.header(), v);
   v.f64("torque", "N m", m.torque());
+  v.f64("speed", "rad/s", m.speed());
 }
 
 template <class V> void visit(const msg::Reference& m, V& v) {

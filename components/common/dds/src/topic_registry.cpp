@@ -92,6 +92,7 @@ void assign(msg::InverterCommand& m, CellSource& s) {
 void assign(msg::LoadCommand& m, CellSource& s) {
   assign(m.header(), s);
   m.torque(s.f64());
+  m.speed(s.f64());
 }
 
 void assign(msg::Reference& m, CellSource& s) {

@@ -117,10 +117,11 @@ core::InverterCommand from_msg(const msg::InverterCommand& c) {
   return o;
 }
 
-msg::LoadCommand load_to_msg(double torque, const msg::LoopHeader& h) {
+msg::LoadCommand load_to_msg(double torque, const msg::LoopHeader& h, double speed) {
   msg::LoadCommand o;
   o.header(h);
   o.torque(torque);
+  o.speed(speed);
   return o;
 }
 

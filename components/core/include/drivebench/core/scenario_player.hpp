@@ -35,6 +35,11 @@ struct ScenarioPlayerConfig {
   /// drive cycle's reference acceleration (noise free) instead of differentiating
   /// the measured speed. Only meaningful with speed_source == DriveCycle.
   bool inertia_from_reference = false;
+  /// Dynamometer (plant.mechanics.imposed_speed): the load generator demands
+  /// this shaft speed (load.speed_rpm, mech rad/s) instead of a torque, as a
+  /// bench dyno controller would.
+  bool dynamometer = false;
+  ProfileSpec load_speed;        ///< mech rad/s, used when dynamometer
 };
 
 struct ScenarioInput {
@@ -45,6 +50,7 @@ struct ScenarioInput {
 struct ScenarioOutput {
   double speed_reference = 0.0;  ///< mech rad/s
   double load_torque = 0.0;      ///< N m (positive opposes positive speed)
+  double load_speed = 0.0;       ///< mech rad/s demanded of the dynamometer (0 unless dynamometer)
   // Vehicle quantities (zero unless a drive cycle or the vehicle load is used).
   double vehicle_speed_reference = 0.0;  ///< m/s, from the drive cycle
   double vehicle_speed = 0.0;            ///< m/s, from the measured speed (vehicle load)
@@ -63,6 +69,7 @@ class ScenarioPlayer {
   ScenarioPlayerConfig cfg_;
   Profile speed_;
   Profile load_;
+  Profile load_speed_;
   std::unique_ptr<VehicleLoad> vehicle_;
 };
 

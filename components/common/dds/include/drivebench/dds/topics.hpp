@@ -61,7 +61,8 @@ core::EstimatorOutput from_msg(const msg::Estimate& e);
 /// The command and the controller internals logged with it.
 msg::InverterCommand to_msg(const core::ControllerOutput& c, const core::ControllerInput& in, const msg::LoopHeader& h);
 core::InverterCommand from_msg(const msg::InverterCommand& c);
-msg::LoadCommand load_to_msg(double torque, const msg::LoopHeader& h);
+/// `speed`: mech rad/s demanded of a dynamometer (plant.mechanics.imposed_speed), else 0.
+msg::LoadCommand load_to_msg(double torque, const msg::LoopHeader& h, double speed = 0.0);
 msg::Reference reference_to_msg(double speed, const msg::LoopHeader& h);
 
 /// Estimator input from a measurement (same mapping in every process and in sim).
