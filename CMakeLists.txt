@@ -39,6 +39,7 @@ if(NOT DRIVEBENCH_CORE_ONLY)
   add_subdirectory(components/loadgen)
   add_subdirectory(components/logger)
   add_subdirectory(components/composite)
+  add_subdirectory(components/commissioning)
   add_subdirectory(tools/cli)
 endif()
 

@@ -84,6 +84,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   clock_gettime(CLOCK_MONOTONIC, &next);
   const long period_ns = static_cast<long>(dt * 1e9);
   int exit_code = kExitOk;
+  bool end_requested = false;
   for (; k < steps && !stop_requested(); ++k) {
     const double t = static_cast<double>(k) * dt;
     auto h = make_header(k, k, t);
@@ -129,14 +130,20 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
       if (!fresh) ++late;
     }
     // `drivebench fault reset` = parameter plant.fault_reset: clears the latched trip at this step.
+    // plant.end_run = 1 ends the scenario after this step, as if its duration
+    // were over (a commissioning run that finished early, an operator).
     input.fault_reset = false;
     params.poll(
         [&](const std::string& name, double value) {
           core::ParameterResult r;
-          if (name != "fault_reset") {
-            r.reason = "unknown parameter '" + name + "' (the plant takes: fault_reset)";
+          if (name != "fault_reset" && name != "end_run") {
+            r.reason = "unknown parameter '" + name + "' (the plant takes: fault_reset, end_run)";
           } else if (value != 1.0) {
-            r.reason = "fault_reset takes the value 1";
+            r.reason = name + " takes the value 1";
+          } else if (name == "end_run") {
+            end_requested = true;
+            r.accepted = true;
+            r.value = 1.0;
           } else {
             input.fault_reset = true;
             r.accepted = true;
@@ -145,13 +152,18 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
           }
           return r;
         },
-        [] { return std::vector<std::pair<std::string, double>>{{"fault_reset", 0.0}}; });
+        [] { return std::vector<std::pair<std::string, double>>{{"fault_reset", 0.0}, {"end_run", 0.0}}; });
     plant.step(input, dt);
     const std::uint32_t faults = plant.measure().faults;
     if (faults & ~reported_faults) {
       status.event(msg::Severity::ERROR, faults, k, "plant trip (fault bits 0x" + hex(faults) + "): " + describe_faults(faults & ~reported_faults) +
                                                       "; inverter disabled, the motor coasts until a fault reset");
       reported_faults = faults;
+    }
+    if (end_requested) {
+      ++k;
+      spdlog::info("run ended on request (plant.end_run) after step {}", k - 1);
+      break;
     }
   }
   const std::uint64_t last = k == 0 ? 0 : k - 1;

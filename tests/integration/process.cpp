@@ -107,6 +107,24 @@ std::string scenario_variant(const std::string& dir, const std::string& name, st
   return path;
 }
 
+std::string scenario_variant_of(const std::string& file, const std::string& dir, const std::string& name,
+                                const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string text = read_file(source("config/scenarios/" + file));
+  for (const auto& [from, to] : edits) {
+    const auto pos = text.find(from);
+    if (pos == std::string::npos) throw std::runtime_error("scenario_variant_of: '" + from + "' not in " + file);
+    text.replace(pos, from.size(), to);
+  }
+  for (const std::string rel : {"../motors/", "../qos/", "../vehicles/"})
+    for (auto pos = text.find(rel); pos != std::string::npos; pos = text.find(rel, pos))
+      text.replace(pos, rel.size(), source("config/" + rel.substr(3)));
+  // Without a qos: section a scenario finds its profiles next to its own folder.
+  if (text.find("\nqos:") == std::string::npos) text += "\nqos:\n  file: " + source("config/qos/drivebench.xml") + "\n";
+  const std::string path = dir + "/" + name + ".yaml";
+  write_file(path, text);
+  return path;
+}
+
 // clang-format off
 Background::Background(const std::vector<std::string>& argv, std::string log_file, const std::vector<std::string>& env) : log(std::move(log_file)) {
     posix_spawn_file_actions_t fa;

@@ -30,6 +30,10 @@ void expect_identical_loop_tables(const std::string& run_file, const std::string
 /// applied (each `from` must occur), its motor and QoS paths made absolute,
 /// written as `dir`/`name`.yaml; returns the path.
 std::string scenario_variant(const std::string& dir, const std::string& name, std::vector<std::pair<std::string, std::string>> edits);
+/// The same for any scenario under config/scenarios/ (`file`, e.g. "commissioning.yaml"):
+/// its ../motors/ and ../qos/ paths are made absolute after the edits.
+std::string scenario_variant_of(const std::string& file, const std::string& dir, const std::string& name,
+                                const std::vector<std::pair<std::string, std::string>>& edits);
 /// The default scenario shortened to `duration` (seconds, as written in YAML).
 inline std::string short_scenario(const std::string& dir, const std::string& duration) {
   return scenario_variant(dir, "vf-short", {{"duration: 6.0", "duration: " + duration}});

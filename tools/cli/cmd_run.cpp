@@ -1,11 +1,6 @@
 // drivebench run: starts the component processes of a scenario, waits for
 // the plant to finish, stops the rest, checks that none failed and prints the
 // summary from the recorded file.
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -17,11 +12,10 @@
 #include <sstream>
 #include <thread>
 
+#include "child_process.hpp"
 #include "command.hpp"
 #include "run_paths.hpp"
 #include "run_summary.hpp"
-
-extern char** environ;
 
 namespace drivebench::cli {
 namespace {
@@ -38,72 +32,6 @@ struct RunOptions {
   std::vector<std::string> components{"plant", "estimator", "controller", "loadgen", "logger"};
   std::vector<std::string> compose;  ///< components run together in one drivebench-composite process
 };
-
-struct Child {
-  std::string name;
-  pid_t pid = -1;
-  int status = 0;
-  bool exited = false;
-  std::string log;
-};
-
-fs::path bin_dir() { return fs::read_symlink("/proc/self/exe").parent_path(); }
-
-std::string tail(const std::string& file, std::size_t lines) {
-  std::ifstream in(file);
-  std::vector<std::string> all;
-  for (std::string l; std::getline(in, l);) all.push_back(l);
-  std::string out;
-  for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) out += "    | " + all[i] + "\n";
-  return out;
-}
-
-std::string describe(const Child& c) {
-  if (!c.exited) return "still running";
-  if (WIFEXITED(c.status)) return "exit code " + std::to_string(WEXITSTATUS(c.status));
-  if (WIFSIGNALED(c.status)) return std::string("killed by signal ") + strsignal(WTERMSIG(c.status));
-  return "unknown status";
-}
-
-bool failed(const Child& c) { return !c.exited || !WIFEXITED(c.status) || WEXITSTATUS(c.status) != 0; }
-
-pid_t spawn(const std::vector<std::string>& argv, const std::string& log, const std::vector<std::string>& extra_env) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  std::vector<std::string> env_store(extra_env);
-  for (char** e = environ; *e; ++e) {
-    const std::string kv(*e);
-    bool overridden = false;
-    for (const auto& x : extra_env) overridden = overridden || kv.substr(0, kv.find('=')) == x.substr(0, x.find('='));
-    if (!overridden) env_store.push_back(kv);
-  }
-  std::vector<char*> envp;
-  for (auto& kv : env_store) envp.push_back(kv.data());
-  envp.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0], &fa, nullptr, args.data(), envp.data());
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw CommandFailure(1, "cannot start " + argv[0] + ": " + std::strerror(rc));
-  return pid;
-}
-
-void reap(std::vector<Child>& children, bool block_one) {
-  for (auto& c : children) {
-    if (c.exited) continue;
-    int st = 0;
-    const pid_t r = waitpid(c.pid, &st, block_one ? 0 : WNOHANG);
-    if (r == c.pid) {
-      c.exited = true;
-      c.status = st;
-    }
-    block_one = false;
-  }
-}
 
 std::uint64_t parse_late(const std::string& log) {
   std::ifstream in(log);
@@ -195,22 +123,7 @@ void run(const RunOptions& o) {
     if (all || elapsed() > grace_end || aborted) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  for (int sig : {SIGTERM, SIGKILL}) {
-    bool any = false;
-    for (auto& c : children)
-      if (!c.exited) {
-        kill(c.pid, sig);
-        any = true;
-      }
-    if (!any) break;
-    for (int i = 0; i < 250; ++i) {
-      reap(children, false);
-      bool all = true;
-      for (auto& c : children) all = all && c.exited;
-      if (all) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-  }
+  stop_all(children);
   bool ok = true;
   for (auto& c : children) {
     if (failed(c)) {

@@ -159,6 +159,20 @@ std::vector<int> Node::int_list(const std::string& key, const std::vector<int>& 
   return out;
 }
 
+std::vector<double> Node::number_list(const std::string& key, const std::vector<double>& fallback, Range range) const {
+  YAML::Node n = value(key);
+  if (!n || n.IsNull()) return fallback;
+  if (!n.IsSequence() || n.size() == 0) fail(key, "must be a non-empty list of numbers");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string item = key + "[" + std::to_string(i) + "]";
+    const double v = as_number(n[i], item);
+    check_range(item, v, range);
+    out.push_back(v);
+  }
+  return out;
+}
+
 void Node::finish() const {
   if (!node_.IsMap()) return;
   for (const auto& kv : node_) {

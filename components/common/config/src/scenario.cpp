@@ -145,6 +145,7 @@ ScenarioConfig load_scenario(const std::string& path) {
     s.criteria.max_current = cr->number("max_current", s.criteria.max_current);
     cr->finish();
   }
+  if (auto c = root.optional_child("commissioning")) s.commissioning = parse_commissioning(*c);
   root.finish();
   set_mode(s, mode == "realtime" ? TimingMode::Realtime : TimingMode::Lockstep);
   return s;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "drivebench/config/node.hpp"
+#include "drivebench/core/commissioning.hpp"
 #include "drivebench/core/csv_table.hpp"
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/motor_identification.hpp"
@@ -65,6 +66,8 @@ struct ScenarioConfig {
   RealtimeConfig realtime;
   QosSelection qos;
   Criteria criteria;
+  /// `commissioning:` (drivebench identify); the nameplate comes from the motor file given to identify.
+  core::CommissioningConfig commissioning;
   std::string pending;       ///< non-empty: the scenario needs something not built yet (reason)
   std::string vehicle_file;  ///< vehicle YAML used by the player (absolute; empty: none)
   std::vector<std::string> data_files;  ///< every CSV / vehicle file the scenario read (absolute), for provenance
@@ -114,6 +117,13 @@ void parse_player(const Node& root, const std::string& base, ScenarioConfig& s);
 /// config/identification/thesis-measurements.yaml.
 core::IdentificationMeasurements load_identification_measurements(const std::string& path);
 core::IdentificationMeasurements parse_identification(const Node& n);
+
+/// The scenario's optional `commissioning:` section (test currents, frequencies, limits).
+core::CommissioningConfig parse_commissioning(const Node& n);
+/// Writes a motor file in the config/motors format (readable by load_motor);
+/// `comment` lines go first, each prefixed with "# ". Throws ConfigError when
+/// the file cannot be written.
+void save_motor(const std::string& path, const core::MotorParameters& m, const std::vector<std::string>& comment);
 
 /// Directory of a file path ("" -> ".").
 std::string directory_of(const std::string& path);

@@ -49,6 +49,8 @@ class Node {
   /// A list of [t, value] pairs.
   std::vector<std::pair<double, double>> pairs(const std::string& key) const;
   std::vector<int> int_list(const std::string& key, const std::vector<int>& fallback) const;
+  /// A non-empty list of numbers, each within `range`.
+  std::vector<double> number_list(const std::string& key, const std::vector<double>& fallback, Range range = {}) const;
 
   /// Refuses keys that were never asked for (typos must not pass silently).
   void finish() const;
