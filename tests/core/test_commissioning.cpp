@@ -203,6 +203,17 @@ TEST(Commissioning, OverCurrentAbortsWithTheInverterDisabled) {
   EXPECT_FALSE(run.step(in).inverter.enable);  // stays off
 }
 
+TEST(Commissioning, MeasuredOverVoltageAborts) {
+  CommissioningRun run(config_for(MotorParameters{}), 1e-4);
+  CommissioningInput in;
+  in.v_dc = 560.0;
+  run.step(in);
+  in.t = 1e-4;
+  in.v_abc = Abc(500.0, -250.0, -250.0);  // the limit is 1.05 x 325 V, and the run asked for a few volts
+  EXPECT_FALSE(run.step(in).inverter.enable);
+  EXPECT_NE(run.abort_reason().find("max_voltage"), std::string::npos) << run.abort_reason();
+}
+
 TEST(Commissioning, RotorTurningDuringStandstillTestsAborts) {
   CommissioningRun run(config_for(MotorParameters{}), 1e-4);
   CommissioningInput in;

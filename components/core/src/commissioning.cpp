@@ -172,9 +172,12 @@ CommissioningOutput CommissioningRun::command(const AlphaBeta& v_in, double vdc,
   CommissioningOutput o;
   o.inverter.enable = true;
   o.inverter.kind = InverterCommand::Kind::Duty;
-  // Sine-triangle duty (zero common mode): linear while |v_phase| < vdc / 2.
+  // Min-max common-mode injection (equivalent to space-vector modulation):
+  // linear up to vdc / sqrt(3) phase peak, which a 560 V link needs for the
+  // 325 V of a 230 V motor (sine-triangle would saturate at vdc / 2 = 280 V).
   const Abc v_abc = inverse_clarke(v);
-  for (int x = 0; x < 3; ++x) o.inverter.duty[x] = std::clamp(0.5 + v_abc[x] / vdc, 0.0, 1.0);
+  const double cm = -0.5 * (v_abc.maxCoeff() + v_abc.minCoeff());
+  for (int x = 0; x < 3; ++x) o.inverter.duty[x] = std::clamp(0.5 + (v_abc[x] + cm) / vdc, 0.0, 1.0);
   o.load_torque = load;
   ++enabled_steps_;
   return o;
@@ -232,6 +235,11 @@ CommissioningOutput CommissioningRun::step(const CommissioningInput& in) {
   if (!finite) return abort("non-finite measurement at t = " + num(in.t) + " s");
   const double i_peak = in.i_abc.cwiseAbs().maxCoeff();
   if (i_peak > max_current_) return abort("phase current " + num(i_peak) + " A exceeds limits.max_current " + num(max_current_) + " A");
+  // The voltage command is clamped to max_voltage; a measured voltage well
+  // above it means the plant does not do what it is told.
+  const double v_peak = in.v_abc.cwiseAbs().maxCoeff();
+  if (v_peak > 1.25 * max_voltage_ + 10.0)
+    return abort("measured phase voltage " + num(v_peak) + " V exceeds limits.max_voltage " + num(max_voltage_) + " V");
   if (std::fabs(in.speed) > max_speed_) return abort("speed " + num(in.speed) + " rad/s exceeds limits.max_speed " + num(max_speed_) + " rad/s");
   const bool at_rest = stage_ == CommissioningStage::DcTest || stage_ == CommissioningStage::Standstill;
   if (at_rest && std::fabs(in.speed) > c_.limits.standstill_speed)
