@@ -7,7 +7,11 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <spdlog/spdlog.h>
 
+#include <sys/resource.h>
+
 #include <atomic>
+#include <filesystem>
+#include <map>
 #include <thread>
 
 #include <CLI/CLI.hpp>
@@ -26,12 +30,14 @@ struct TopicCounters {
   std::atomic<std::uint64_t> gaps{0};       ///< missing seq numbers between consecutive samples
   std::atomic<std::uint64_t> last_seq{0};
   std::atomic<bool> any{false};
+  std::atomic<std::uint64_t> pushed{0};     ///< rows handed to the recorder (after decimation)
 };
 
 template <class Msg>
 class RecordingListener : public fdds::DataReaderListener {
  public:
-  RecordingListener(record::AsyncRecorder& rec, int table, TopicCounters& c) : rec_(rec), table_(table), c_(c) {}
+  RecordingListener(record::AsyncRecorder& rec, int table, TopicCounters& c, std::uint32_t decimation)
+      : rec_(rec), table_(table), c_(c), decimation_(decimation) {}
   void on_data_available(fdds::DataReader* reader) override {
     fdds::SampleInfo info;
     while (reader->take_next_sample(&msg_, &info) == ReturnCode::RETCODE_OK) {
@@ -46,8 +52,10 @@ class RecordingListener : public fdds::DataReaderListener {
       c_.last_seq.store(seq, std::memory_order_relaxed);
       c_.any.store(true, std::memory_order_relaxed);
       c_.received.fetch_add(1, std::memory_order_relaxed);
+      if (!recorded_step(seq, decimation_)) continue;
       record_cells(msg_, cells_);
       rec_.push(table_, cells_);
+      c_.pushed.fetch_add(1, std::memory_order_relaxed);
     }
   }
 
@@ -55,6 +63,7 @@ class RecordingListener : public fdds::DataReaderListener {
   record::AsyncRecorder& rec_;
   int table_;
   TopicCounters& c_;
+  std::uint32_t decimation_;
   Msg msg_;
   std::vector<record::Cell> cells_;
 };
@@ -76,7 +85,7 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   // after creation so no sample arrives before the recorder is ready.
   auto attach = [&](auto reader, LoopTopic t, auto tag) {
     using Msg = decltype(tag);
-    auto l = std::make_unique<RecordingListener<Msg>>(rec, static_cast<int>(t), counters[static_cast<int>(t)]);
+    auto l = std::make_unique<RecordingListener<Msg>>(rec, static_cast<int>(t), counters[static_cast<int>(t)], record_decimation(s, t));
     reader.raw()->set_listener(l.get());
     readers.push_back(reader.raw());
     listeners.push_back(std::move(l));
@@ -127,19 +136,47 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   const bool lockstep = s.mode == config::TimingMode::Lockstep;
   bool ok = true;
   std::printf("logger: %s\n", out.c_str());
-  std::printf("  %-18s %10s %10s %8s %8s\n", "topic", "received", "expected", "gaps", "drops");
+  std::printf("  %-18s %10s %10s %8s %10s %6s %8s\n", "topic", "received", "expected", "gaps", "recorded", "every", "drops");
   for (int t = 0; t < kTopics; ++t) {
     const bool present = expected_topic(t);
     const std::uint64_t expected = present && final_seq ? *final_seq + 1 : 0;
     const std::uint64_t rec_n = counters[t].received;
     std::uint64_t gaps = counters[t].gaps + (expected > 0 && counters[t].any && counters[t].last_seq + 1 < expected ? expected - counters[t].last_seq - 1 : 0);
     if (expected > 0 && !counters[t].any) gaps = expected;
-    std::printf("  %-18s %10llu %10llu %8llu %8llu\n", loop_topic_suffix(static_cast<LoopTopic>(t)), static_cast<unsigned long long>(rec_n),
-                static_cast<unsigned long long>(expected), static_cast<unsigned long long>(gaps),
-                static_cast<unsigned long long>(stats.dropped[static_cast<std::size_t>(t)]));
-    if (lockstep && present && (gaps > 0 || rec_n != expected || stats.dropped[static_cast<std::size_t>(t)] > 0)) ok = false;
+    const std::uint32_t every = record_decimation(s, static_cast<LoopTopic>(t));
+    const std::uint64_t drops = stats.dropped[static_cast<std::size_t>(t)];
+    const std::uint64_t recorded = counters[t].pushed >= drops ? counters[t].pushed - drops : 0;
+    std::printf("  %-18s %10llu %10llu %8llu %10llu %6u %8llu\n", loop_topic_suffix(static_cast<LoopTopic>(t)), static_cast<unsigned long long>(rec_n),
+                static_cast<unsigned long long>(expected), static_cast<unsigned long long>(gaps), static_cast<unsigned long long>(recorded), every,
+                static_cast<unsigned long long>(drops));
+    // In lockstep every step arrives; with decimation N the file holds seq 0, N, 2N, ...
+    const std::uint64_t expected_rows = expected == 0 ? 0 : (expected - 1) / every + 1;
+    if (lockstep && present && (gaps > 0 || rec_n != expected || drops > 0 || recorded != expected_rows)) ok = false;
   }
   if (!final_seq) std::printf("  (stopped before the plant finished)\n");
+  // What recording costs, per simulated second (the README's logger benchmark).
+  {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    const double cpu = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    std::error_code ec;
+    const auto bytes = std::filesystem::file_size(out, ec);
+    const double sim_s = final_seq ? static_cast<double>(*final_seq + 1) * s.control_period : 0.0;
+    if (sim_s > 0.0 && !ec)
+      std::printf("  cpu %.2f s (%.3f s per simulated s), file %.1f MB (%.2f MB per simulated s)\n", cpu, cpu / sim_s, static_cast<double>(bytes) / 1e6,
+                  static_cast<double>(bytes) / 1e6 / sim_s);
+  }
+  // The effective configuration each component announced on its status topic.
+  {
+    std::map<std::string, std::string> configs;
+    for (const auto& [node, st] : peers.poll())
+      if (!st.config().empty()) configs["component_config_" + node] = st.config();
+    try {
+      if (!configs.empty()) record::add_file_attributes(out, configs);
+    } catch (const std::exception& e) {
+      spdlog::warn("component configurations not stored: {}", e.what());
+    }
+  }
   status.publish(ok ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, final_seq.value_or(0), counters[0].received);
   status.drain(2s);
   if (!ok) {

@@ -162,3 +162,28 @@ TEST_F(Sections, NegativeResistanceInControllerMotorNamesBothFiles) {
   expect_error(msg, "motor.Rs", "bad-motor.yaml");
   EXPECT_NE(msg.find("scenario.yaml: controller.motor"), std::string::npos) << msg;
 }
+
+TEST_F(Sections, RecordingDecimationAndCommissioningParse) {
+  const auto s = load("recording:\n  decimation: {measurements: 10, plant_truth: 5}\ncommissioning:\n  standstill: true\n"
+                      "  injection_frequencies: [1, 5, 50]\n  limits: {max_current: 3, max_speed_rpm: 1200}\n");
+  EXPECT_EQ(s.record_decimation.at("measurements"), 10);
+  EXPECT_EQ(s.record_decimation.at("plant_truth"), 5);
+  EXPECT_EQ(s.record_decimation.count("estimate"), 0u);
+  EXPECT_TRUE(s.commissioning.standstill);
+  EXPECT_EQ(s.commissioning.injection_frequencies, (std::vector<double>{1.0, 5.0, 50.0}));
+  EXPECT_EQ(s.commissioning.limits.max_current, 3.0);
+  EXPECT_NEAR(s.commissioning.limits.max_speed, 1200.0 * 2.0 * 3.14159265358979 / 60.0, 1e-9);
+  const auto d = load("");
+  EXPECT_TRUE(d.record_decimation.empty());
+  EXPECT_FALSE(d.commissioning.standstill);
+}
+
+TEST_F(Sections, RecordingAndCommissioningErrorsNameTheKey) {
+  expect_error(error_of("recording:\n  decimation: {measurments: 10}\n"), "recording.decimation.measurments");
+  expect_error(error_of("recording:\n  decimation: {estimate: 0}\n"), "recording.decimation.estimate");
+  expect_error(error_of("recording:\n  decimaton: {estimate: 2}\n"), "recording.decimaton");
+  expect_error(error_of("commissioning:\n  dc_time: -1\n"), "commissioning.dc_time");
+  expect_error(error_of("commissioning:\n  injection_frequencies: [2, -5]\n"), "commissioning.injection_frequencies[1]");
+  expect_error(error_of("commissioning:\n  no_load_voltages: []\n"), "commissioning.no_load_voltages");
+  expect_error(error_of("commissioning:\n  limits: {max_sped_rpm: 3}\n"), "commissioning.limits.max_sped_rpm");
+}

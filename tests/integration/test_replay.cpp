@@ -84,7 +84,9 @@ void expect_table_equal(const record::H5Reader& a, const record::H5Reader& b, co
 
 /// The logger's completeness row for `topic`: received == expected == kSteps, no gaps, no drops.
 bool report_complete(const std::string& report, const std::string& topic) {
-  const std::regex row("\\b" + topic + R"(\s+)" + std::to_string(kSteps) + R"(\s+)" + std::to_string(kSteps) + R"(\s+0\s+0)");
+  // received, expected, gaps, recorded, every, drops
+  const std::string n = std::to_string(kSteps);
+  const std::regex row("\\b" + topic + R"(\s+)" + n + R"(\s+)" + n + R"(\s+0\s+)" + n + R"(\s+1\s+0)");
   return std::regex_search(report, row);
 }
 
@@ -116,7 +118,7 @@ TEST(Replay, MeasurementsIntoFreshEstimatorReproduceTheEstimateBitForBit) {
   }
   for (const char* t : {"measurements", "estimate"}) EXPECT_TRUE(report_complete(report, t)) << t << "\n" << report;
   // reference: no scenario player is present, so the logger expects none, but it recorded the replayed ones.
-  EXPECT_TRUE(std::regex_search(report, std::regex(R"(reference\s+)" + std::to_string(kSteps) + R"(\s+\d+\s+0\s+0)"))) << report;
+  EXPECT_TRUE(std::regex_search(report, std::regex(R"(reference\s+)" + std::to_string(kSteps) + R"(\s+\d+\s+0\s+)" + std::to_string(kSteps) + R"(\s+1\s+0)"))) << report;
 
   record::H5Reader a(orig.file), b(dir + "/replay.h5");
   expect_table_equal(a, b, "drive0/estimate", kSteps);

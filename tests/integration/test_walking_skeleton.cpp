@@ -74,7 +74,7 @@ TEST(WalkingSkeleton, LockstepRunEqualsSimAndTracksTheSpeedSteps) {
   // The logger's completeness report: received equals expected for each topic, no gaps.
   const std::string report = read_file(dir + "/logger.log");
   for (const auto& t : kLoopTables) {
-    const std::regex row(t + R"(\s+60000\s+60000\s+0\s+0)");
+    const std::regex row(t + R"(\s+60000\s+60000\s+0\s+60000\s+1\s+0)");  // received expected gaps recorded every drops
     EXPECT_TRUE(std::regex_search(report, row)) << report;
   }
 }

@@ -1,3 +1,4 @@
+#include <array>
 // drivebench sim: the scenario with the same core classes in one process, no
 // DDS. The step order and the samples each algorithm sees are exactly those
 // of the lockstep processes (see components/*/main.cpp), so the recorded
@@ -45,7 +46,10 @@ void run_sim(const SimOptions& o) {
   record::H5Writer file = dds::create_run_file(out, s, "drivebench sim", /*swmr=*/false);
   file.start();
   std::vector<record::Cell> cells;
+  std::array<std::uint32_t, static_cast<int>(LoopTopic::Count)> decimation{};
+  for (int t = 0; t < static_cast<int>(LoopTopic::Count); ++t) decimation[t] = dds::record_decimation(s, static_cast<LoopTopic>(t));
   auto rec = [&](LoopTopic t, const auto& m) {
+    if (!dds::recorded_step(m.header().seq(), decimation[static_cast<int>(t)])) return;
     dds::record_cells(m, cells);
     file.append(static_cast<int>(t), cells);
   };

@@ -17,16 +17,55 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
   const auto ia = r.read_f64(d + "plant_truth", "i_s_alpha");
   const auto ib = r.read_f64(d + "plant_truth", "i_s_beta");
   const auto stamps = r.read_i64(d + "measurements", "publish_time_ns");
-  const auto ref = r.read_f64(d + "reference", "speed");
+  const auto stamp_seq = r.read_u64(d + "measurements", "seq");
+  const auto seq = r.read_u64(d + "plant_truth", "seq");
+  // Tables may be decimated differently (recording: decimation:), so the other
+  // topics are joined to the plant_truth rows by seq: the latest row at or
+  // before the wanted step (the reference and estimate are piecewise constant
+  // between recorded steps).
+  auto join = [&](const std::string& table, const std::string& field, std::int64_t offset) {
+    std::vector<double> out(seq.size(), 0.0);
+    if (r.rows(d + table) == 0) return out;
+    const auto v = r.read_f64(d + table, field);
+    const auto vs = r.read_u64(d + table, "seq");
+    std::size_t j = 0;
+    bool any = false;
+    for (std::size_t k = 0; k < seq.size(); ++k) {
+      const std::int64_t want = static_cast<std::int64_t>(seq[k]) + offset;
+      while (j < vs.size() && static_cast<std::int64_t>(vs[j]) <= want) {
+        any = true;
+        ++j;
+      }
+      out[k] = any && want >= 0 ? v[j - 1] : 0.0;
+    }
+    return out;
+  };
+  const auto ref = join("reference", "speed", 0);        // reference of step k
+  const auto ref_prev = join("reference", "speed", -1);  // reference in force at step k (of step k-1)
   std::vector<double> est;
-  if (r.rows(d + "estimate") > 0) est = r.read_f64(d + "estimate", "omega_m");
+  if (r.rows(d + "estimate") > 0) est = join("estimate", "omega_m", 0);
 
   RunSummary out;
-  out.steps = t.size();
-  out.simulated_seconds = static_cast<double>(t.size()) * s.control_period;
-  if (stamps.size() > 1) {
+  // Steps covered: from the least decimated loop table (full rate unless every
+  // table is decimated); its last seq must be the last one it can hold.
+  std::uint64_t last_seq = 0, every = 0;
+  for (const auto& name : config::loop_topic_names()) {
+    const std::string table = d + name;
+    if (r.rows(table) == 0) continue;
+    const auto attrs = r.table_attributes(table);
+    const auto it = attrs.find("decimation");
+    const std::uint64_t n = it == attrs.end() ? 1 : std::stoull(it->second);
+    if (every == 0 || n < every) {
+      every = n;
+      last_seq = r.read_u64(table, "seq").back();
+    }
+  }
+  out.steps = every == 0 ? 0 : last_seq + 1;
+  const bool complete = every != 0 && last_seq == (s.steps() - 1) / every * every;
+  out.simulated_seconds = static_cast<double>(out.steps) * s.control_period;
+  if (stamps.size() > 1 && stamp_seq.size() == stamps.size()) {
     out.wall_seconds = static_cast<double>(stamps.back() - stamps.front()) * 1e-9;
-    if (out.wall_seconds > 0) out.steps_per_second = static_cast<double>(stamps.size() - 1) / out.wall_seconds;
+    if (out.wall_seconds > 0) out.steps_per_second = static_cast<double>(stamp_seq.back() - stamp_seq.front()) / out.wall_seconds;
   }
   for (std::size_t k = 0; k < ia.size() && k < ib.size(); ++k)
     out.max_current = std::max(out.max_current, std::hypot(ia[k], ib[k]));
@@ -45,7 +84,7 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
     const std::size_t n = std::min({t.size(), w.size(), ref.size(), va.size(), vb.size(), te.size(), ia.size(), ib.size()});
     for (std::size_t k = 0; k < n; ++k) {
       const double p = 1.5 * (va[k] * ia[k] + vb[k] * ib[k]);
-      report.add({t[k], k > 0 ? ref[k - 1] : 0.0, w[k], te[k], p});
+      report.add({t[k], ref_prev[k], w[k], te[k], p});
     }
     out.report = report.summary();
   }
@@ -60,8 +99,8 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
     double sum = 0.0, sum_est = 0.0;
     std::size_t cnt = 0;
     for (std::size_t k = a; k < b; ++k) {
-      if (t[k] < t0 || k == 0) continue;
-      const double rk = ref[k - 1];
+      if (t[k] < t0 || seq[k] == 0) continue;
+      const double rk = ref_prev[k];
       if (std::abs(rk) < 1e-9) continue;
       const double e = 100.0 * std::abs(rk - w[k]) / std::abs(rk);
       seg.max_error_percent = std::max(seg.max_error_percent, e);
@@ -72,7 +111,7 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
     if (cnt == 0) return;
     seg.t_start = t0;
     seg.t_end = t[b - 1];
-    seg.reference_rpm = core::rad_s_to_rpm(ref[b - 2]);
+    seg.reference_rpm = core::rad_s_to_rpm(ref_prev[b - 1]);
     seg.mean_error_percent = sum / static_cast<double>(cnt);
     if (!est.empty()) seg.estimator_error_percent = sum_est / static_cast<double>(cnt);
     out.segments.push_back(seg);
@@ -104,7 +143,7 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
     std::snprintf(buf, sizeof buf, "peak current %.2f A > %.2f A", out.max_current, s.criteria.max_current);
     out.failures.push_back(buf);
   }
-  if (s.mode == config::TimingMode::Lockstep && out.steps != s.steps()) {
+  if (s.mode == config::TimingMode::Lockstep && !complete) {
     std::snprintf(buf, sizeof buf, "recorded %llu steps, scenario has %llu", static_cast<unsigned long long>(out.steps),
                   static_cast<unsigned long long>(s.steps()));
     out.failures.push_back(buf);

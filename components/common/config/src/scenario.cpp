@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -75,6 +76,11 @@ void set_mode(ScenarioConfig& s, TimingMode mode) {
   }
 }
 
+const std::vector<std::string>& loop_topic_names() {
+  static const std::vector<std::string> names{"measurements", "plant_truth", "estimate", "inverter_command", "load_command", "reference"};
+  return names;
+}
+
 ScenarioConfig load_scenario(const std::string& path) {
   ScenarioConfig s;
   s.file = fs::absolute(path).lexically_normal().string();
@@ -144,6 +150,22 @@ ScenarioConfig load_scenario(const std::string& path) {
     s.criteria.estimator_error_percent = cr->number("estimator_error_percent", s.criteria.estimator_error_percent);
     s.criteria.max_current = cr->number("max_current", s.criteria.max_current);
     cr->finish();
+  }
+  if (auto rec = root.optional_child("recording")) {
+    if (auto dec = rec->optional_child("decimation")) {
+      for (const auto& kv : dec->yaml()) {
+        const std::string topic = kv.first.as<std::string>();
+        const auto& names = loop_topic_names();
+        if (std::find(names.begin(), names.end(), topic) == names.end()) {
+          std::string known;
+          for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+          dec->fail(topic, "not a loop topic (known: " + known + ")");
+        }
+        s.record_decimation[topic] = dec->integer(topic, 1, 1, 1000000);
+      }
+      dec->finish();
+    }
+    rec->finish();
   }
   if (auto c = root.optional_child("commissioning")) s.commissioning = parse_commissioning(*c);
   root.finish();

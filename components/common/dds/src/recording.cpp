@@ -157,6 +157,11 @@ const char* loop_topic_suffix(LoopTopic t) {
   return "";
 }
 
+std::uint32_t record_decimation(const config::ScenarioConfig& s, LoopTopic t) {
+  const auto it = s.record_decimation.find(loop_topic_suffix(t));
+  return it == s.record_decimation.end() ? 1u : static_cast<std::uint32_t>(it->second);
+}
+
 record::H5Writer create_run_file(const std::string& path, const config::ScenarioConfig& s, const std::string& producer, bool swmr) {
   char host[256] = {};
   gethostname(host, sizeof host - 1);
@@ -181,7 +186,9 @@ record::H5Writer create_run_file(const std::string& path, const config::Scenario
   opts.overwrite = true;
   record::H5Writer w(path, attrs, opts);
   auto table = [&](LoopTopic t, std::vector<FieldSpec> fields) {
-    record::TableSpec spec{s.drive + "/" + loop_topic_suffix(t), std::move(fields), {{"topic", s.drive + "/" + loop_topic_suffix(t)}}};
+    // `decimation` N: the table holds the steps with seq % N == 0.
+    record::TableSpec spec{s.drive + "/" + loop_topic_suffix(t), std::move(fields),
+                           {{"topic", s.drive + "/" + loop_topic_suffix(t)}, {"decimation", std::to_string(record_decimation(s, t))}}};
     const int id = w.add_table(spec);
     if (id != static_cast<int>(t)) throw std::logic_error("run file tables out of order");
   };

@@ -330,4 +330,14 @@ const H5Writer::Options& H5Writer::options() const noexcept {
   return impl_ ? impl_->opts : defaults;
 }
 
+void add_file_attributes(const std::string& path, const std::map<std::string, std::string>& attributes) {
+  const std::string ctx = "'" + path + "'";
+  detail::Handle file(detail::check_id(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), ctx + ": cannot open for writing"), H5Fclose);
+  for (const auto& [name, value] : attributes) {
+    if (H5Aexists(file.get(), name.c_str()) > 0) detail::check(H5Adelete(file.get(), name.c_str()), ctx + ": replace attribute " + name);
+    detail::write_string_attribute(file.get(), name, value, ctx);
+  }
+  detail::check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), ctx + ": flush");
+}
+
 }  // namespace drivebench::record

@@ -1,6 +1,7 @@
 #pragma once
 // The one place that loads and validates drivebench YAML: motors, scenarios
 // (plant, estimator, controller, load, reference, QoS, criteria).
+#include <map>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,9 @@ struct ScenarioConfig {
   RealtimeConfig realtime;
   QosSelection qos;
   Criteria criteria;
+  /// `recording: decimation:` -- record every Nth step of a loop topic
+  /// (seq % N == 0), by topic suffix; absent topics are recorded at full rate.
+  std::map<std::string, int> record_decimation;
   /// `commissioning:` (drivebench identify); the nameplate comes from the motor file given to identify.
   core::CommissioningConfig commissioning;
   std::string pending;       ///< non-empty: the scenario needs something not built yet (reason)
@@ -124,6 +128,9 @@ core::CommissioningConfig parse_commissioning(const Node& n);
 /// `comment` lines go first, each prefixed with "# ". Throws ConfigError when
 /// the file cannot be written.
 void save_motor(const std::string& path, const core::MotorParameters& m, const std::vector<std::string>& comment);
+
+/// The loop topics of a drive by suffix ("measurements", ...), as a run file names its tables.
+const std::vector<std::string>& loop_topic_names();
 
 /// Directory of a file path ("" -> ".").
 std::string directory_of(const std::string& path);

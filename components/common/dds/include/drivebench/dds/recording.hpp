@@ -22,6 +22,10 @@ void record_cells(const Msg& m, std::vector<record::Cell>& out);
 /// The loop topics of a drive, in a fixed order (their table indices in a run file).
 enum class LoopTopic : int { Measurements = 0, PlantTruth, Estimate, InverterCommand, LoadCommand, Reference, Count };
 const char* loop_topic_suffix(LoopTopic t);
+/// Record every Nth step of topic t (seq % N == 0), from the scenario's `recording: decimation:`.
+std::uint32_t record_decimation(const config::ScenarioConfig& s, LoopTopic t);
+/// True if the sample of step `seq` of topic t is recorded.
+inline bool recorded_step(std::uint64_t seq, std::uint32_t decimation) { return decimation <= 1 || seq % decimation == 0; }
 
 /// Creates a run file with the common layout: root attributes (config, version,
 /// host, start time, mode, QoS profiles) and one table per loop topic.

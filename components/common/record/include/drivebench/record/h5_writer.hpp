@@ -62,4 +62,9 @@ class H5Writer {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Adds (or replaces) string attributes on the root group of a closed
+/// drivebench file, e.g. what is only known at the end of a run. Throws
+/// RecordError naming the file.
+void add_file_attributes(const std::string& path, const std::map<std::string, std::string>& attributes);
+
 }  // namespace drivebench::record
