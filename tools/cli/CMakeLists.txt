@@ -4,3 +4,5 @@ add_executable(drivebench main.cpp run_summary.cpp child_process.cpp ${CLI_COMMA
 target_include_directories(drivebench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(drivebench PRIVATE drivebench_commissioning_node drivebench_dds drivebench_record drivebench_config drivebench_core CLI11::CLI11)
 target_compile_options(drivebench PRIVATE ${DRIVEBENCH_WARNINGS})
+# `drivebench plot` runs tools/plot/drivebench_plot.py from the source tree.
+target_compile_definitions(drivebench PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
