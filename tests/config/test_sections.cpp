@@ -187,3 +187,16 @@ TEST_F(Sections, RecordingAndCommissioningErrorsNameTheKey) {
   expect_error(error_of("commissioning:\n  no_load_voltages: []\n"), "commissioning.no_load_voltages");
   expect_error(error_of("commissioning:\n  limits: {max_sped_rpm: 3}\n"), "commissioning.limits.max_sped_rpm");
 }
+
+TEST_F(Sections, RealtimeTuningParsesAndErrorsNameTheKey) {
+  const auto s = load("realtime:\n  priority: 80\n  lock_memory: true\n  cpus: {plant: [1], controller: [0, 1]}\n");
+  EXPECT_EQ(s.realtime.priority, 80);
+  EXPECT_TRUE(s.realtime.lock_memory);
+  EXPECT_EQ(s.realtime.cpus.at("plant"), std::vector<int>{1});
+  EXPECT_EQ(s.realtime.cpus.at("controller"), (std::vector<int>{0, 1}));
+  EXPECT_EQ(load("").realtime.priority, 0);
+  expect_error(error_of("realtime:\n  priority: 120\n"), "realtime.priority");
+  expect_error(error_of("realtime:\n  cpus: {plnt: [0]}\n"), "realtime.cpus.plnt");
+  expect_error(error_of("realtime:\n  cpus: {plant: [-1]}\n"), "realtime.cpus.plant[0]");
+  expect_error(error_of("realtime:\n  lock_memory: sometimes\n"), "realtime.lock_memory");
+}

@@ -140,6 +140,21 @@ ScenarioConfig load_scenario(const std::string& path) {
   parse_player(root, base, s);  // reference: and load: (after plant: it checks the load model)
   if (auto rt = root.optional_child("realtime")) {
     s.realtime.start_delay = rt->number("start_delay", s.realtime.start_delay, Range::non_negative());
+    s.realtime.priority = rt->integer("priority", s.realtime.priority, 0, 99);
+    s.realtime.lock_memory = rt->boolean("lock_memory", s.realtime.lock_memory);
+    if (auto cpus = rt->optional_child("cpus")) {
+      static const std::vector<std::string> nodes{"plant", "estimator", "controller", "loadgen", "logger", "commissioning", "telemetry", "webmon"};
+      for (const auto& kv : cpus->yaml()) {
+        const std::string node = kv.first.as<std::string>();
+        if (std::find(nodes.begin(), nodes.end(), node) == nodes.end()) cpus->fail(node, "not a component name");
+        const auto list = cpus->int_list(node, {});
+        if (list.empty()) cpus->fail(node, "must be a non-empty list of CPU numbers");
+        for (std::size_t i = 0; i < list.size(); ++i)
+          if (list[i] < 0 || list[i] > 1023) cpus->fail(node + "[" + std::to_string(i) + "]", "must be a CPU number 0..1023");
+        s.realtime.cpus[node] = list;
+      }
+      cpus->finish();
+    }
     rt->finish();
   }
   s.qos.file = resolve_path(base, "../qos/drivebench.xml");

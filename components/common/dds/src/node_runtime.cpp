@@ -1,3 +1,10 @@
+#include <sched.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include "drivebench/dds/node_runtime.hpp"
 
 #include <CLI/CLI.hpp>
@@ -22,6 +29,37 @@ bool stop_requested() { return g_stop.load(std::memory_order_relaxed); }
 void install_stop_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+}
+
+void apply_realtime_settings(const std::string& node, const config::ScenarioConfig& s) {
+  const auto& rt = s.realtime;
+  const std::string hint = " (needs root or CAP_SYS_NICE / an rtprio limit; the loop runs with the default scheduler)";
+  if (rt.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) spdlog::info("real-time: memory locked (mlockall)");
+    else spdlog::warn("real-time: realtime.lock_memory: mlockall not permitted: {} (needs CAP_IPC_LOCK or a memlock limit)", std::strerror(errno));
+  }
+  if (auto it = rt.cpus.find(node); it != rt.cpus.end()) {
+    const long online = sysconf(_SC_NPROCESSORS_ONLN);
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    std::string list;
+    for (int c : it->second) {
+      if (c >= online)
+        throw config::ConfigError(s.file + ": realtime.cpus." + node + ": CPU " + std::to_string(c) + " does not exist on this host (" +
+                                  std::to_string(online) + " CPUs online)");
+      CPU_SET(c, &set);
+      list += (list.empty() ? "" : ",") + std::to_string(c);
+    }
+    if (sched_setaffinity(0, sizeof set, &set) == 0) spdlog::info("real-time: pinned to CPU {}", list);
+    else spdlog::warn("real-time: realtime.cpus.{}: sched_setaffinity failed: {}", node, std::strerror(errno));
+  }
+  if (rt.priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = rt.priority;
+    // Set before the participant exists, so Fast DDS's threads inherit it.
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) spdlog::info("real-time: SCHED_FIFO priority {}", rt.priority);
+    else spdlog::warn("real-time: realtime.priority {}: SCHED_FIFO not permitted: {}{}", rt.priority, std::strerror(errno), hint);
+  }
 }
 
 int run_node(const std::string& node, const std::string& help, int argc, char** argv,
@@ -50,6 +88,7 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
     // `drivebench run --domain N` isolates concurrent benches (and tests) on one host.
     if (const char* d = std::getenv("DRIVEBENCH_DOMAIN")) s.domain = std::atoi(d);
     register_type_objects();
+    if (s.mode == config::TimingMode::Realtime) apply_realtime_settings(node, s);
     return body(s, args);
   } catch (const config::ConfigError& e) {
     std::cerr << "drivebench-" << node << ": configuration error: " << e.what() << '\n';

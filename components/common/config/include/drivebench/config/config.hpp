@@ -38,6 +38,11 @@ enum class Feedback { Encoder, Estimator };
 
 struct RealtimeConfig {
   double start_delay = 0.0;    ///< s of wall time to wait after all components are ready
+  /// Real-time mode only, applied by every component at start (a warning, not
+  /// an error, when the host does not permit it):
+  int priority = 0;            ///< SCHED_FIFO priority 1..99; 0 keeps the default scheduler
+  bool lock_memory = false;    ///< mlockall(MCL_CURRENT | MCL_FUTURE): no page faults in the loop
+  std::map<std::string, std::vector<int>> cpus;  ///< CPU affinity per component name (absent: any CPU)
 };
 
 struct Criteria {

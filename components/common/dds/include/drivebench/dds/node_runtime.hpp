@@ -40,6 +40,11 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
              const std::function<int(const config::ScenarioConfig&, const NodeArgs&)>& body,
              const std::function<void(CLI::App&, NodeArgs&)>& extra_options = {});
 
+/// Real-time mode: SCHED_FIFO priority, memory locking and CPU affinity from
+/// the scenario's `realtime:` section (run_node calls it). What the host does
+/// not permit is a logged warning; a CPU that does not exist is a ConfigError.
+void apply_realtime_settings(const std::string& node, const config::ScenarioConfig& s);
+
 /// True once SIGINT or SIGTERM arrived (after install_stop_handlers()).
 bool stop_requested();
 /// SIGINT/SIGTERM set the stop flag instead of killing the process (run_node does this).

@@ -1,0 +1,38 @@
+// Real-time tuning from the scenario (issue 9): every component applies
+// SCHED_FIFO, mlockall and CPU affinity at start of a real-time run, or says
+// clearly that the host does not permit it; a CPU that does not exist is a
+// configuration error. Domain 72.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include "process.hpp"
+
+using namespace drivebench::testing;
+
+TEST(RealtimeTuning, ComponentsApplyOrExplainPriorityMemoryLockAndAffinity) {
+  const std::string dir = temp_dir("rt-tuning");
+  const std::string scenario = scenario_variant(dir, "rt", {{"duration: 6.0", "duration: 1.0"},
+                                                            {"criteria:", "realtime:\n  priority: 1\n  lock_memory: true\n  cpus: {plant: [0], controller: [0]}\n\ncriteria:"}});
+  const auto r = run_process({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--out", dir + "/run.h5", "--domain", "72",
+                              "--report-only"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* node : {"plant", "controller", "estimator"}) {
+    const std::string log = read_file(dir + "/" + std::string(node) + ".log");
+    const bool fifo = log.find("SCHED_FIFO priority 1") != std::string::npos;
+    const bool refused = log.find("realtime.priority 1: SCHED_FIFO not permitted") != std::string::npos;
+    EXPECT_TRUE(fifo != refused) << node << ":\n" << log;  // exactly one of the two outcomes is reported
+    EXPECT_TRUE(log.find("memory locked") != std::string::npos || log.find("mlockall not permitted") != std::string::npos) << node << ":\n" << log;
+    const bool pinned = log.find("pinned to CPU 0") != std::string::npos;
+    EXPECT_EQ(pinned, std::string(node) != "estimator") << node << ":\n" << log;  // only the components named in cpus
+  }
+}
+
+TEST(RealtimeTuning, ACpuThatDoesNotExistIsAConfigurationError) {
+  const std::string dir = temp_dir("rt-badcpu");
+  const std::string cpu = std::to_string(sysconf(_SC_NPROCESSORS_ONLN) + 3);
+  const std::string scenario = scenario_variant(dir, "rt-bad", {{"criteria:", "realtime:\n  cpus: {plant: [" + cpu + "]}\n\ncriteria:"}});
+  const auto r = run_process({bin("drivebench-plant"), "--config", scenario, "--mode", "realtime"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("realtime.cpus.plant: CPU " + cpu + " does not exist"), std::string::npos) << r.output;
+}
