@@ -1,5 +1,5 @@
 # Topic types: code generated at build time by fastddsgen, never committed.
-set(IDL_FILES Header Measurements PlantTruth Estimate InverterCommand LoadCommand Reference Status)
+set(IDL_FILES Header Measurements PlantTruth Estimate InverterCommand LoadCommand Reference Status Telemetry)
 set(GEN_DIR ${CMAKE_BINARY_DIR}/generated/drivebench/msg)
 file(MAKE_DIRECTORY ${GEN_DIR})
 

@@ -4,11 +4,11 @@
 // now in force) or refused with the reason.
 #include <chrono>
 #include <cstdio>
-#include <random>
 #include <thread>
 
 #include "command.hpp"
 #include "drivebench/dds/node_runtime.hpp"
+#include "drivebench/dds/operator.hpp"
 #include "drivebench/dds/topic_registry.hpp"
 
 namespace drivebench::cli {
@@ -29,44 +29,23 @@ struct ParamOptions {
 int request(const ParamOptions& o, const std::string& node, const std::string& name, double value) {
   dds::register_type_objects();
   dds::Participant p(dds::tool_participant(o.drive + "/param", o.domain, dds::find_qos_file(o.qos)));
-  auto w = p.writer<msg::ParameterRequest>(dds::topic_name<msg::ParameterRequest>(o.drive), dds::TopicClass::Event);
-  auto r = p.reader<msg::ParameterAck>(dds::topic_name<msg::ParameterAck>(o.drive), dds::TopicClass::Event);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long>(o.timeout * 1000));
-  dds::wait_matched({{[&w] { return w.matched(); }, 1}, {[&r] { return r.matched(); }, 1}}, std::chrono::milliseconds(static_cast<long>(o.timeout * 1000)));
-  // A random id tells our answer from answers to other operators.
-  const std::uint64_t id = std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32);
-  msg::ParameterRequest req;
-  req.request_id(id);
-  req.node(node);
-  req.name(name);
-  req.value(value);
-  msg::ParameterAck ack;
-  // Resent every 0.5 s until answered: the node answers a repeated id once
-  // more without applying it again.
-  auto next_send = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (std::chrono::steady_clock::now() >= next_send) {
-      w.write(req);
-      next_send += 500ms;
-    }
-    if (!r.wait(100ms)) continue;
-    while (r.take(ack)) {
-      if (ack.request_id() != id) continue;
-      if (name == "*") {
-        std::printf("%s: %s\n", node.c_str(), ack.reason().c_str());
-        return 0;
-      }
-      if (ack.accepted()) {
-        std::printf("%s.%s = %.10g: accepted\n", node.c_str(), name.c_str(), ack.value());
-        return 0;
-      }
-      std::fprintf(stderr, "%s.%s = %.10g: refused: %s (value in force: %.10g)\n", node.c_str(), name.c_str(), value, ack.reason().c_str(),
-                   ack.value());
-      return 2;
-    }
+  dds::ParameterClient client(p, o.drive);
+  const auto a = client.request(node, name, value, std::chrono::milliseconds(static_cast<long>(o.timeout * 1000)));
+  using Outcome = dds::ParameterAnswer::Outcome;
+  if (a.outcome == Outcome::Accepted && name == "*") {
+    std::printf("%s: %s\n", node.c_str(), a.reason.c_str());
+    return 0;
+  }
+  if (a.outcome == Outcome::Accepted) {
+    std::printf("%s.%s = %.10g: accepted\n", node.c_str(), name.c_str(), a.value);
+    return 0;
+  }
+  if (a.outcome == Outcome::Refused) {
+    std::fprintf(stderr, "%s.%s = %.10g: refused: %s (value in force: %.10g)\n", node.c_str(), name.c_str(), value, a.reason.c_str(), a.value);
+    return 2;
   }
   std::fprintf(stderr, "no answer from '%s' on %s within %.1f s (is it running on domain %d?)\n", node.c_str(),
-               dds::topic_name<msg::ParameterRequest>(o.drive).c_str(), o.timeout, o.domain);
+               client.request_topic().c_str(), o.timeout, o.domain);
   return 4;
 }
 

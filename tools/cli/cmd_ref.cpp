@@ -20,6 +20,7 @@
 
 #include "command.hpp"
 #include "drivebench/dds/node_runtime.hpp"
+#include "drivebench/dds/operator.hpp"
 #include "drivebench/dds/topic_registry.hpp"
 
 namespace drivebench::cli {
@@ -44,22 +45,14 @@ struct RefOptions {
   std::string qos;
 };
 
-/// Speed set-point after `t` seconds: a ramp from `from` at `ramp` rpm/s, clamped at the target.
-double speed_at(const RefOptions& o, double t) {
-  if (o.ramp <= 0.0) return o.speed_rpm;
-  const double dir = o.speed_rpm >= o.from_rpm ? 1.0 : -1.0;
-  const double v = o.from_rpm + dir * o.ramp * t;
-  return dir > 0 ? std::min(v, o.speed_rpm) : std::max(v, o.speed_rpm);
-}
-
 void ref_speed(const RefOptions& o) {
   if (o.rate <= 0.0) throw CommandFailure(2, "--rate must be > 0 Hz");
   if (o.ramp < 0.0) throw CommandFailure(2, "--ramp must be >= 0 rpm/s");
   dds::register_type_objects();
   auto popts = dds::tool_participant(o.drive + "/ref", o.domain, dds::find_qos_file(o.qos));
-  popts.qos.loop_writer = "loop.writer";  // real-time profile: never blocks, never matches lockstep readers
+  dds::use_operator_reference_qos(popts);  // real-time profile: never blocks, never matches lockstep readers
   dds::Participant p(popts);
-  auto w = p.writer<msg::Reference>(dds::topic_name<msg::Reference>(o.drive), dds::TopicClass::Loop);
+  dds::ReferenceWriter w(p, o.drive);
   dds::wait_matched({{[&w] { return w.matched(); }, 1}}, std::chrono::milliseconds(static_cast<long>(o.match_wait * 1000)));
   if (w.matched() == 0)
     std::fprintf(stderr, "ref: no reader of %s matched yet on domain %d (a real-time bench must be running; lockstep readers never match)\n",
@@ -78,17 +71,13 @@ void ref_speed(const RefOptions& o) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (o.duration > 0 && t >= o.duration) break;
     // seq counts this writer's samples; sim_time is its wall time since start.
-    auto r = dds::reference_to_msg(speed_at(o, t) * kRpmToRadS, dds::make_header(k, k, t));
-    r.torque(o.torque);
-    r.flux(o.flux);
-    r.header().publish_time_ns(dds::monotonic_ns());
-    w.write(r);
+    w.write(dds::ramp_speed(o.from_rpm, o.speed_rpm, o.ramp, t) * kRpmToRadS, o.torque, o.flux, k, t);
     next.tv_nsec += period_ns;
     while (next.tv_nsec >= 1000000000) { next.tv_nsec -= 1000000000; ++next.tv_sec; }
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
   }
   std::printf("ref: published %llu samples, last %.1f rpm\n", static_cast<unsigned long long>(k),
-              speed_at(o, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
+              dds::ramp_speed(o.from_rpm, o.speed_rpm, o.ramp, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
 }
 
 const bool registered = register_command(

@@ -57,15 +57,16 @@ void run(const RunOptions& o) {
   make_parent_dir(out);
   const fs::path logdir = fs::absolute(out).parent_path();
 
+  // The telemetry component is a monitor, not a lockstep peer: the plant never waits for it.
   std::string peers;
   for (const auto& c : o.components)
-    if (c != "plant") peers += (peers.empty() ? "" : ",") + c;
+    if (c != "plant" && c != "telemetry") peers += (peers.empty() ? "" : ",") + c;
   std::vector<std::string> env{"DRIVEBENCH_PEERS=" + peers};
   if (o.domain >= 0) env.push_back("DRIVEBENCH_DOMAIN=" + std::to_string(o.domain));
 
   auto composed = [&](const std::string& c) { return std::find(o.compose.begin(), o.compose.end(), c) != o.compose.end(); };
   for (const auto& c : o.compose) {
-    if (c == "logger") throw CommandFailure(2, "--compose: the logger runs in its own process");
+    if (c == "logger" || c == "telemetry") throw CommandFailure(2, "--compose: the " + c + " runs in its own process");
     if (std::find(o.components.begin(), o.components.end(), c) == o.components.end())
       throw CommandFailure(2, "--compose: '" + c + "' is not among the components to start");
   }
@@ -151,7 +152,7 @@ const bool registered = register_command(
        app.add_option("--timeout", o->timeout, "wall-clock limit in s (default from the scenario)");
        app.add_option("--compose", o->compose, "run these components in one process (drivebench-composite)")->delimiter(',');
        app.add_flag("--report-only", o->report_only, "print the criteria without failing on them");
-       app.add_option("--components", o->components, "components to start (default: all five)")->delimiter(',');
+       app.add_option("--components", o->components, "components to start (default: all five; add telemetry for monitors)")->delimiter(',');
        app.callback([o] { run(*o); });
      }});
 

@@ -176,11 +176,25 @@ void echo(const TopicOptions& o) {
     echo_events(o, o.topic == "events" ? o.drive + "/events" : o.topic);
     return;
   }
-  const auto ref = resolve(o);
+  // Monitor topics (telemetry) print like loop topics, from their own field list.
+  const auto mref = dds::resolve_monitor_topic(o.topic, o.drive);
+  const auto ref = mref ? dds::TopicRef{nullptr, mref->drive, mref->full_name} : resolve(o);
+  const auto& fields = mref ? mref->info->fields : ref.info->fields;
   std::optional<std::size_t> field;
-  if (!o.field.empty()) field = resolve_field(ref, o.field);
+  if (!o.field.empty()) {
+    if (mref) {
+      field = mref->info->field_index(o.field);
+      if (!field) {
+        std::vector<std::string> names;
+        for (const auto& f : fields) names.push_back(f.name);
+        throw CommandFailure(2, "topic " + ref.full_name + " has no field '" + o.field + "' (fields: " + join(names, ", ") + ")");
+      }
+    } else {
+      field = resolve_field(ref, o.field);
+    }
+  }
   auto p = monitor_participant(o, "echo");
-  auto r = dds::make_cell_reader(*p, ref.info->id, ref.full_name, dds::TopicClass::Monitor);
+  auto r = mref ? dds::make_monitor_cell_reader(*p, *mref) : dds::make_cell_reader(*p, ref.info->id, ref.full_name, dds::TopicClass::Monitor);
   catch_interrupt();
   std::vector<record::Cell> row, newest;
   int printed = 0;
@@ -204,10 +218,10 @@ void echo(const TopicOptions& o) {
     if (last_print && now - *last_print < min_gap) continue;
     last_print = now;
     if (field) {
-      std::printf("%s\n", cell_text(ref.info->fields[*field], newest[*field]).c_str());
+      std::printf("%s\n", cell_text(fields[*field], newest[*field]).c_str());
     } else {
       for (std::size_t i = 0; i < newest.size(); ++i)
-        std::printf("%s: %s\n", ref.info->fields[i].name.c_str(), cell_text(ref.info->fields[i], newest[i]).c_str());
+        std::printf("%s: %s\n", fields[i].name.c_str(), cell_text(fields[i], newest[i]).c_str());
       std::printf("---\n");
     }
     std::fflush(stdout);
@@ -281,7 +295,7 @@ const bool registered = register_command(
        i->add_option("--wait", o->wait, "s of discovery");
        i->callback([o] { info(*o); });
 
-       auto* e = app.add_subcommand("echo", "prints samples of a loop topic or of events, every field by name or one field");
+       auto* e = app.add_subcommand("echo", "prints samples of a loop topic, of telemetry or of events, every field by name or one field");
        common(e);
        e->add_option("topic", o->topic, "topic: suffix (estimate, events) or full name (drive0/estimate)")->required();
        e->add_option("--field", o->field, "print only this field's value, one per line");

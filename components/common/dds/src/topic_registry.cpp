@@ -230,6 +230,118 @@ std::unique_ptr<CellWriter> make_cell_writer(Participant& p, LoopTopic t, const 
   });
 }
 
+// --- monitor topics: telemetry ----------------------------------------------
+
+namespace {
+
+struct StatField {
+  const char* name;
+  const char* unit;
+  const msg::Stat& (*get)(const msg::Telemetry&);
+};
+// clang-format off
+const StatField kTelemetryStats[] = {
+  {"speed_reference",   "rad/s", [](const msg::Telemetry& t) -> const msg::Stat& { return t.speed_reference(); }},
+  {"speed_measured",    "rad/s", [](const msg::Telemetry& t) -> const msg::Stat& { return t.speed_measured(); }},
+  {"speed_estimated",   "rad/s", [](const msg::Telemetry& t) -> const msg::Stat& { return t.speed_estimated(); }},
+  {"speed_true",        "rad/s", [](const msg::Telemetry& t) -> const msg::Stat& { return t.speed_true(); }},
+  {"torque_true",       "N m",   [](const msg::Telemetry& t) -> const msg::Stat& { return t.torque_true(); }},
+  {"torque_estimated",  "N m",   [](const msg::Telemetry& t) -> const msg::Stat& { return t.torque_estimated(); }},
+  {"torque_load",       "N m",   [](const msg::Telemetry& t) -> const msg::Stat& { return t.torque_load(); }},
+  {"current_a",         "A",     [](const msg::Telemetry& t) -> const msg::Stat& { return t.current_a(); }},
+  {"current_magnitude", "A",     [](const msg::Telemetry& t) -> const msg::Stat& { return t.current_magnitude(); }},
+  {"flux_magnitude",    "Wb",    [](const msg::Telemetry& t) -> const msg::Stat& { return t.flux_magnitude(); }},
+  {"stator_frequency",  "Hz",    [](const msg::Telemetry& t) -> const msg::Stat& { return t.stator_frequency(); }},
+  {"slip",              "1",     [](const msg::Telemetry& t) -> const msg::Stat& { return t.slip(); }},
+  {"v_dc",              "V",     [](const msg::Telemetry& t) -> const msg::Stat& { return t.v_dc(); }},
+};
+// clang-format on
+static_assert(std::size(kTelemetryStats) == static_cast<std::size_t>(core::kTelemetrySignals));
+
+std::vector<record::FieldSpec> telemetry_fields() {
+  using record::FieldType;
+  using record::FieldSpec;
+  std::vector<record::FieldSpec> f{{"window", FieldType::UInt64, "1", "window index"},
+                           {"first_seq", FieldType::UInt64, "1", "first loop seq in the window"},
+                           {"last_seq", FieldType::UInt64, "1", "last loop seq in the window"},
+                           {"sim_time", FieldType::Float64, "s", "sim time of the last sample"},
+                           {"samples", FieldType::UInt64, "1", "samples in the window"},
+                           {"publish_time_ns", FieldType::Int64, "ns", "CLOCK_MONOTONIC at publication"}};
+  for (const auto& st : kTelemetryStats)
+    for (const char* k : {"_min", "_max", "_mean"}) f.push_back(FieldSpec{std::string(st.name) + k, FieldType::Float64, st.unit, ""});
+  f.push_back({"psi_alpha", FieldType::Float64, "Wb", "stator flux alpha, last sample"});
+  f.push_back({"psi_beta", FieldType::Float64, "Wb", "stator flux beta, last sample"});
+  f.push_back({"inverter_enabled", FieldType::UInt8, "1", "last sample"});
+  f.push_back({"faults", FieldType::UInt64, "1", "fault bits, last sample"});
+  return f;
+}
+
+class TelemetryCellReader final : public CellReader {
+ public:
+  explicit TelemetryCellReader(Reader<msg::Telemetry> r) : r_(std::move(r)) {}
+  bool take(std::vector<Cell>& row) override {
+    if (!r_.take(m_)) return false;
+    telemetry_cells(m_, row);
+    return true;
+  }
+  bool wait(std::chrono::nanoseconds timeout) override { return r_.wait(timeout); }
+  int matched() const override { return r_.matched(); }
+
+ private:
+  Reader<msg::Telemetry> r_;
+  msg::Telemetry m_;
+};
+
+}  // namespace
+
+void telemetry_cells(const msg::Telemetry& t, std::vector<Cell>& out) {
+  out.clear();
+  out.push_back(record::u64(t.window()));
+  out.push_back(record::u64(t.first_seq()));
+  out.push_back(record::u64(t.last_seq()));
+  out.push_back(record::f64(t.sim_time()));
+  out.push_back(record::u64(t.samples()));
+  out.push_back(record::i64(t.publish_time_ns()));
+  for (const auto& st : kTelemetryStats) {
+    const auto& v = st.get(t);
+    out.push_back(record::f64(v.min()));
+    out.push_back(record::f64(v.max()));
+    out.push_back(record::f64(v.mean()));
+  }
+  out.push_back(record::f64(t.psi_alpha()));
+  out.push_back(record::f64(t.psi_beta()));
+  out.push_back(record::u64(t.inverter_enabled() ? 1 : 0));
+  out.push_back(record::u64(t.faults()));
+}
+
+std::optional<std::size_t> MonitorTopicInfo::field_index(const std::string& field) const {
+  for (std::size_t i = 0; i < fields.size(); ++i)
+    if (fields[i].name == field) return i;
+  return std::nullopt;
+}
+
+const std::vector<MonitorTopicInfo>& monitor_topics() {
+  static const std::vector<MonitorTopicInfo> all = [] {
+    msg::TelemetryPubSubType pubsub;
+    return std::vector<MonitorTopicInfo>{{TopicType<msg::Telemetry>::suffix, pubsub.getName(), telemetry_fields()}};
+  }();
+  return all;
+}
+
+std::optional<MonitorTopicRef> resolve_monitor_topic(const std::string& name, const std::string& default_drive) {
+  const auto slash = name.rfind('/');
+  const std::string suffix = slash == std::string::npos ? name : name.substr(slash + 1);
+  const std::string drive = slash == std::string::npos ? default_drive : name.substr(0, slash);
+  if (drive.empty()) return std::nullopt;
+  for (const auto& t : monitor_topics())
+    if (t.suffix == suffix) return MonitorTopicRef{&t, drive, drive + "/" + suffix};
+  return std::nullopt;
+}
+
+std::unique_ptr<CellReader> make_monitor_cell_reader(Participant& p, const MonitorTopicRef& ref) {
+  return std::make_unique<TelemetryCellReader>(p.reader<msg::Telemetry>(ref.full_name, TopicClass::Event));
+}
+
 // --- discovery -------------------------------------------------------------
 
 struct TopicDiscovery::State {

@@ -1,5 +1,7 @@
 #include "drivebench/dds/topics.hpp"
 
+#include <limits>
+
 namespace drivebench::dds {
 
 msg::LoopHeader make_header(std::uint64_t seq, std::uint64_t source_seq, double sim_time) {
@@ -132,6 +134,77 @@ msg::Reference reference_to_msg(double speed, const msg::LoopHeader& h) {
   o.torque(0.0);
   o.flux(0.0);
   return o;
+}
+
+core::TelemetrySample telemetry_sample(const msg::Measurements& m, const msg::PlantTruth* truth, const msg::Estimate* estimate,
+                                       const msg::InverterCommand* command) {
+  using S = core::TelemetrySignal;
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  core::TelemetrySample s;
+  s.value.fill(nan);
+  s.seq = m.header().seq();
+  s.sim_time = m.header().sim_time();
+  s[S::SpeedMeasured] = m.encoder_speed();
+  s[S::CurrentA] = m.i_abc()[0];
+  s[S::CurrentMagnitude] = core::current_magnitude(abc(m.i_abc()));
+  s[S::VDc] = m.v_dc();
+  s.inverter_enabled = m.inverter_enabled();
+  s.faults = m.faults();
+  if (truth) {
+    s[S::SpeedTrue] = truth->omega_m();
+    s[S::TorqueTrue] = truth->te();
+    s[S::TorqueLoad] = truth->t_load();
+    s.psi_s = ab(truth->psi_s());
+    s[S::FluxMagnitude] = s.psi_s.norm();
+  } else {
+    s.psi_s = core::AlphaBeta{nan, nan};
+  }
+  if (estimate) {
+    s[S::SpeedEstimated] = estimate->omega_m();
+    s[S::TorqueEstimated] = estimate->te();
+    s[S::Slip] = estimate->slip();
+  }
+  if (command) {
+    s[S::SpeedReference] = command->speed_reference();
+    s[S::StatorFrequency] = command->omega_s() / core::kTwoPi;
+  }
+  return s;
+}
+
+msg::Telemetry to_msg(const core::TelemetryFrame& f, std::uint64_t window) {
+  using S = core::TelemetrySignal;
+  auto st = [&f](S sig) {
+    msg::Stat o;
+    o.min(f[sig].min);
+    o.max(f[sig].max);
+    o.mean(f[sig].mean);
+    return o;
+  };
+  msg::Telemetry t;
+  t.window(window);
+  t.first_seq(f.first_seq);
+  t.last_seq(f.last_seq);
+  t.sim_time(f.sim_time);
+  t.samples(static_cast<std::uint32_t>(f.samples));
+  t.publish_time_ns(0);
+  t.speed_reference(st(S::SpeedReference));
+  t.speed_measured(st(S::SpeedMeasured));
+  t.speed_estimated(st(S::SpeedEstimated));
+  t.speed_true(st(S::SpeedTrue));
+  t.torque_true(st(S::TorqueTrue));
+  t.torque_estimated(st(S::TorqueEstimated));
+  t.torque_load(st(S::TorqueLoad));
+  t.current_a(st(S::CurrentA));
+  t.current_magnitude(st(S::CurrentMagnitude));
+  t.flux_magnitude(st(S::FluxMagnitude));
+  t.stator_frequency(st(S::StatorFrequency));
+  t.slip(st(S::Slip));
+  t.v_dc(st(S::VDc));
+  t.psi_alpha(f.psi_s[0]);
+  t.psi_beta(f.psi_s[1]);
+  t.inverter_enabled(f.inverter_enabled);
+  t.faults(f.faults);
+  return t;
 }
 
 core::EstimatorInput estimator_input(const core::PlantMeasurement& m, double speed_reference) {

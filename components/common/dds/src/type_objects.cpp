@@ -10,6 +10,7 @@
 #include "PlantTruthTypeObject.h"
 #include "ReferenceTypeObject.h"
 #include "StatusTypeObject.h"
+#include "TelemetryTypeObject.h"
 
 namespace drivebench::dds {
 
@@ -23,6 +24,7 @@ void register_type_objects() {
     registerLoadCommandTypes();
     registerReferenceTypes();
     registerStatusTypes();
+    registerTelemetryTypes();
     return true;
   }();
   (void)once;

@@ -63,6 +63,29 @@ class CellWriter {
 };
 std::unique_ptr<CellWriter> make_cell_writer(Participant& p, LoopTopic t, const std::string& topic, TopicClass cls);
 
+/// Topics for monitors that are no loop topics (not recorded, no LoopTopic id)
+/// but that `topic echo` prints field by field like one: `telemetry`.
+struct MonitorTopicInfo {
+  std::string suffix;     ///< "telemetry"
+  std::string type_name;  ///< "drivebench::msg::Telemetry"
+  std::vector<record::FieldSpec> fields;
+  std::optional<std::size_t> field_index(const std::string& field) const;
+};
+const std::vector<MonitorTopicInfo>& monitor_topics();
+struct MonitorTopicRef {
+  const MonitorTopicInfo* info = nullptr;
+  std::string drive;
+  std::string full_name;
+};
+/// Resolves a monitor topic by suffix or full name; nullopt if `name` is none.
+std::optional<MonitorTopicRef> resolve_monitor_topic(const std::string& name, const std::string& default_drive);
+/// A reader of a monitor topic yielding rows in `fields` order (reliable,
+/// transient-local events profile, so the retained windows arrive first).
+std::unique_ptr<CellReader> make_monitor_cell_reader(Participant& p, const MonitorTopicRef& ref);
+/// Flattens a Telemetry sample (fields of monitor_topics() "telemetry": each
+/// Stat as <name>_min, <name>_max, <name>_mean).
+void telemetry_cells(const msg::Telemetry& t, std::vector<record::Cell>& out);
+
 /// One endpoint of a topic seen through builtin discovery (local ones excluded).
 struct DiscoveredEndpoint {
   std::string topic;

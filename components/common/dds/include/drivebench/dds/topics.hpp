@@ -19,10 +19,13 @@
 #include "ReferencePubSubTypes.h"
 #include "Status.h"
 #include "StatusPubSubTypes.h"
+#include "Telemetry.h"
+#include "TelemetryPubSubTypes.h"
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/plant.hpp"
 #include "drivebench/core/scenario_player.hpp"
 #include "drivebench/core/speed_estimator.hpp"
+#include "drivebench/core/telemetry_window.hpp"
 #include "drivebench/dds/participant.hpp"
 
 namespace drivebench::dds {
@@ -40,6 +43,7 @@ template <> struct TopicType<msg::Status>           { using PubSub = msg::Status
 template <> struct TopicType<msg::Event>            { using PubSub = msg::EventPubSubType;            static constexpr const char* suffix = "events"; };
 template <> struct TopicType<msg::ParameterRequest> { using PubSub = msg::ParameterRequestPubSubType; static constexpr const char* suffix = "parameters"; };
 template <> struct TopicType<msg::ParameterAck>     { using PubSub = msg::ParameterAckPubSubType;     static constexpr const char* suffix = "parameter_acks"; };
+template <> struct TopicType<msg::Telemetry>        { using PubSub = msg::TelemetryPubSubType;        static constexpr const char* suffix = "telemetry"; };
 // clang-format on
 
 template <class Msg>
@@ -64,6 +68,13 @@ core::InverterCommand from_msg(const msg::InverterCommand& c);
 /// `speed`: mech rad/s demanded of a dynamometer (plant.mechanics.imposed_speed), else 0.
 msg::LoadCommand load_to_msg(double torque, const msg::LoopHeader& h, double speed = 0.0);
 msg::Reference reference_to_msg(double speed, const msg::LoopHeader& h);
+
+/// The telemetry component's view of one loop step: the newest sample of each
+/// loop topic it took (nullptr: that topic delivered nothing yet, its signals are NaN).
+core::TelemetrySample telemetry_sample(const msg::Measurements& m, const msg::PlantTruth* truth, const msg::Estimate* estimate,
+                                       const msg::InverterCommand* command);
+/// One window of telemetry (publish_time_ns left 0 for the publisher to stamp).
+msg::Telemetry to_msg(const core::TelemetryFrame& f, std::uint64_t window);
 
 /// Estimator input from a measurement (same mapping in every process and in sim).
 core::EstimatorInput estimator_input(const core::PlantMeasurement& m, double speed_reference);

@@ -1,0 +1,67 @@
+#include "drivebench/dds/operator.hpp"
+
+#include <algorithm>
+#include <random>
+#include <thread>
+
+#include "drivebench/dds/node_runtime.hpp"
+
+namespace drivebench::dds {
+
+using namespace std::chrono_literals;
+
+void use_operator_reference_qos(ParticipantOptions& o) { o.qos.loop_writer = "loop.writer"; }
+
+ReferenceWriter::ReferenceWriter(Participant& p, const std::string& drive)
+    : w_(p.writer<msg::Reference>(dds::topic_name<msg::Reference>(drive), TopicClass::Loop)) {}
+
+void ReferenceWriter::write(double speed_rad_s, double torque, double flux, std::uint64_t k, double t) {
+  auto r = reference_to_msg(speed_rad_s, make_header(k, k, t));
+  r.torque(torque);
+  r.flux(flux);
+  r.header().publish_time_ns(monotonic_ns());
+  w_.write(r);
+}
+
+double ramp_speed(double from, double to, double ramp, double t) {
+  if (ramp <= 0.0) return to;
+  const double dir = to >= from ? 1.0 : -1.0;
+  const double v = from + dir * ramp * t;
+  return dir > 0 ? std::min(v, to) : std::max(v, to);
+}
+
+ParameterClient::ParameterClient(Participant& p, const std::string& drive)
+    : w_(p.writer<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(drive), TopicClass::Event)),
+      r_(p.reader<msg::ParameterAck>(topic_name<msg::ParameterAck>(drive), TopicClass::Event)) {}
+
+ParameterAnswer ParameterClient::request(const std::string& node, const std::string& name, double value, std::chrono::milliseconds timeout,
+                                         const std::function<bool()>& stop) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  wait_matched({{[this] { return w_.matched(); }, 1}, {[this] { return r_.matched(); }, 1}}, timeout);
+  const std::uint64_t id = std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32);
+  msg::ParameterRequest req;
+  req.request_id(id);
+  req.node(node);
+  req.name(name);
+  req.value(value);
+  msg::ParameterAck ack;
+  auto next_send = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() < deadline && !(stop && stop())) {
+    if (std::chrono::steady_clock::now() >= next_send) {
+      w_.write(req);
+      next_send += 500ms;
+    }
+    if (!r_.wait(100ms)) continue;
+    while (r_.take(ack)) {
+      if (ack.request_id() != id) continue;
+      ParameterAnswer a;
+      a.outcome = ack.accepted() || name == "*" ? ParameterAnswer::Outcome::Accepted : ParameterAnswer::Outcome::Refused;
+      a.value = ack.value();
+      a.reason = ack.reason();
+      return a;
+    }
+  }
+  return {};
+}
+
+}  // namespace drivebench::dds
