@@ -40,6 +40,8 @@ if(NOT DRIVEBENCH_CORE_ONLY)
   add_subdirectory(components/logger)
   add_subdirectory(components/composite)
   add_subdirectory(components/commissioning)
+  add_subdirectory(components/telemetry)
+  add_subdirectory(components/webmon)
   add_subdirectory(tools/cli)
 endif()
 

@@ -6,5 +6,5 @@ target_link_libraries(integration_tests PRIVATE drivebench_record drivebench_con
 target_compile_definitions(integration_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(integration_tests drivebench drivebench-plant drivebench-estimator drivebench-controller drivebench-composite
-                 drivebench-loadgen drivebench-logger)
+                 drivebench-loadgen drivebench-logger drivebench-telemetry drivebench-webmon)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 600)

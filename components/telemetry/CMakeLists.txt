@@ -1,0 +1,8 @@
+add_library(drivebench_telemetry_node STATIC telemetry_node.cpp)
+target_include_directories(drivebench_telemetry_node PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(drivebench_telemetry_node PUBLIC drivebench_dds)
+target_compile_options(drivebench_telemetry_node PRIVATE ${DRIVEBENCH_WARNINGS})
+
+add_executable(drivebench-telemetry main.cpp)
+target_link_libraries(drivebench-telemetry PRIVATE drivebench_telemetry_node)
+target_compile_options(drivebench-telemetry PRIVATE ${DRIVEBENCH_WARNINGS})

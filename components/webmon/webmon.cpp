@@ -1,0 +1,373 @@
+// drivebench-webmon: subscribes to <drive>/telemetry, status and events and
+// pushes them as JSON over a WebSocket (/ws) to the page in web/ (uPlot
+// plots); operator requests from the page (/api/ref, /api/param,
+// /api/fault_reset) go out through the same code and topics as
+// `drivebench ref speed`, `param set` and `fault reset` (dds/operator.hpp).
+// It never reads the loop topics: see idl/Telemetry.idl.
+#include "webmon.hpp"
+
+#include <civetweb.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <charconv>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "drivebench/dds/node_runtime.hpp"
+#include "drivebench/dds/operator.hpp"
+#include "drivebench/dds/topic_registry.hpp"
+
+namespace drivebench::webmon {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[32];
+  auto r = std::to_chars(b, b + sizeof b, v);
+  return std::string(b, r.ptr);
+}
+
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"': o += "\\\""; break;
+      case '\\': o += "\\\\"; break;
+      case '\n': o += "\\n"; break;
+      case '\r': o += "\\r"; break;
+      case '\t': o += "\\t"; break;
+      default:
+        if (c < 0x20) {
+          char b[8];
+          std::snprintf(b, sizeof b, "\\u%04x", c);
+          o += b;
+        } else {
+          o += static_cast<char>(c);
+        }
+    }
+  }
+  return o + "\"";
+}
+
+namespace {
+
+std::string find_web_dir() {
+  std::vector<fs::path> starts{fs::current_path()};
+  std::error_code ec;
+  const auto exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) starts.push_back(exe.parent_path());
+  for (auto dir : starts) {
+    for (; !dir.empty(); dir = dir.parent_path()) {
+      if (fs::exists(dir / "web" / "index.html")) return (dir / "web").string();
+      if (dir == dir.parent_path()) break;
+    }
+  }
+  return {};
+}
+
+const char* state_name(msg::ComponentState s) {
+  switch (s) {
+    case msg::ComponentState::STARTING: return "STARTING";
+    case msg::ComponentState::READY: return "READY";
+    case msg::ComponentState::RUNNING: return "RUNNING";
+    case msg::ComponentState::FINISHED: return "FINISHED";
+    case msg::ComponentState::FAULT: return "FAULT";
+    case msg::ComponentState::STOPPED: return "STOPPED";
+  }
+  return "UNKNOWN";
+}
+
+const char* severity_name(msg::Severity s) {
+  switch (s) {
+    case msg::Severity::INFO: return "INFO";
+    case msg::Severity::WARNING: return "WARNING";
+    case msg::Severity::ERROR: return "ERROR";
+    case msg::Severity::FATAL: return "FATAL";
+  }
+  return "UNKNOWN";
+}
+
+std::string status_json(const msg::Status& s) {
+  return "{\"type\":\"status\",\"node\":" + json_string(s.node().to_string()) + ",\"state\":\"" + state_name(s.state()) +
+         "\",\"last_seq\":" + std::to_string(s.last_seq()) + ",\"steps\":" + std::to_string(s.steps()) +
+         ",\"late_commands\":" + std::to_string(s.late_commands()) + ",\"faults\":" + std::to_string(s.faults()) +
+         ",\"detail\":" + json_string(s.detail()) + "}";
+}
+
+std::string event_json(const msg::Event& e) {
+  return "{\"type\":\"event\",\"node\":" + json_string(e.node().to_string()) + ",\"severity\":\"" + severity_name(e.severity()) +
+         "\",\"code\":" + std::to_string(e.code()) + ",\"seq\":" + std::to_string(e.seq()) + ",\"text\":" + json_string(e.text()) + "}";
+}
+
+/// Telemetry as a flat JSON object with the field names of `topic echo`.
+std::string telemetry_json(const msg::Telemetry& t) {
+  static const auto& fields = dds::monitor_topics().front().fields;
+  std::vector<record::Cell> row;
+  dds::telemetry_cells(t, row);
+  std::string o = "{\"type\":\"telemetry\"";
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    o += ",\"" + fields[i].name + "\":";
+    switch (fields[i].type) {
+      case record::FieldType::Float64: o += json_number(row[i].f64); break;
+      case record::FieldType::Int64: o += std::to_string(row[i].i64); break;
+      default: o += std::to_string(row[i].u64); break;
+    }
+  }
+  return o + "}";
+}
+
+std::string answer_json(bool ok, const std::string& text, double value = std::nan("")) {
+  return "{\"ok\":" + std::string(ok ? "true" : "false") + ",\"text\":" + json_string(text) + ",\"value\":" + json_number(value) + "}";
+}
+
+class Server {
+ public:
+  explicit Server(const WebmonOptions& o) : o_(o) {
+    dds::register_type_objects();
+    auto popts = dds::tool_participant(o.drive + "/webmon", o.domain, dds::find_qos_file(o.qos));
+    dds::use_operator_reference_qos(popts);
+    p_ = std::make_unique<dds::Participant>(popts);
+    telemetry_ = p_->reader<msg::Telemetry>(dds::topic_name<msg::Telemetry>(o.drive), dds::TopicClass::Event);
+    status_ = p_->reader<msg::Status>(dds::topic_name<msg::Status>(o.drive), dds::TopicClass::State);
+    events_ = p_->reader<msg::Event>(dds::topic_name<msg::Event>(o.drive), dds::TopicClass::Event);
+    ref_ = std::make_unique<dds::ReferenceWriter>(*p_, o.drive);
+    params_ = std::make_unique<dds::ParameterClient>(*p_, o.drive);
+  }
+
+  int run() {
+    const std::string ports = o_.listen;
+    const char* options[] = {"document_root", o_.web_dir.c_str(), "listening_ports", ports.c_str(), "num_threads", "8",
+                             "enable_directory_listing", "no", nullptr};
+    mg_callbacks cb{};
+    cb.log_message = [](const mg_connection*, const char* m) {
+      spdlog::warn("http: {}", m);
+      return 1;
+    };
+    mg_init_library(MG_FEATURES_WEBSOCKET);
+    ctx_ = mg_start(&cb, this, options);
+    if (!ctx_) {
+      std::fprintf(stderr, "drivebench-webmon: --listen: cannot listen on %s (address in use or not local?)\n", o_.listen.c_str());
+      mg_exit_library();
+      return dds::kExitFailure;
+    }
+    mg_set_websocket_handler(ctx_, "/ws", nullptr, &Server::ws_ready, &Server::ws_data, &Server::ws_close, this);
+    mg_set_request_handler(ctx_, "/api/", &Server::api, this);
+    std::printf("webmon: http://%s/ (drive %s, domain %d, page %s)\n", o_.listen.c_str(), o_.drive.c_str(), o_.domain, o_.web_dir.c_str());
+    std::fflush(stdout);
+    std::thread ref_thread([this] { reference_loop(); });
+    while (!dds::stop_requested()) poll_dds();
+    stopping_ = true;
+    ref_cv_.notify_all();
+    ref_thread.join();
+    mg_stop(ctx_);
+    mg_exit_library();
+    std::printf("webmon: stopped after %llu telemetry windows\n", static_cast<unsigned long long>(windows_));
+    return dds::kExitOk;
+  }
+
+ private:
+  void broadcast(const std::string& text) {
+    std::lock_guard lock(clients_m_);
+    for (auto* c : clients_) mg_websocket_write(c, MG_WEBSOCKET_OPCODE_TEXT, text.data(), text.size());
+  }
+
+  void poll_dds() {
+    telemetry_.wait(20ms);
+    msg::Telemetry t;
+    while (telemetry_.take(t)) {
+      ++windows_;
+      broadcast(telemetry_json(t));
+    }
+    msg::Status s;
+    while (status_.take(s)) {
+      const auto j = status_json(s);
+      {
+        std::lock_guard lock(snapshot_m_);
+        last_status_[s.node().to_string()] = j;
+      }
+      broadcast(j);
+    }
+    msg::Event e;
+    while (events_.take(e)) {
+      const auto j = event_json(e);
+      {
+        std::lock_guard lock(snapshot_m_);
+        last_events_.push_back(j);
+        if (last_events_.size() > 100) last_events_.pop_front();
+      }
+      broadcast(j);
+    }
+  }
+
+  /// While the operator holds a reference, it is republished at 200 Hz (the
+  /// real-time controller takes the newest); a ramp moves it at the given rate.
+  void reference_loop() {
+    std::uint64_t k = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    std::unique_lock lock(ref_m_);
+    while (!stopping_) {
+      if (!ref_active_) {
+        ref_cv_.wait(lock, [this] { return ref_active_ || stopping_.load(); });
+        continue;
+      }
+      const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - ref_since_).count();
+      const double rpm = dds::ramp_speed(ref_from_rpm_, ref_rpm_, ref_ramp_, since);
+      ref_now_rpm_ = rpm;
+      ref_->write(core::rpm_to_rad_s(rpm), 0.0, 0.0, k++, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      ref_cv_.wait_for(lock, 5ms, [this] { return stopping_.load(); });
+    }
+  }
+
+  std::string handle_ref(double rpm, double ramp) {
+    if (!std::isfinite(rpm) || std::fabs(rpm) > 100000.0) return answer_json(false, "refused: speed must be a number of rpm");
+    if (!(ramp >= 0.0)) return answer_json(false, "refused: ramp must be >= 0 rpm/s");
+    if (ref_->matched() == 0)
+      return answer_json(false, "refused: no real-time reader of " + ref_->topic_name() +
+                                    " (lockstep readers never match; is a real-time bench without the scenario player running?)");
+    {
+      std::lock_guard lock(ref_m_);
+      ref_from_rpm_ = ref_active_ ? ref_now_rpm_ : 0.0;
+      ref_rpm_ = rpm;
+      ref_ramp_ = ramp;
+      ref_since_ = std::chrono::steady_clock::now();
+      ref_active_ = true;
+    }
+    ref_cv_.notify_all();
+    char b[200];
+    std::snprintf(b, sizeof b, "speed reference %.10g rpm%s: accepted, published on %s to %d reader(s)", rpm,
+                  ramp > 0 ? (" (ramp " + json_number(ramp) + " rpm/s)").c_str() : "", ref_->topic_name().c_str(), ref_->matched());
+    return answer_json(true, b, rpm);
+  }
+
+  std::string handle_param(const std::string& node, const std::string& name, double value) {
+    if (node.empty() || name.empty()) return answer_json(false, "refused: need node and name");
+    const auto a = params_->request(node, name, value, std::chrono::milliseconds(static_cast<long>(o_.answer_timeout * 1000)),
+                                    [this] { return stopping_.load() || dds::stop_requested(); });
+    using Outcome = dds::ParameterAnswer::Outcome;
+    const std::string what = node + "." + name + " = " + json_number(value);
+    if (a.outcome == Outcome::Accepted) return answer_json(true, what + ": accepted (value in force: " + json_number(a.value) + ")", a.value);
+    if (a.outcome == Outcome::Refused)
+      return answer_json(false, what + ": refused: " + a.reason + " (value in force: " + json_number(a.value) + ")", a.value);
+    return answer_json(false, "no answer from '" + node + "' on " + params_->request_topic() + " within " + json_number(o_.answer_timeout) + " s");
+  }
+
+  static std::string var(const mg_request_info* ri, const char* name) {
+    if (!ri->query_string) return {};
+    char buf[256];
+    const int n = mg_get_var(ri->query_string, std::strlen(ri->query_string), name, buf, sizeof buf);
+    return n >= 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+  }
+  static double number(const std::string& s) {
+    if (s.empty()) return std::nan("");
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    return end && *end == '\0' ? v : std::nan("");
+  }
+
+  static int api(mg_connection* c, void* self_) {
+    auto* self = static_cast<Server*>(self_);
+    const mg_request_info* ri = mg_get_request_info(c);
+    const std::string uri = ri->local_uri ? ri->local_uri : "";
+    std::string body;
+    int code = 200;
+    if (std::strcmp(ri->request_method, "POST") != 0) {
+      code = 405;
+      body = answer_json(false, "use POST");
+    } else if (uri == "/api/ref") {
+      const std::string ramp = var(ri, "ramp");
+      body = self->handle_ref(number(var(ri, "rpm")), ramp.empty() ? 0.0 : number(ramp));
+    } else if (uri == "/api/param") {
+      body = self->handle_param(var(ri, "node"), var(ri, "name"), number(var(ri, "value")));
+    } else if (uri == "/api/fault_reset") {
+      body = self->handle_param("plant", "fault_reset", 1.0);
+    } else {
+      code = 404;
+      body = answer_json(false, "unknown request " + uri);
+    }
+    mg_printf(c, "HTTP/1.1 %d %s\r\nContent-Type: application/json\r\nCache-Control: no-store\r\nContent-Length: %zu\r\nConnection: close\r\n\r\n",
+              code, code == 200 ? "OK" : "Error", body.size());
+    mg_write(c, body.data(), body.size());
+    return code;
+  }
+
+  static void ws_ready(mg_connection* c, void* self_) {
+    auto* self = static_cast<Server*>(self_);
+    // A new page first gets the latest status of every node and the recent events.
+    std::vector<std::string> snapshot{"{\"type\":\"hello\",\"drive\":" + json_string(self->o_.drive) + ",\"domain\":" + std::to_string(self->o_.domain) + "}"};
+    {
+      std::lock_guard lock(self->snapshot_m_);
+      for (const auto& [n, j] : self->last_status_) snapshot.push_back(j);
+      snapshot.insert(snapshot.end(), self->last_events_.begin(), self->last_events_.end());
+    }
+    std::lock_guard lock(self->clients_m_);
+    for (const auto& j : snapshot) mg_websocket_write(c, MG_WEBSOCKET_OPCODE_TEXT, j.data(), j.size());
+    self->clients_.insert(c);
+  }
+  static int ws_data(mg_connection*, int, char*, size_t, void*) { return 1; }  // the page only listens here
+  static void ws_close(const mg_connection* c, void* self_) {
+    auto* self = static_cast<Server*>(self_);
+    std::lock_guard lock(self->clients_m_);
+    self->clients_.erase(const_cast<mg_connection*>(c));
+  }
+
+  WebmonOptions o_;
+  std::unique_ptr<dds::Participant> p_;
+  dds::Reader<msg::Telemetry> telemetry_;
+  dds::Reader<msg::Status> status_;
+  dds::Reader<msg::Event> events_;
+  std::unique_ptr<dds::ReferenceWriter> ref_;
+  std::unique_ptr<dds::ParameterClient> params_;
+  mg_context* ctx_ = nullptr;
+  std::mutex clients_m_;
+  std::set<mg_connection*> clients_;
+  std::mutex snapshot_m_;
+  std::map<std::string, std::string> last_status_;
+  std::deque<std::string> last_events_;
+  std::uint64_t windows_ = 0;
+  std::atomic<bool> stopping_{false};
+  std::mutex ref_m_;
+  std::condition_variable ref_cv_;
+  bool ref_active_ = false;
+  double ref_rpm_ = 0.0, ref_from_rpm_ = 0.0, ref_ramp_ = 0.0, ref_now_rpm_ = 0.0;
+  std::chrono::steady_clock::time_point ref_since_;
+};
+
+}  // namespace
+
+void validate(WebmonOptions& o) {
+  const auto colon = o.listen.rfind(':');
+  const std::string port = colon == std::string::npos ? o.listen : o.listen.substr(colon + 1);
+  int p = 0;
+  const auto r = std::from_chars(port.data(), port.data() + port.size(), p);
+  if (port.empty() || r.ec != std::errc() || r.ptr != port.data() + port.size() || p < 1 || p > 65535 ||
+      (colon != std::string::npos && colon == 0))
+    throw OptionError("--listen: '" + o.listen + "' is not HOST:PORT with a port in 1-65535 (e.g. 127.0.0.1:8080)");
+  if (o.web_dir.empty()) {
+    o.web_dir = find_web_dir();
+    if (o.web_dir.empty()) throw OptionError("--web-dir: no web/index.html found from the current directory or the executable; name the page directory");
+  }
+  if (!fs::exists(fs::path(o.web_dir) / "index.html"))
+    throw OptionError("--web-dir: '" + o.web_dir + "' has no index.html (the dashboard page, web/ in the source tree)");
+  if (!fs::exists(fs::path(o.web_dir) / "node_modules" / "uplot" / "dist" / "uPlot.iife.min.js"))
+    throw OptionError("--web-dir: '" + o.web_dir + "' has no node_modules/uplot (run `tools/drivebench setup`, which runs `npm ci` in web/)");
+  o.web_dir = fs::absolute(o.web_dir).string();
+  if (!(o.answer_timeout > 0.0)) throw OptionError("--answer-timeout: must be > 0 s");
+}
+
+int run_webmon(const WebmonOptions& o) {
+  Server s(o);
+  return s.run();
+}
+
+}  // namespace drivebench::webmon

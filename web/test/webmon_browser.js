@@ -1,0 +1,109 @@
+// Browser test of drivebench-webmon (run by tests/integration/test_webmon.cpp):
+// headless Debian Chromium driven by playwright-core.
+//   node web/test/webmon_browser.js URL SCREENSHOT.png TARGET_RPM
+// Opens the page, checks that the plots move and hold the telemetry received,
+// sets the speed reference from the page and waits until the plant follows,
+// changes a parameter (accepted, then refused with the reason), resets faults,
+// saves a screenshot. Prints one "WINDOW <index> <speed_true_mean>" line per
+// telemetry window the page received (the C++ test compares them with
+// `drivebench topic echo <drive>/telemetry`) and exits non-zero on a failed check.
+"use strict";
+const { chromium } = require("playwright-core");
+
+const [url, screenshot, targetArg] = process.argv.slice(2);
+const target = Number(targetArg || "900");
+const RPM = 60 / (2 * Math.PI);
+const WAIT = 30000;  // ms: an upper bound for a loaded 2-core machine, not a timing requirement
+
+function check(name, ok, detail) {
+  console.log(`CHECK ${name}: ${ok ? "ok" : "FAIL"} ${detail || ""}`);
+  if (!ok) throw new Error(`check '${name}' failed: ${detail || ""}`);
+}
+
+async function answerOf(page, id) {
+  await page.waitForFunction((i) => { const t = document.getElementById(i).textContent; return t && !t.startsWith("waiting"); }, id, { timeout: WAIT });
+  return page.evaluate((i) => ({ text: document.getElementById(i).textContent, ok: document.getElementById(i).classList.contains("ok") }), id);
+}
+
+(async () => {
+  const browser = await chromium.launch({
+    executablePath: "/usr/bin/chromium",
+    headless: true,
+    // Root in a container: Chromium's sandbox needs user namespaces it may not get.
+    args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
+  });
+  let page;
+  try {
+    page = await browser.newPage({ viewport: { width: 1380, height: 900 } });
+    const errors = [];
+    page.on("pageerror", (e) => errors.push(String(e)));
+    await page.goto(url);
+    await page.waitForFunction(() => window.drivebench && window.drivebench.telemetry.length >= 3, null, { timeout: WAIT });
+
+    // The plots move: the speed plot gets newer sim times.
+    const t0 = await page.evaluate(() => { const d = window.drivebench.plots.speed.data[0]; return d[d.length - 1]; });
+    await page.waitForFunction((t) => { const d = window.drivebench.plots.speed.data[0]; return d[d.length - 1] > t; }, t0, { timeout: WAIT });
+    const t1 = await page.evaluate(() => { const d = window.drivebench.plots.speed.data[0]; return d[d.length - 1]; });
+    check("plots move", t1 > t0, `sim time ${t0} -> ${t1}`);
+
+    // What is plotted is what arrived: every point of the true-speed curve is the window's mean in rpm.
+    const plotted = await page.evaluate((rpm) => {
+      const db = window.drivebench, p = db.plots.speed, n = p.data[0].length, k = db.telemetry.length;
+      let bad = 0;
+      for (let i = 1; i <= Math.min(n, k); i++) {
+        const t = db.telemetry[k - i];
+        if (p.data[0][n - i] !== t.sim_time || p.data[4][n - i] !== t.speed_true_mean * rpm) bad++;
+      }
+      return { bad, compared: Math.min(n, k) };
+    }, RPM);
+    check("plot holds the telemetry", plotted.bad === 0 && plotted.compared >= 3, JSON.stringify(plotted));
+
+    // Speed reference from the page (ramped, so the start draws no trip current); the plant follows:
+    // the controller's reference in force reaches the target and the true speed closes at least
+    // half of its distance to it. (On a loaded 2-core machine the 10 kHz real-time loop runs late,
+    // so the speed is not required to settle in the 2 % band.)
+    const v0 = await page.evaluate((rpm) => { const d = window.drivebench.telemetry; return d[d.length - 1].speed_true_mean * rpm; }, RPM);
+    await page.fill("#ref-rpm", String(target));
+    await page.fill("#ref-ramp", "600");
+    await page.click("#ref-send");
+    const ref = await answerOf(page, "ref-answer");
+    check("speed reference accepted", ref.ok && ref.text.includes("accepted"), ref.text);
+    await page.waitForFunction(([want, rpm, from]) => {
+      const t = window.drivebench.telemetry[window.drivebench.telemetry.length - 1];
+      return Math.abs(t.speed_reference_mean * rpm - want) < 0.5 && Math.abs(t.speed_true_mean * rpm - want) < 0.5 * Math.abs(from - want);
+    }, [target, RPM, v0], { timeout: WAIT });
+    const last = await page.evaluate(() => window.drivebench.telemetry[window.drivebench.telemetry.length - 1]);
+    check("plant follows the reference", true, `from ${v0.toFixed(1)} rpm: reference in force ${(last.speed_reference_mean * RPM).toFixed(2)} rpm, ` +
+          `true speed ${(last.speed_true_mean * RPM).toFixed(2)} rpm, measured ${(last.speed_measured_mean * RPM).toFixed(2)} rpm`);
+
+    // A parameter change, accepted; an invalid one, refused with the reason.
+    await page.fill("#param-target", "controller.kp");
+    await page.fill("#param-value", "2");
+    await page.click("#param-send");
+    const kp = await answerOf(page, "param-answer");
+    check("parameter accepted", kp.ok && kp.text.includes("accepted"), kp.text);
+    await page.fill("#param-value", "-1");
+    await page.click("#param-send");
+    const bad = await answerOf(page, "param-answer");
+    check("bad parameter refused with the reason", !bad.ok && bad.text.includes("refused") && bad.text.includes("kp"), bad.text);
+
+    await page.click("#fault-reset");
+    const reset = await answerOf(page, "fault-answer");
+    check("fault reset answered", reset.ok && reset.text.includes("accepted"), reset.text);
+
+    const health = await page.evaluate(() => Object.values(window.drivebench.status).map((s) => s.node + "=" + s.state).sort().join(","));
+    check("component health shown", /controller=RUNNING/.test(health) && /plant=RUNNING/.test(health), health);
+    check("no page errors", errors.length === 0, errors.join(" | "));
+
+    await page.screenshot({ path: screenshot, fullPage: true });
+    console.log("SCREENSHOT " + screenshot);
+    const windows = await page.evaluate(() => window.drivebench.telemetry.map((t) => [t.window, t.speed_true_mean]));
+    for (const [w, v] of windows) console.log(`WINDOW ${w} ${v}`);
+  } catch (e) {
+    if (page) await page.screenshot({ path: screenshot, fullPage: true }).catch(() => {});
+    console.log("ERROR " + e.message);
+    process.exitCode = 1;
+  } finally {
+    await browser.close();
+  }
+})();
