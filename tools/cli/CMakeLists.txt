@@ -6,3 +6,6 @@ target_link_libraries(drivebench PRIVATE drivebench_commissioning_node drivebenc
 target_compile_options(drivebench PRIVATE ${DRIVEBENCH_WARNINGS})
 # `drivebench plot` runs tools/plot/drivebench_plot.py from the source tree.
 target_compile_definitions(drivebench PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# `drivebench bench --json/--compare` reads and writes its numbers with nlohmann_json (Debian nlohmann-json3-dev).
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(drivebench PRIVATE nlohmann_json::nlohmann_json)

@@ -1,6 +1,8 @@
 // drivebench bench: measures, in one run on this machine, the raw Fast DDS
 // ping-pong round trip with the loop QoS (the reference), the five-process
-// lockstep loop and the in-process sim, and prints the ratios.
+// lockstep loop, real-time runs at 10 and 20 kHz (sample-to-command latency,
+// late commands) and the in-process sim, and prints the ratios.
+// --json writes the numbers; --compare OLD.json prints new/old per number.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -9,8 +11,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
+#include <sstream>
 #include <thread>
+
+#include <nlohmann/json.hpp>
 
 #include "command.hpp"
 #include "drivebench/dds/node_runtime.hpp"
@@ -28,6 +34,8 @@ struct BenchOptions {
   int domain = 77;
   std::string profile = "lockstep";
   std::string json;
+  std::string compare;
+  std::string with;  ///< compare two files without measuring
   bool quick = false;
 };
 
@@ -149,7 +157,103 @@ double sim_speed(const BenchOptions& o, const std::string& dir, bool record) {
   return std::stod(m[1]);
 }
 
+struct RealtimeResult {
+  double rate_hz = 0;
+  std::uint64_t steps = 0, late = 0;
+  double p50_us = 0, p99_us = 0, p999_us = 0, max_us = 0;
+};
+
+/// A real-time run of the bench scenario at `period` for `duration` s of wall
+/// time: sample-to-command latency = publish time of inverter command k minus
+/// that of measurement k (both CLOCK_MONOTONIC on this host), from the logger's file.
+RealtimeResult realtime_run(const BenchOptions& o, const std::string& dir, double period, double duration) {
+  std::ifstream in(o.scenario);
+  if (!in) throw CommandFailure(2, "bench: cannot read " + o.scenario);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  char line[64];
+  std::snprintf(line, sizeof line, "control_period: %.9g", period);
+  text = std::regex_replace(text, std::regex(R"((^|\n)control_period:[^\n]*)"), std::string("$1") + line);
+  std::snprintf(line, sizeof line, "duration: %.9g", duration);
+  text = std::regex_replace(text, std::regex(R"((^|\n)duration:[^\n]*)"), std::string("$1") + line);
+  // The copy lives in `dir`: relative paths point back to the scenario's folder.
+  const std::string base = fs::absolute(o.scenario).parent_path().string();
+  text = std::regex_replace(text, std::regex(R"(: \.\./)"), ": " + base + "/../");
+  const std::string file = dir + "/rt.yaml", run = dir + "/rt.h5";
+  std::ofstream(file) << text;
+  std::string out;
+  const int rc = shell("'" + self() + "' run --mode realtime --report-only --scenario '" + file + "' --out '" + run + "' --domain " +
+                           std::to_string(o.domain + 2),
+                       &out);
+  if (rc != 0) throw CommandFailure(1, "bench: real-time run failed:\n" + out);
+  RealtimeResult r;
+  r.rate_hz = 1.0 / period;
+  std::smatch m;
+  if (std::regex_search(out, m, std::regex(R"(late commands: ([0-9]+))"))) r.late = std::stoull(m[1]);
+  record::H5Reader h(run);
+  const std::string d = h.tables().front().substr(0, h.tables().front().find('/')) + "/";
+  const auto ms = h.read_u64(d + "measurements", "seq");
+  const auto mt = h.read_i64(d + "measurements", "publish_time_ns");
+  const auto cs = h.read_u64(d + "inverter_command", "seq");
+  const auto ct = h.read_i64(d + "inverter_command", "publish_time_ns");
+  std::vector<double> lat;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < cs.size(); ++i) {
+    while (j < ms.size() && ms[j] < cs[i]) ++j;
+    if (j < ms.size() && ms[j] == cs[i]) lat.push_back(static_cast<double>(ct[i] - mt[j]) * 1e-3);
+  }
+  r.steps = ms.size();
+  r.p50_us = percentile(lat, 0.5);
+  r.p99_us = percentile(lat, 0.99);
+  r.p999_us = percentile(lat, 0.999);
+  r.max_us = lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end());
+  return r;
+}
+
+/// Every numeric leaf of a JSON document by its dotted path.
+void flatten(const nlohmann::json& j, const std::string& prefix, std::map<std::string, double>& out) {
+  if (j.is_object()) {
+    for (const auto& [k, v] : j.items()) flatten(v, prefix.empty() ? k : prefix + "." + k, out);
+  } else if (j.is_number()) {
+    out[prefix] = j.get<double>();
+  }
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw CommandFailure(2, "bench: --compare: cannot read '" + path + "'");
+  try {
+    return nlohmann::json::parse(f);
+  } catch (const nlohmann::json::exception& e) {
+    throw CommandFailure(2, "bench: --compare: '" + path + "' is not JSON: " + e.what());
+  }
+}
+
+void print_comparison(const nlohmann::json& old_j, const nlohmann::json& new_j, const std::string& old_path) {
+  std::map<std::string, double> a, b;
+  flatten(old_j, "", a);
+  flatten(new_j, "", b);
+  std::printf("\n  compared with %s (new / old; for latencies lower is better, for rates higher):\n", old_path.c_str());
+  std::printf("  %-40s %14s %14s %8s\n", "number", "old", "new", "ratio");
+  for (const auto& [k, v] : b) {
+    const auto it = a.find(k);
+    if (it == a.end()) {
+      std::printf("  %-40s %14s %14.4g %8s\n", k.c_str(), "-", v, "new");
+      continue;
+    }
+    std::printf("  %-40s %14.4g %14.4g %8.2f\n", k.c_str(), it->second, v, it->second != 0.0 ? v / it->second : 0.0);
+  }
+}
+
 void run_bench(BenchOptions o) {
+  // A bad comparison file is refused before minutes of measurement.
+  const nlohmann::json old = o.compare.empty() ? nlohmann::json() : read_json(o.compare);
+  if (!o.with.empty()) {
+    if (o.compare.empty()) throw CommandFailure(2, "bench: --with needs --compare OLD.json");
+    print_comparison(old, read_json(o.with), o.compare);
+    return;
+  }
   if (o.quick) o.samples = std::min(o.samples, 3000);
   const std::string dir = (fs::temp_directory_path() / ("drivebench-bench-" + std::to_string(getpid()))).string();
   fs::create_directories(dir);
@@ -173,15 +277,37 @@ void run_bench(BenchOptions o) {
   const double sim_norec = sim_speed(o, dir, false);
   std::printf("  in-process sim: %.0f steps/s with full-rate recording, %.0f steps/s without (%.1fx / %.1fx real time)\n", sim_rec, sim_norec,
               sim_rec / 10000.0, sim_norec / 10000.0);
+  std::vector<RealtimeResult> rt;
+  for (double period : {1e-4, 5e-5}) {
+    const auto r = realtime_run(o, dir, period, o.quick ? 2.0 : 10.0);
+    std::printf("  real time %.0f kHz (%llu steps): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
+                r.rate_hz / 1000.0, static_cast<unsigned long long>(r.steps), r.p50_us, r.p99_us, r.p999_us, r.max_us,
+                r.steps > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.steps) : 0.0);
+    rt.push_back(r);
+  }
+  nlohmann::json j;
+  j["host"] = host;
+  j["cores"] = std::thread::hardware_concurrency();
+  j["profile"] = o.profile;
+  j["quick"] = o.quick;
+  j["ping_pong"] = {{"samples", pp.samples}, {"rtt_p50_us", pp.p50_us}, {"rtt_p99_us", pp.p99_us}, {"rtt_max_us", pp.max_us}, {"rtt_mean_us", pp.mean_us}};
+  j["reference_steps_per_s"] = reference_rate;
+  j["lockstep_steps_per_s"] = loop.steps_per_second;
+  j["composed_steps_per_s"] = composed.steps_per_second;
+  j["sim_steps_per_s_recording"] = sim_rec;
+  j["sim_steps_per_s_no_recording"] = sim_norec;
+  for (const auto& r : rt) {
+    const std::string key = "realtime_" + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
+    j[key] = {{"steps", r.steps}, {"late_percent", r.steps > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.steps) : 0.0},
+              {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us}, {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us}};
+  }
   if (!o.json.empty()) {
-    std::ofstream j(o.json);
-    j << "{\n  \"host\": \"" << host << "\",\n  \"cores\": " << std::thread::hardware_concurrency() << ",\n  \"profile\": \"" << o.profile
-      << "\",\n  \"ping_pong\": {\"samples\": " << pp.samples << ", \"rtt_p50_us\": " << pp.p50_us << ", \"rtt_p99_us\": " << pp.p99_us
-      << ", \"rtt_max_us\": " << pp.max_us << ", \"rtt_mean_us\": " << pp.mean_us << "},\n  \"reference_steps_per_s\": " << reference_rate
-      << ",\n  \"lockstep_steps_per_s\": " << loop.steps_per_second << ",\n  \"composed_steps_per_s\": " << composed.steps_per_second << ",\n  \"sim_steps_per_s_recording\": " << sim_rec
-      << ",\n  \"sim_steps_per_s_no_recording\": " << sim_norec << "\n}\n";
+    std::ofstream f(o.json);
+    f << j.dump(2) << "\n";
+    if (!f) throw CommandFailure(1, "bench: cannot write '" + o.json + "'");
     std::printf("  JSON: %s\n", o.json.c_str());
   }
+  if (!o.compare.empty()) print_comparison(old, j, o.compare);
   fs::remove_all(dir);
 }
 
@@ -191,8 +317,10 @@ const bool registered = register_command(
        app.add_option("--scenario", o->scenario, "scenario for the loop and sim parts");
        app.add_option("--samples", o->samples, "ping-pong round trips");
        app.add_option("--domain", o->domain, "DDS domain for the measurements");
-       app.add_option("--json", o->json, "also write the numbers as JSON");
-       app.add_flag("--quick", o->quick, "fewer ping-pong samples");
+       app.add_option("--json", o->json, "also write the numbers as JSON (keep one per commit under bench/)");
+       app.add_option("--compare", o->compare, "print new/old ratios against an earlier --json file")->check(CLI::ExistingFile);
+       app.add_option("--with", o->with, "with --compare: compare this earlier result instead of measuring now")->check(CLI::ExistingFile);
+       app.add_flag("--quick", o->quick, "fewer ping-pong samples, 2 s real-time runs");
        app.callback([o] { run_bench(*o); });
      }});
 
