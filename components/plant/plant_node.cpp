@@ -71,6 +71,9 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
     return kExitTimeout;
   }
   status.publish(msg::ComponentState::RUNNING);
+  // Several plants may serve one drive (plant swap): the readers follow the strongest live one.
+  spdlog::info("running: {} steps, ownership strength {}", s.steps(),
+               meas_w.raw()->get_qos().ownership_strength().value);
 
   const std::uint64_t steps = s.steps();
   const bool has_loadgen = expected_writers("load_command", present_nodes()) > 0;

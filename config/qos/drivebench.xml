@@ -145,5 +145,58 @@
         <durability><kind>VOLATILE</kind></durability>
       </qos>
     </data_reader>
+    <!-- Plant swap (issue 8): overlays for the topics a plant writes
+         (measurements, plant_truth). Only ownership, ownership strength and
+         liveliness are taken from these; the rest comes from the class profile
+         (lockstep.*, loop.*, record.reader, monitor.reader). Every writer and
+         every reader of these topics is EXCLUSIVE (the kinds must match), the
+         strongest live plant is read, and plant.ownership_strength in the
+         scenario overrides the strength below. Liveliness is MANUAL_BY_TOPIC:
+         each sample written asserts it (a plant writes every period), and in
+         Fast DDS 2.9.1 only this kind hands ownership over when a writer is
+         SIGKILLed. Real time: a 0.5 s lease (failover in about 0.5 s).
+         Lockstep: an infinite lease, because a lockstep plant may legitimately
+         wait for a slow peer for many seconds and there is no failover in a
+         bit-for-bit run. A reader's requested lease must not be shorter than a
+         writer's offered one, so readers use the same lease as writers. -->
+    <data_writer profile_name="plant.writer">
+      <qos>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <ownershipStrength><value>10</value></ownershipStrength>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>500000000</nanosec></lease_duration>
+          <announcement_period><sec>0</sec><nanosec>250000000</nanosec></announcement_period>
+        </liveliness>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="plant.reader">
+      <qos>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>0</sec><nanosec>500000000</nanosec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
+    <data_writer profile_name="plant.lockstep.writer">
+      <qos>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <ownershipStrength><value>10</value></ownershipStrength>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>DURATION_INFINITY</sec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="plant.lockstep.reader">
+      <qos>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>DURATION_INFINITY</sec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
   </profiles>
 </dds>

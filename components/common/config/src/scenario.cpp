@@ -57,6 +57,8 @@ static void parse_qos(const Node& n, QosSelection& q, const std::string& base) {
   q.event_writer = n.string("event_writer", q.event_writer);
   q.event_reader = n.string("event_reader", q.event_reader);
   q.monitor_reader = n.string("monitor_reader", q.monitor_reader);
+  q.plant_writer = n.string("plant_writer", q.plant_writer);
+  q.plant_reader = n.string("plant_reader", q.plant_reader);
   n.finish();
 }
 
@@ -66,12 +68,16 @@ void set_mode(ScenarioConfig& s, TimingMode mode) {
     if (s.qos.loop_writer == "lockstep.writer") s.qos.loop_writer = "loop.writer";
     if (s.qos.loop_reader == "lockstep.reader") s.qos.loop_reader = "loop.reader";
     if (s.qos.record_reader == "lockstep.reader") s.qos.record_reader = "record.reader";
+    if (s.qos.plant_writer == "plant.lockstep.writer") s.qos.plant_writer = "plant.writer";
+    if (s.qos.plant_reader == "plant.lockstep.reader") s.qos.plant_reader = "plant.reader";
     // The loop writers promise a sample every period; readers accept a little jitter.
     s.qos.deadline = 0.0;
   } else {
     if (s.qos.loop_writer == "loop.writer") s.qos.loop_writer = "lockstep.writer";
     if (s.qos.loop_reader == "loop.reader") s.qos.loop_reader = "lockstep.reader";
     if (s.qos.record_reader == "record.reader") s.qos.record_reader = "lockstep.reader";
+    if (s.qos.plant_writer == "plant.writer") s.qos.plant_writer = "plant.lockstep.writer";
+    if (s.qos.plant_reader == "plant.reader") s.qos.plant_reader = "plant.lockstep.reader";
     s.qos.deadline = 0.0;
   }
 }
@@ -115,7 +121,10 @@ ScenarioConfig load_scenario(const std::string& path) {
     throw ConfigError(std::string(e.what()) + " (motor file named by " + path + ": motor)");
   }
   const auto plant_node = root.optional_child("plant");
+  int ownership_strength = -1;
   if (plant_node) {
+    // The plant's DDS ownership strength (plant swap): a node setting, not physics, so it stays out of core::PlantConfig.
+    if (plant_node->has("ownership_strength")) ownership_strength = plant_node->integer("ownership_strength", 0, 0, 2147483647);
     s.plant = parse_plant(*plant_node, motor);
   } else {
     s.plant.motor = motor;
@@ -159,6 +168,7 @@ ScenarioConfig load_scenario(const std::string& path) {
   }
   s.qos.file = resolve_path(base, "../qos/drivebench.xml");
   if (auto q = root.optional_child("qos")) parse_qos(*q, s.qos, base);
+  s.qos.ownership_strength = ownership_strength;
   if (auto cr = root.optional_child("criteria")) {
     s.criteria.speed_tracking_percent = cr->number("speed_tracking_percent", s.criteria.speed_tracking_percent, Range::positive());
     s.criteria.settle_time = cr->number("settle_time", s.criteria.settle_time, Range::non_negative());

@@ -29,6 +29,16 @@ void load_profiles_once(const std::string& file) {
   loaded.insert(file);
 }
 
+/// Topics only a plant writes (emulator, replay, a hardware bridge): several
+/// plants may publish them at once and the strongest live one is read.
+bool plant_owned(const std::string& topic) {
+  for (const char* suffix : {"/measurements", "/plant_truth"}) {
+    const std::string sfx(suffix);
+    if (topic.size() > sfx.size() && topic.compare(topic.size() - sfx.size(), sfx.size(), sfx) == 0) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 std::int64_t monotonic_ns() {
@@ -98,6 +108,20 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, TopicClass cls) {
       publisher_->get_datawriter_qos_from_profile(profile, q) != ReturnCode::RETCODE_OK)
     throw DdsError(options_.qos.file + ": no data_writer profile named '" + profile + "'");
   if (cls == TopicClass::Loop && options_.qos.deadline > 0.0) q.deadline().period = seconds_to_duration(options_.qos.deadline);
+  if (plant_owned(t->get_name()) && !options_.qos.file.empty()) {
+    // Plant swap: EXCLUSIVE ownership with the configured strength and
+    // MANUAL_BY_TOPIC liveliness (each write asserts it) from the overlay
+    // profile; Fast DDS 2.9.1 hands ownership over from a killed writer only
+    // with MANUAL_BY_TOPIC (FASTDDS-NOTES). Everything else stays the class profile's.
+    fdds::DataWriterQos overlay;
+    if (publisher_->get_datawriter_qos_from_profile(options_.qos.plant_writer, overlay) != ReturnCode::RETCODE_OK)
+      throw DdsError(options_.qos.file + ": no data_writer profile named '" + options_.qos.plant_writer +
+                     "' (ownership and liveliness of the plant topics)");
+    q.ownership() = overlay.ownership();
+    q.ownership_strength() = overlay.ownership_strength();
+    q.liveliness() = overlay.liveliness();
+    if (options_.qos.ownership_strength >= 0) q.ownership_strength().value = static_cast<uint32_t>(options_.qos.ownership_strength);
+  }
   fdds::DataWriter* w = publisher_->create_datawriter(t, q);
   if (!w) throw DdsError("cannot create writer on '" + t->get_name() + "' with profile '" + profile + "'");
   return w;
@@ -111,6 +135,16 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* t, TopicClass cls) {
     throw DdsError(options_.qos.file + ": no data_reader profile named '" + profile + "'");
   // A reader requests a deadline no shorter than the writer offers (else incompatible).
   if (cls == TopicClass::Loop && options_.qos.deadline > 0.0) q.deadline().period = seconds_to_duration(options_.qos.deadline);
+  if (plant_owned(t->get_name()) && !options_.qos.file.empty()) {
+    // Every reader of a plant topic (loop, record or monitor) must be EXCLUSIVE
+    // too: an ownership kind that differs from the writer's does not match.
+    fdds::DataReaderQos overlay;
+    if (subscriber_->get_datareader_qos_from_profile(options_.qos.plant_reader, overlay) != ReturnCode::RETCODE_OK)
+      throw DdsError(options_.qos.file + ": no data_reader profile named '" + options_.qos.plant_reader +
+                     "' (ownership and liveliness of the plant topics)");
+    q.ownership() = overlay.ownership();
+    q.liveliness() = overlay.liveliness();
+  }
   fdds::DataReader* r = subscriber_->create_datareader(t, q);
   if (!r) throw DdsError("cannot create reader on '" + t->get_name() + "' with profile '" + profile + "'");
   return r;

@@ -30,6 +30,13 @@ struct QosSelection {
   std::string event_writer = "events.writer";
   std::string event_reader = "events.reader";
   std::string monitor_reader = "monitor.reader";
+  /// Overlay profiles for the topics a plant writes (measurements, plant_truth):
+  /// only their ownership, ownership strength and liveliness are applied on top
+  /// of the class profile, so a stronger plant takes over and a dead one hands
+  /// back (EXCLUSIVE + MANUAL_BY_TOPIC; lockstep: infinite lease, real time: short).
+  std::string plant_writer = "plant.lockstep.writer";
+  std::string plant_reader = "plant.lockstep.reader";
+  int ownership_strength = -1;            ///< `plant.ownership_strength`; < 0: the plant_writer profile's
   double deadline = 0.0;                  ///< s; > 0 sets DEADLINE on loop writers/readers (real time)
 };
 
