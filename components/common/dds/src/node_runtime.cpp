@@ -87,6 +87,10 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
     if (args.mode == "lockstep") config::set_mode(s, config::TimingMode::Lockstep);
     // `drivebench run --domain N` isolates concurrent benches (and tests) on one host.
     if (const char* d = std::getenv("DRIVEBENCH_DOMAIN")) s.domain = std::atoi(d);
+    // `drivebench launch` / the systemd units of a deployment: the transport and
+    // discovery of the host come from a generated profiles file, not from the scenario.
+    if (const char* f = std::getenv("DRIVEBENCH_QOS_FILE"); f && *f) s.qos.file = f;
+    if (const char* q = std::getenv("DRIVEBENCH_QOS_PARTICIPANT"); q && *q) s.qos.participant = q;
     register_type_objects();
     if (s.mode == config::TimingMode::Realtime) apply_realtime_settings(node, s);
     return body(s, args);
