@@ -230,7 +230,10 @@ bool MeasurementFollower::next(msg::Measurements& m) {
       return true;
     }
     if (!final_seq_) final_seq_ = peers_.plant_finished();
-    if (final_seq_ && (processed_ == 0 || next_seq_ > *final_seq_)) return false;
+    // Real time: a finished plant and no sample for 200 ms end the run. The
+    // seq of the last step does not apply there: with several plants (plant
+    // swap) the one that finished may count its steps differently.
+    if (final_seq_ && (!lockstep_ || processed_ == 0 || next_seq_ > *final_seq_)) return false;
   }
   return false;
 }
