@@ -3,12 +3,16 @@
 // as described by deploy/two-hosts.yaml and docs/deployment.md.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <chrono>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "drivebench/record/h5_reader.hpp"
@@ -102,17 +106,45 @@ struct TwoHosts {
   }
 };
 
-/// The default scenario, 0.5 s, with absolute paths and the UDP client profiles.
-std::string udp_scenario(const std::string& dir) {
-  std::string text = read_file(source("config/scenarios/vf-speed-steps.yaml"));
+/// A launch in the background that gets SIGTERM (stop your children) before
+/// the SIGKILL of Background, so nothing is left running in a namespace.
+struct BackgroundLaunch : Background {
+  using Background::Background;
+  /// Exit code (-1: signalled); past `timeout_s` launch gets SIGTERM (stopping its children) first.
+  int finish(double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (pid > 0 && std::chrono::steady_clock::now() < end) {
+      int st = 0;
+      if (waitpid(pid, &st, WNOHANG) == pid) {
+        pid = -1;
+        return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (pid > 0) kill(pid, SIGTERM);
+    wait(20.0);
+    return -1;
+  }
+  ~BackgroundLaunch() {
+    if (pid > 0) {
+      kill(pid, SIGTERM);
+      wait(20.0);
+    }
+  }
+};
+
+/// deploy/two-hosts.yaml as shipped, with its scenario shortened to 0.5 s and
+/// its domain and paths made absolute: the manifest a bench would use.
+std::string two_hosts_manifest(const std::string& dir, int domain) {
+  std::string text = read_file(source("deploy/two-hosts.yaml"));
   const std::vector<std::pair<std::string, std::string>> edits = {
-      {"duration: 6.0", "duration: 0.5"},
-      {"motor: ../motors/thesis-classic.yaml", "motor: " + source("config/motors/thesis-classic.yaml")},
-      {"file: ../qos/drivebench.xml", "file: " + source("config/qos/drivebench-udp.xml") + "\n  participant: udp.client"},
+      {"scenario: ../config/scenarios/vf-speed-steps.yaml", "scenario: " + short_scenario(dir, "0.5")},
+      {"domain: 0 ", "domain: " + std::to_string(domain) + " "},
+      {"transport: udpv4", "qos: " + source("config/qos/drivebench-udp.xml") + "\ntransport: udpv4"},
   };
   for (const auto& [from, to] : edits) {
     const auto pos = text.find(from);
-    if (pos == std::string::npos) throw std::runtime_error("udp_scenario: '" + from + "' not in the default scenario");
+    if (pos == std::string::npos) throw std::runtime_error("two_hosts_manifest: '" + from + "' not in deploy/two-hosts.yaml");
     text.replace(pos, from.size(), to);
   }
   const std::string path = dir + "/two-hosts.yaml";
@@ -122,11 +154,13 @@ std::string udp_scenario(const std::string& dir) {
 
 }  // namespace
 
-// Plant and loadgen (with the discovery server) on host A, estimator,
-// controller and logger on host B, UDPv4 only, no shared memory, no
-// data-sharing, no multicast: the recorded loop is the in-process sim bit for
-// bit, no seq is missing, and the loop samples really crossed the veth link.
-TEST(MultiHost, TwoNamespacesOverUdpEqualSingleHost) {
+// deploy/two-hosts.yaml run by `drivebench launch --host a` in namespace A
+// (it starts the discovery server, the load generator and the plant) and
+// `drivebench launch --host b` in namespace B (logger, estimator,
+// controller): UDPv4 only, no shared memory, no data-sharing, no multicast.
+// The recorded loop is the in-process sim bit for bit, no seq is missing, and
+// the loop samples really crossed the veth link.
+TEST(MultiHost, LaunchPerHostOverUdpEqualsSim) {
   if (geteuid() != 0) GTEST_SKIP() << "network namespaces need root (euid " << geteuid() << ")";
   TwoHosts hosts;
   if (!hosts.error.empty() && !hosts.created_a) GTEST_SKIP() << hosts.error;
@@ -134,36 +168,24 @@ TEST(MultiHost, TwoNamespacesOverUdpEqualSingleHost) {
   ASSERT_TRUE(std::filesystem::exists(kDiscoveryServer)) << kDiscoveryServer << " missing (Debian package fastdds-tools)";
 
   const std::string dir = temp_dir("multihost");
-  const std::string scen = udp_scenario(dir);
+  const std::string manifest = two_hosts_manifest(dir, 102);
   const std::uint64_t steps = 5000;
   const std::uint64_t rx_a0 = hosts.counter(hosts.a, hosts.va, "rx_packets");
   const std::uint64_t rx_b0 = hosts.counter(hosts.b, hosts.vb, "rx_packets");
 
-  // Declared after `hosts`, so every process is killed (if still running)
-  // before the namespaces are deleted, also when an assertion fails.
-  Background server(hosts.in(hosts.a, {kDiscoveryServer, "-i", "0", "-l", "10.77.0.1", "-p", "11811"}), dir + "/discovery-server.log");
-  const std::vector<std::string> env{"DRIVEBENCH_PEERS=estimator,controller,loadgen,logger",
-                                     "DRIVEBENCH_DOMAIN=" + std::to_string(100 + getpid() % 100)};
-  std::vector<std::unique_ptr<Background>> procs;
-  auto start = [&](const std::string& ns, const std::string& name, std::vector<std::string> extra = {}) {
-    std::vector<std::string> cmd{bin("drivebench-" + name), "--config", scen, "--ready-timeout", "30"};
-    cmd.insert(cmd.end(), extra.begin(), extra.end());
-    procs.push_back(std::make_unique<Background>(hosts.in(ns, cmd), dir + "/" + name + ".log", env));
-    return procs.back().get();
-  };
-  std::vector<std::pair<std::string, Background*>> named = {
-      {"logger", start(hosts.b, "logger", {"--out", dir + "/run.h5"})},
-      {"estimator", start(hosts.b, "estimator")},
-      {"controller", start(hosts.b, "controller")},
-      {"loadgen", start(hosts.a, "loadgen")},
-      {"plant", start(hosts.a, "plant")},
-  };
-  // The plant ends the scenario; the others finish up to its last step and exit.
-  for (auto it = named.rbegin(); it != named.rend(); ++it) {
-    const auto& [name, p] = *it;
-    const int rc = p->wait(45.0);
-    ASSERT_EQ(rc, 0) << name << " failed or hung; its log:\n" << p->output() << "\ndiscovery server:\n" << server.output();
-  }
+  // Declared after `hosts`, so both launches are gone before the namespaces
+  // are deleted, also when an assertion fails.
+  BackgroundLaunch b(hosts.in(hosts.b, {bin("drivebench"), "launch", manifest, "--host", "b", "--out", dir + "/b"}), dir + "/launch-b.out");
+  BackgroundLaunch a(hosts.in(hosts.a, {bin("drivebench"), "launch", manifest, "--host", "a", "--out", dir + "/a"}), dir + "/launch-a.out");
+  const int rc_a = a.finish(90.0);
+  const int rc_b = b.finish(60.0);
+  ASSERT_EQ(rc_a, 0) << "host a:\n" << a.output() << "\nhost b:\n" << b.output();
+  ASSERT_EQ(rc_b, 0) << "host b:\n" << b.output() << "\nhost a:\n" << a.output();
+  EXPECT_NE(a.output().find("started discovery-server"), std::string::npos) << a.output();
+  EXPECT_EQ(b.output().find("discovery-server"), std::string::npos) << "the server runs on host a only\n" << b.output();
+  for (const char* c : {"loadgen", "plant"}) EXPECT_NE(a.output().find(std::string("launch: ") + c + " exited (exit code 0)"), std::string::npos) << a.output();
+  for (const char* c : {"logger", "estimator", "controller"})
+    EXPECT_NE(b.output().find(std::string("launch: ") + c + " exited (exit code 0)"), std::string::npos) << b.output();
 
   // Every loop sample between the hosts went over the veth (the only link),
   // and none of it as multicast: A receives at least the inverter command of
@@ -173,8 +195,8 @@ TEST(MultiHost, TwoNamespacesOverUdpEqualSingleHost) {
   EXPECT_EQ(hosts.counter(hosts.a, hosts.va, "multicast"), 0u);
   EXPECT_EQ(hosts.counter(hosts.b, hosts.vb, "multicast"), 0u);
 
+  const std::string scen = dir + "/vf-short.yaml";
   const auto sim = run_process({bin("drivebench"), "sim", "--scenario", scen, "--out", dir + "/sim.h5"});
   ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;  // 0.5 s is too short for the criteria windows
-
-  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", steps);
+  expect_identical_loop_tables(dir + "/b/run.h5", dir + "/sim.h5", steps);
 }
