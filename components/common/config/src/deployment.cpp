@@ -94,11 +94,11 @@ const DeployedHost* Deployment::host(const std::string& n) const {
 
 std::vector<std::string> Deployment::peers() const {
   // The telemetry component is a monitor: the plant never waits for it.
-  std::vector<std::string> out;
+  std::vector<std::string> names;
   for (const auto& h : hosts)
     for (const auto& c : h.components)
-      if (c.standard() && c.name != "plant" && c.name != "telemetry") out.push_back(c.name);
-  return out;
+      if (c.standard() && c.name != "plant" && c.name != "telemetry") names.push_back(c.name);
+  return names;
 }
 
 Deployment load_deployment(const std::string& path) {
