@@ -36,17 +36,21 @@ std::vector<std::string> validate(const SogiFllConfig& c) {
         c.f_init);
   check(std::isfinite(c.min_amplitude) && c.min_amplitude >= 0.0, "min_amplitude must be finite and >= 0",
         c.min_amplitude);
+  check(std::isfinite(c.gate_cutoff) && c.gate_cutoff > 0.0, "gate_cutoff must be finite and > 0 rad/s",
+        c.gate_cutoff);
   return errors;
 }
 
 SogiFll::SogiFll(const SogiFllConfig& config) : config_(config), sogi_(config.k) {
   const auto errors = validate(config);
   if (!errors.empty()) throw std::invalid_argument("SogiFllConfig: " + errors.front());
+  floor_ = fll_normalisation_floor(config.min_amplitude);
   reset();
 }
 
 void SogiFll::reset() {
   sogi_.reset();
+  gate_.reset();
   omega_ = kTwoPi * config_.f_init;
   rejected_ = 0;
   pending_dt_ = 0.0;
@@ -74,12 +78,22 @@ SogiFllOutput SogiFll::step(double v, double dt) {
   const double e = v - ab[0];
   const double amp2 = ab[0] * ab[0] + ab[1] * ab[1];
   const double amp = std::sqrt(amp2);
-  const bool gated = amp < config_.min_amplitude;
+  const double out_of_band = gate_.step(e, config_.gate_cutoff, dt);
+  const double beta_ac = ab[1] - sogi_.k() * gate_.dc();  // beta without the DC that a DC input leaves in it
+  const double ac = std::sqrt(ab[0] * ab[0] + beta_ac * beta_ac + out_of_band);
+  // Hold while the input is too small, or mostly DC (its DC estimate exceeds
+  // its AC content: DC magnetisation, or a frequency far below what the SOGI
+  // and the gate's 30 Hz DC estimate can tell from DC).
+  const double dc = gate_.dc();
+  const bool gated = ac < config_.min_amplitude || dc * dc > ac * ac;
   if (!gated) {
     // Normalised gain k w Gamma / |v_ab|^2 makes the linearised loop
-    // dw/dt = -Gamma (w - w_in), independent of the signal amplitude. The floor
-    // only matters if min_amplitude is 0 (then e*beta is ~0 too).
-    const double g = config_.k * omega_ * config_.gamma / std::max(amp2, 1e-12);
+    // dw/dt = -Gamma (w - w_in), independent of the signal amplitude. It stays
+    // normalised by the SOGI output even when that is far smaller than the
+    // input (FLL far below the input frequency: e*beta shrinks with it, and the
+    // loop then climbs at about Gamma w / 2); the floor only bounds the first
+    // samples after a reset, while the SOGI output builds up.
+    const double g = config_.k * omega_ * config_.gamma / std::max(amp2, floor_);
     omega_ = std::clamp(omega_ - dt * g * e * ab[1], kTwoPi * config_.f_min, kTwoPi * config_.f_max);
   }
   last_.alpha = ab[0];
@@ -89,6 +103,7 @@ SogiFllOutput SogiFll::step(double v, double dt) {
   last_.amplitude = amp;
   last_.theta = std::atan2(ab[1], ab[0]);
   last_.error = e;
+  last_.ac_amplitude = ac;
   last_.gated = gated;
   last_.rejected = false;
   return last_;

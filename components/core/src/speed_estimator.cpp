@@ -42,6 +42,7 @@ SogiFllConfig sogi_fll_config(const EstimatorConfig& c) {
   s.f_max = c.f_max;
   s.f_init = c.f_init;
   s.min_amplitude = c.min_amplitude;
+  s.gate_cutoff = c.omega_f;  // the gate's DC estimate uses the ESOGI's DC cut-off
   return s;
 }
 

@@ -5,6 +5,8 @@
 //   alpha(s)/v(s) = k w s / (s^2 + k w s + w^2)   (band-pass, in phase at w)
 //   beta(s)/v(s)  = k w^2 / (s^2 + k w s + w^2)   (low-pass, 90 deg lag at w)
 //   FLL: dw/dt = -gamma e beta, e = v - alpha, gamma = k w Gamma / |v_ab|^2
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -69,7 +71,9 @@ struct SogiFllConfig {
   double f_min = 0.5;         ///< Hz, lower clamp of the FLL
   double f_max = 200.0;       ///< Hz, upper clamp of the FLL
   double f_init = 50.0;       ///< Hz, start frequency after reset
-  double min_amplitude = 0.05;  ///< input units; below this the FLL frequency is frozen
+  double min_amplitude = 0.05;  ///< input units; below this AC content the FLL frequency is frozen
+  /// rad/s, cut-off of the gate's DC and mean-square estimates (see SogiFll)
+  double gate_cutoff = kTwoPi * 30.0;
 };
 
 struct SogiFllOutput {
@@ -80,13 +84,57 @@ struct SogiFllOutput {
   double amplitude = 0.0;   ///< sqrt(alpha^2 + beta^2)
   double theta = 0.0;       ///< atan2(beta, alpha): angle of the fundamental (input = A cos theta)
   double error = 0.0;       ///< v - alpha
-  bool gated = false;       ///< true when the FLL was frozen because amplitude < min_amplitude
+  double ac_amplitude = 0.0;  ///< AC content of the input seen by the gate (see SogiFll)
+  bool gated = false;       ///< true when the FLL was frozen because ac_amplitude < min_amplitude
   bool rejected = false;    ///< true when this sample was non-finite and skipped
+};
+
+/// The amplitude gate's estimates (see SogiFll below), shared with MesogiFll:
+/// step(e) returns 2 LPF((e - d)^2), the power of the input the SOGI does not
+/// pass; dc() is d = LPF(e) (Tustin, like the ESOGI's; exact first-order step
+/// for the mean square).
+class FllGate {
+ public:
+  void reset() { dc_ = e_prev_ = ms_ = 0.0; }
+  double step(double e, double cutoff, double dt) {
+    const double h = 0.5 * cutoff * dt;
+    dc_ = ((1.0 - h) * dc_ + h * (e + e_prev_)) / (1.0 + h);
+    e_prev_ = e;
+    const double r = e - dc_;
+    if (cutoff * dt != x_) {  // exp() only when the step changes
+      x_ = cutoff * dt;
+      a_ = 1.0 - std::exp(-x_);
+    }
+    ms_ += a_ * (r * r - ms_);
+    return 2.0 * ms_;
+  }
+  double dc() const { return dc_; }
+
+ private:
+  double dc_ = 0.0, e_prev_ = 0.0, ms_ = 0.0;
+  double x_ = -1.0, a_ = 0.0;  ///< cached cutoff * dt and its step coefficient
 };
 
 /// SOGI-FLL with the normalised FLL gain. The FLL integrator is forward Euler
 /// (its bandwidth Gamma is ~1/200 of the sampling rate, so Euler is exact
 /// enough and keeps the loop explicit).
+///
+/// Amplitude gate: the FLL is frozen while the AC content of the input is
+/// below min_amplitude or below its DC estimate |d|, with
+///   ac^2 = alpha^2 + (beta - k d)^2 + 2 LPF((e - d)^2),  d = LPF(e),  e = v - alpha
+/// (both LPFs first order at gate_cutoff). The first two terms are the SOGI
+/// output without the DC part that a DC input leaves in beta (beta has DC gain
+/// k). A DC input (e.g. the DC magnetisation of a FOC or DTC start) is caught
+/// by |d| > ac within a few ms, long before the SOGI has settled, so the FLL
+/// holds its frequency instead of sliding down to f_min under the DC term
+/// k d^2 of e*beta (it fell from 50 to 0.5 Hz in 0.15 s, and the output gate
+/// then kept it there). A 10 % offset on a sinusoid (Table 4.3) leaves the
+/// gate open, so the thesis' DC ripple of SOGI-FLL is unchanged. The last term is the power of the input
+/// that the SOGI does not pass: when the FLL is far below the input frequency
+/// the SOGI output is tiny but the input is not, and the FLL must keep
+/// adapting (an output-amplitude gate freezes it there for good). The gate
+/// only decides when to adapt; alpha and beta are the plain SOGI's, so the
+/// thesis' DC defect of SOGI-FLL (Table 4.3, beta DC = k x input DC) remains.
 class SogiFll {
  public:
   /// throws std::invalid_argument for an invalid config
@@ -103,9 +151,18 @@ class SogiFll {
   Sogi sogi_;
   double omega_ = 0.0;
   double pending_dt_ = 0.0;  ///< time of skipped samples, added to the next good step
+  FllGate gate_;
+  double floor_ = 1e-12;     ///< floor of |v_ab|^2 in the normalised gain
   std::uint32_t rejected_ = 0;
   SogiFllOutput last_{};
 };
+
+/// Floor of |ab|^2 in the normalised FLL gain: (min_amplitude / 10)^2, at least 1e-12.
+inline double fll_normalisation_floor(double min_amplitude) {
+  return std::max(1e-12, 1e-2 * min_amplitude * min_amplitude);
+}
+
+
 
 /// Problems with a SOGI-FLL config (empty when valid).
 std::vector<std::string> validate(const SogiFllConfig& c);

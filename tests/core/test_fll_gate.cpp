@@ -1,0 +1,129 @@
+// The FLL amplitude gate (sogi.hpp, SogiFll): hold the frequency on a DC-only
+// input (DC magnetisation before a FOC/DTC start) and keep adapting when the
+// FLL is far below the input frequency (the old output-amplitude gate froze it
+// there for good: `foc-speed-steps` read ~99 % estimator error). Also on the
+// plant with the FOC controller that exposed it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "drivebench/core/drive_controller.hpp"
+#include "drivebench/core/mesogi_fll.hpp"
+#include "drivebench/core/plant.hpp"
+#include "drivebench/core/sogi.hpp"
+#include "drivebench/core/speed_estimator.hpp"
+
+using namespace drivebench::core;
+
+namespace {
+constexpr double kDt = 1e-4;
+
+/// 0.3 s of DC (amplitude dc), then a 1.5 A cosine at f_ac; returns the FLL
+/// frequency at the end of the DC part and at the end, and whether the FLL was
+/// gated over the last 0.2 s of the DC part.
+template <class Fll>
+struct DcThenAc {
+  double f_after_dc = 0.0, f_end = 0.0;
+  bool gated_during_dc = true;
+  DcThenAc(Fll& fll, double dc, double f_ac, double ac_seconds) {
+    for (int n = 0; n < 3000; ++n) {
+      const auto o = fll.step(dc, kDt);
+      if (n >= 1000) gated_during_dc = gated_during_dc && o.gated;
+      f_after_dc = o.frequency;
+    }
+    double theta = 0.0;
+    const int n_ac = static_cast<int>(std::lround(ac_seconds / kDt));
+    for (int n = 0; n < n_ac; ++n) {
+      theta += kTwoPi * f_ac * kDt;
+      f_end = fll.step(1.5 * std::cos(theta), kDt).frequency;
+    }
+  }
+};
+}  // namespace
+
+TEST(FllGate, SogiFllHoldsItsFrequencyOnDcAndReacquiresAfterwards) {
+  SogiFllConfig c;  // chapter 3: k 0.4, Gamma 40, f_init 50 Hz
+  SogiFll fll(c);
+  const DcThenAc<SogiFll> r(fll, 1.4, 40.0, 0.5);
+  EXPECT_TRUE(r.gated_during_dc);
+  EXPECT_GT(r.f_after_dc, 10.0);  // held, not slid down to f_min (0.5 Hz)
+  EXPECT_NEAR(r.f_end, 40.0, 0.05);
+}
+
+TEST(FllGate, SogiFllFarBelowTheInputFrequencyClimbsBackUp) {
+  // The state the DC magnetisation used to leave: FLL at f_min, input at 40 Hz.
+  SogiFllConfig c;
+  c.f_init = c.f_min;
+  SogiFll fll(c);
+  double theta = 0.0;
+  SogiFllOutput o;
+  for (int n = 0; n < 8000; ++n) {
+    theta += kTwoPi * 40.0 * kDt;
+    o = fll.step(1.5 * std::cos(theta), kDt);
+  }
+  EXPECT_FALSE(o.gated);
+  EXPECT_NEAR(o.frequency, 40.0, 0.05);
+}
+
+TEST(FllGate, MesogiFllHoldsOnDcAndReacquiresAfterwards) {
+  MesogiFll fll(MesogiFllConfig{});
+  const DcThenAc<MesogiFll> r(fll, 1.4, 40.0, 0.5);
+  EXPECT_TRUE(r.gated_during_dc);
+  EXPECT_GT(r.f_after_dc, 10.0);
+  EXPECT_NEAR(r.f_end, 40.0, 0.05);
+}
+
+TEST(FllGate, SmallNoiseAloneStaysGated) {
+  // A dead-band of the gate must survive: 10 mA of (deterministic) ripple is no signal.
+  SogiFll fll(SogiFllConfig{});
+  SogiFllOutput o;
+  for (int n = 0; n < 5000; ++n) o = fll.step(0.01 * std::sin(0.37 * n) + 0.005 * std::cos(1.91 * n), kDt);
+  EXPECT_TRUE(o.gated);
+  EXPECT_DOUBLE_EQ(o.frequency, 50.0);
+}
+
+// foc-speed-steps: FOC magnetises the motor with DC before it turns, with the
+// default SOGI-FLL estimator (k 0.4, Gamma 40) running alongside on the same
+// measurements. The fixed-slip estimate must track the 1200 rpm hold.
+TEST(FllGate, SogiFllEstimatorTracksAFocStartWithDcMagnetisation) {
+  PlantConfig pc;  // averaged inverter, 560 V, powder brake, like the scenario
+  pc.protection.max_current = 12.0;
+  ControllerConfig cc;
+  cc.kind = ControllerConfig::Kind::Foc;
+  cc.max_current = 6.0;
+  Plant plant(pc);
+  auto ctrl = make_drive_controller(cc, pc.motor);
+  auto est = make_speed_estimator(EstimatorConfig{}, pc.motor);
+  double sum_err = 0.0, sum_true = 0.0;
+  bool gated_while_magnetising = false;
+  const int n_total = 20000;  // 2 s
+  for (int k = 0; k < n_total; ++k) {
+    const PlantMeasurement m = plant.measure();
+    EstimatorInput ein;
+    ein.i_abc = m.i_abc;
+    ein.v_abc = m.v_abc;
+    ein.v_dc = m.v_dc;
+    const EstimatorOutput e = est->step(ein, kDt);
+    const double w = plant.truth().omega_m;
+    // Before the rotor moves (DC magnetisation with current flowing) the estimate is not valid.
+    if (std::abs(w) < 1e-3 && m.i_abc.norm() > 0.5 && !e.valid) gated_while_magnetising = true;
+    if (k >= 10000) {
+      sum_err += e.omega_m - w;
+      sum_true += w;
+    }
+    ControllerInput cin;
+    cin.speed_reference = rpm_to_rad_s(1200.0);
+    cin.speed_feedback = m.encoder_speed;
+    cin.i_abc = m.i_abc;
+    cin.v_abc = m.v_abc;
+    cin.v_dc = m.v_dc;
+    PlantInput pin;
+    pin.inverter = ctrl->step(cin, kDt).command;
+    pin.load_torque = 1.0;
+    plant.step(pin, kDt);
+  }
+  EXPECT_TRUE(gated_while_magnetising);
+  ASSERT_GT(sum_true, 0.0);
+  // Fixed slip 0.02 against the true slip at 1 N m (~1.9 %): well within 1 %.
+  EXPECT_LT(std::abs(sum_err / sum_true), 0.01);
+}
