@@ -44,6 +44,15 @@ SteadyState steady(const MotorParameters& m, double v_peak, double ws, double s)
   return r;
 }
 
+/// The synthetic signals here are instantaneous voltages, not period means.
+StatorFluxEstimatorConfig instantaneous_voltage(const MotorParameters& m) {
+  StatorFluxEstimatorConfig c;
+  c.Rs = m.Rs;
+  c.pole_pairs = m.pole_pairs;
+  c.voltage_period_mean = false;
+  return c;
+}
+
 AlphaBeta at(cd phasor, double ws, double t) {
   const cd x = phasor * std::exp(cd(0.0, ws * t));
   return {x.real(), x.imag()};
@@ -66,7 +75,7 @@ TEST(StatorFlux, MagnitudeWithin2PercentDespite1PercentCurrentOffset) {
   const double ws = kTwoPi * 50.0;
   const auto st = steady(m, 230.0 * std::sqrt(2.0), ws, 0.05);
   const double i_peak = std::abs(st.is);
-  StatorFluxEstimator est(m, 1.0, kTwoPi * 30.0);
+  StatorFluxEstimator est(instantaneous_voltage(m));
   double max_mag_err = 0.0, te_mean = 0.0;
   const int n_total = 6000, n_last = 200;
   for (int n = 1; n <= n_total; ++n) {
@@ -89,7 +98,7 @@ TEST(StatorFlux, ReverseRotationGivesNegativeTorque) {
   const double ws = -kTwoPi * 30.0;
   const auto st = steady(m, 140.0 * std::sqrt(2.0), ws, 0.05);  // motoring backwards
   ASSERT_LT(st.te, 0.0);
-  StatorFluxEstimator est(m, 1.0, kTwoPi * 30.0);
+  StatorFluxEstimator est(instantaneous_voltage(m));
   StatorFluxOutput o;
   for (int n = 1; n <= 6000; ++n) o = est.step(at(st.v, ws, n * kDt), at(st.is, ws, n * kDt), std::abs(ws), kDt);
   EXPECT_NEAR(o.magnitude, std::abs(st.psi_s), 0.01 * std::abs(st.psi_s));

@@ -31,16 +31,32 @@ StatorFluxEstimator::StatorFluxEstimator(const MotorParameters& motor, double k,
 void StatorFluxEstimator::reset() {
   alpha_axis_.reset();
   beta_axis_.reset();
+  i_prev_.setZero();
+  first_ = true;
 }
 
 StatorFluxOutput StatorFluxEstimator::step(const AlphaBeta& v_s, const AlphaBeta& i_s, double omega, double dt) {
   const double w = std::max(std::abs(omega), config_.omega_min);
   StatorFluxOutput o;
-  o.emf = v_s - config_.Rs * i_s;
+  const bool mean = config_.voltage_period_mean;
+  if (first_) {
+    i_prev_ = i_s;
+    first_ = false;
+  }
+  // The current at the voltage's instant (see the header: period-mean voltage).
+  o.emf = v_s - config_.Rs * (mean ? 0.5 * (i_s + i_prev_) : i_s);
+  i_prev_ = i_s;
   const auto c = alpha_axis_.sogi().coefficients(w, dt);  // both axes share one tan()
-  const double qa = alpha_axis_.step(o.emf[0], c, dt).beta;
-  const double qb = beta_axis_.step(o.emf[1], c, dt).beta;
-  o.psi_s = AlphaBeta(qa, qb) / w;
+  const EsogiOutput ea = alpha_axis_.step(o.emf[0], c, dt);
+  const EsogiOutput eb = beta_axis_.step(o.emf[1], c, dt);
+  if (mean) {
+    // Advance from t_k - dt/2 to t_k: psi_x = E/w sin(th + d) = (beta_x cos d + alpha_x sin d) / w.
+    const double d = 0.5 * w * dt;
+    const double cd = std::cos(d), sd = std::sin(d);
+    o.psi_s = AlphaBeta(ea.beta * cd + ea.alpha * sd, eb.beta * cd + eb.alpha * sd) / w;
+  } else {
+    o.psi_s = AlphaBeta(ea.beta, eb.beta) / w;
+  }
   o.magnitude = o.psi_s.norm();
   o.te = 1.5 * config_.pole_pairs * cross(o.psi_s, i_s);
   return o;

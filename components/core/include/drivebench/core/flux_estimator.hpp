@@ -12,6 +12,17 @@
 // rotation since each axis is integrated separately. The price: harmonics of
 // e are attenuated (band-pass), and the estimate follows frequency changes
 // with the SOGI dynamics (time constant about 2/(k w)).
+//
+// Sample alignment: the plant's voltage sensors report the mean phase voltage
+// over the period just ended, i.e. the voltage at t_k - dt/2, while the
+// currents are sampled at t_k. Mixing the two puts psi_s half a sample
+// (w dt / 2, 0.9 deg at 50 Hz and 10 kHz) behind i_s; on the thesis motor that
+// reads as a torque error of ~0.06 N m at 50 Hz (slip +0.09 %, 60 % of the
+// no-load slip; see the estimator map in README). With voltage_period_mean the
+// emf uses the current at the same instant, (i[k] + i[k-1]) / 2, and the flux
+// of each axis is advanced by half a sample, psi_x(t_k) =
+// (beta_x cos d + alpha_x sin d) / w with d = w dt / 2 (exact for the
+// fundamental, direction-free since each axis is a real sinusoid).
 #include "drivebench/core/esogi.hpp"
 #include "drivebench/core/motor_parameters.hpp"
 #include "drivebench/core/types.hpp"
@@ -24,6 +35,8 @@ struct StatorFluxEstimatorConfig {
   double k = 1.0;                    ///< gain of the integrating ESOGIs
   double omega_f = kTwoPi * 30.0;    ///< rad/s, their DC-estimator cut-off
   double omega_min = kTwoPi * 0.5;   ///< rad/s, floor of the pulsation used (1/w)
+  /// true: v_s is the mean over the period ending at the current sample (the plant's ideal sensors)
+  bool voltage_period_mean = true;
 };
 
 struct StatorFluxOutput {
@@ -45,6 +58,8 @@ class StatorFluxEstimator {
  private:
   StatorFluxEstimatorConfig config_;
   Esogi alpha_axis_, beta_axis_;
+  AlphaBeta i_prev_ = AlphaBeta::Zero();
+  bool first_ = true;
 };
 
 }  // namespace drivebench::core
