@@ -49,10 +49,22 @@ TEST(FllBench, SogiFllShowsTheThesisDefects) {
       EXPECT_GT(r.alpha_thd, 2.0) << "case " << cs;  // thesis 3.33 / 3.4 %
       EXPECT_LT(r.alpha_thd, 5.0) << "case " << cs;
     }
-    // Ripple: max |f - f1|. Case 1 gives 0.22 Hz (0.40 Hz peak-to-peak, the
-    // thesis' 0.4); cases 2/3 give 0.7-0.8 Hz (thesis 0.565/0.56).
-    EXPECT_GT(r.ripple, 0.15) << "case " << cs;
+    // Ripple = max |f - f1| (the issue's definition; docs/estimators.md).
+    // The issue asks 0.25-1 Hz. Cases 2/3 give 0.69/0.80 Hz (thesis 0.565/
+    // 0.56; both our ripple and our beta DC are 1.2x the thesis', consistent
+    // with a smaller effective DC in its run). Case 1 gives 0.22 Hz, below the
+    // issue's 0.25 Hz lower bound: the thesis' 0.4 Hz equals our peak-to-peak
+    // (0.40 Hz), so for case 1 the thesis number is checked against the
+    // peak-to-peak, and the 0.25 Hz bound on max |f - f1| is NOT met there
+    // (reported in README; the SOGI-FLL is not made worse to meet it).
     EXPECT_LT(r.ripple, 1.0) << "case " << cs;
+    if (cs == 1) {
+      EXPECT_GT(r.ripple, 0.15) << "case " << cs;
+      EXPECT_NEAR(r.ripple_pp, 0.4, 0.04) << "case 1 peak-to-peak against the thesis' 0.4 Hz";
+    } else {
+      EXPECT_GT(r.ripple, 0.25) << "case " << cs;
+    }
+    EXPECT_NEAR(r.ripple_pp, 2.0 * r.ripple, 0.2 * r.ripple) << "case " << cs;  // symmetric ripple about f1
     EXPECT_NEAR(r.mean_frequency, 55.0, 0.05) << "case " << cs;  // ripple, but no bias
   }
 }

@@ -47,7 +47,7 @@ struct Sample {
 
 }  // namespace
 
-FllBenchResult run_fll_bench(const FllBenchConfig& c) {
+FllBenchResult run_fll_bench(const FllBenchConfig& c, FllBenchTrace* trace) {
   if (!(c.fs > 0.0) || !(c.f0 > 0.0) || !(c.f1 > 0.0) || !(c.f1 < 0.5 * c.fs) || !(c.f0 < 0.5 * c.fs))
     throw std::invalid_argument("FllBenchConfig: need 0 < f0, f1 < fs/2");
   if (!(c.t_step >= 0.0) || !(c.t_end > c.t_step + c.steady_delay))
@@ -86,6 +86,11 @@ FllBenchResult run_fll_bench(const FllBenchConfig& c) {
   in_w.reserve(n_window);
   alpha_w.reserve(n_window);
   beta_w.reserve(n_window);
+  if (trace != nullptr) {
+    *trace = {};
+    for (auto* v : {&trace->t, &trace->input, &trace->alpha, &trace->beta, &trace->frequency, &trace->input_frequency})
+      v->reserve(n_total);
+  }
   FllBenchResult r;
   double theta = 0.0, f_min = 1e300, f_max = -1e300, f_sum = 0.0, last_outside = c.t_step;
   for (std::uint32_t n = 1; n <= n_total; ++n) {
@@ -102,6 +107,14 @@ FllBenchResult run_fll_bench(const FllBenchConfig& c) {
     } else {
       const auto o = sogi.step(v, dt);
       s = {o.alpha, o.beta, o.frequency};
+    }
+    if (trace != nullptr) {
+      trace->t.push_back(t);
+      trace->input.push_back(v);
+      trace->alpha.push_back(s.alpha);
+      trace->beta.push_back(s.beta);
+      trace->frequency.push_back(s.frequency);
+      trace->input_frequency.push_back(t <= c.t_step ? c.f0 : c.f1);
     }
     if (t > c.t_step && std::abs(s.frequency - c.f1) > c.settle_band) last_outside = t;
     if (n > n_start && n <= n_start + n_window) {

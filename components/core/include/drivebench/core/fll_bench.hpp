@@ -42,8 +42,11 @@ struct FllBenchResult {
   double input_thd = 0.0, input_dc = 0.0;
   double alpha_thd = 0.0, alpha_dc = 0.0;
   double beta_thd = 0.0, beta_dc = 0.0;
-  double ripple = 0.0;          ///< Hz, max |f_est - f1| over the steady-state window
-  double ripple_pp = 0.0;       ///< Hz, peak-to-peak of f_est over the window
+  /// Hz, the frequency ripple of Table 4.3: max |f_est - f1| over the
+  /// steady-state window (the issue's definition and the thesis' "maximum
+  /// magnitude"; docs/estimators.md explains the choice against peak-to-peak).
+  double ripple = 0.0;
+  double ripple_pp = 0.0;       ///< Hz, peak-to-peak of f_est over the window (printed beside it)
   double mean_frequency = 0.0;  ///< Hz over the window
   double settling_time = 0.0;   ///< s after the step until |f - f1| stays within settle_band (t_end - t_step if never)
   bool settled = false;         ///< false if |f - f1| was outside the band at the end
@@ -51,8 +54,18 @@ struct FllBenchResult {
   std::uint32_t samples = 0;
 };
 
-/// throws std::invalid_argument for an inconsistent config (window shorter than one period, ...)
-FllBenchResult run_fll_bench(const FllBenchConfig& config);
+/// Time traces of a run (one entry per sample), for plots like thesis Fig 4.10.
+struct FllBenchTrace {
+  std::vector<double> t;                ///< s
+  std::vector<double> input;            ///< the distorted input, p.u.
+  std::vector<double> alpha, beta;      ///< in-phase and quadrature outputs, p.u.
+  std::vector<double> frequency;        ///< estimated frequency, Hz
+  std::vector<double> input_frequency;  ///< frequency of the input's fundamental, Hz
+};
+
+/// throws std::invalid_argument for an inconsistent config (window shorter than one period, ...);
+/// fills `trace` when given.
+FllBenchResult run_fll_bench(const FllBenchConfig& config, FllBenchTrace* trace = nullptr);
 
 /// The three cases of Table 4.3 (1: harmonics 5/7/11 at 0.2/0.15/0.1, 2: DC 0.1, 3: both).
 FllBenchConfig table43_case(int case_number, FllBenchConfig::Estimator estimator);
