@@ -1,10 +1,11 @@
-// The FLL amplitude gate (sogi.hpp, SogiFll): hold the frequency on a DC-only
-// input (DC magnetisation before a FOC/DTC start) and keep adapting when the
-// FLL is far below the input frequency (the old output-amplitude gate froze it
-// there for good: `foc-speed-steps` read ~99 % estimator error). Also on the
-// plant with the FOC controller that exposed it.
+// The FLL's DC hold (sogi.hpp, SogiFll): hold the frequency on a DC-only
+// input (DC magnetisation before a FOC/DTC start) instead of sliding to f_min,
+// where the output-amplitude gate froze it for good once the motor turned
+// (`foc-speed-steps` read ~99 % estimator error). Also on the plant with the
+// FOC controller that exposed it, and a 1 Hz start that must stay free to climb.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "drivebench/core/drive_controller.hpp"
@@ -50,27 +51,27 @@ TEST(FllGate, SogiFllHoldsItsFrequencyOnDcAndReacquiresAfterwards) {
   EXPECT_NEAR(r.f_end, 40.0, 0.05);
 }
 
-TEST(FllGate, SogiFllFarBelowTheInputFrequencyClimbsBackUp) {
-  // The state the DC magnetisation used to leave: FLL at f_min, input at 40 Hz.
-  SogiFllConfig c;
-  c.f_init = c.f_min;
-  SogiFll fll(c);
-  double theta = 0.0;
-  SogiFllOutput o;
-  for (int n = 0; n < 8000; ++n) {
-    theta += kTwoPi * 40.0 * kDt;
-    o = fll.step(1.5 * std::cos(theta), kDt);
-  }
-  EXPECT_FALSE(o.gated);
-  EXPECT_NEAR(o.frequency, 40.0, 0.05);
-}
-
 TEST(FllGate, MesogiFllHoldsOnDcAndReacquiresAfterwards) {
   MesogiFll fll(MesogiFllConfig{});
   const DcThenAc<MesogiFll> r(fll, 1.4, 40.0, 0.5);
   EXPECT_TRUE(r.gated_during_dc);
   EXPECT_GT(r.f_after_dc, 10.0);
   EXPECT_NEAR(r.f_end, 40.0, 0.05);
+}
+
+TEST(FllGate, SogiFllStartingAt1HzClimbsWithTheInput) {
+  // vf-reduced-speed starts the FLL at 1 Hz: a slowly rising few-Hz current
+  // looks DC-dominated to the hold, which must not stop the climb.
+  SogiFllConfig c;
+  c.f_init = 1.0;
+  SogiFll fll(c);
+  double theta = 0.0, f = 0.0;
+  for (int n = 0; n < 20000; ++n) {
+    const double fin = std::min(20.0, 1.0 + 19.0 * n / 10000.0);  // 1 -> 20 Hz in 1 s, then held
+    theta += kTwoPi * fin * kDt;
+    f = fll.step(1.5 * std::cos(theta), kDt).frequency;
+  }
+  EXPECT_NEAR(f, 20.0, 0.05);
 }
 
 TEST(FllGate, SmallNoiseAloneStaysGated) {

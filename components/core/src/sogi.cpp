@@ -78,23 +78,24 @@ SogiFllOutput SogiFll::step(double v, double dt) {
   const double e = v - ab[0];
   const double amp2 = ab[0] * ab[0] + ab[1] * ab[1];
   const double amp = std::sqrt(amp2);
-  const double out_of_band = gate_.step(e, config_.gate_cutoff, dt);
+  const double out_of_band = gate_.step(e, std::min(config_.gate_cutoff, 0.25 * omega_), config_.gate_cutoff, dt);
   const double beta_ac = ab[1] - sogi_.k() * gate_.dc();  // beta without the DC that a DC input leaves in it
   const double ac = std::sqrt(ab[0] * ab[0] + beta_ac * beta_ac + out_of_band);
-  // Hold while the input is too small, or mostly DC (its DC estimate exceeds
-  // its AC content: DC magnetisation, or a frequency far below what the SOGI
-  // and the gate's 30 Hz DC estimate can tell from DC).
+  // Hold while the SOGI output is too small. While the input is mostly DC
+  // (its DC estimate exceeds its AC content: DC magnetisation), hold the
+  // downward pull too: the DC term k d^2 of e*beta only ever pulls the
+  // frequency down, while a start from a low f_init (the input a few Hz, the
+  // SOGI still settling, which can look DC-dominated too) must be free to climb.
   const double dc = gate_.dc();
-  const bool gated = ac < config_.min_amplitude || dc * dc > ac * ac;
+  const bool dc_dominated = dc * dc > ac * ac;
+  bool gated = amp < config_.min_amplitude;
   if (!gated) {
     // Normalised gain k w Gamma / |v_ab|^2 makes the linearised loop
-    // dw/dt = -Gamma (w - w_in), independent of the signal amplitude. It stays
-    // normalised by the SOGI output even when that is far smaller than the
-    // input (FLL far below the input frequency: e*beta shrinks with it, and the
-    // loop then climbs at about Gamma w / 2); the floor only bounds the first
-    // samples after a reset, while the SOGI output builds up.
+    // dw/dt = -Gamma (w - w_in), independent of the signal amplitude.
     const double g = config_.k * omega_ * config_.gamma / std::max(amp2, floor_);
-    omega_ = std::clamp(omega_ - dt * g * e * ab[1], kTwoPi * config_.f_min, kTwoPi * config_.f_max);
+    const double dw = -dt * g * e * ab[1];
+    gated = dc_dominated && dw < 0.0;
+    if (!gated) omega_ = std::clamp(omega_ + dw, kTwoPi * config_.f_min, kTwoPi * config_.f_max);
   }
   last_.alpha = ab[0];
   last_.beta = ab[1];

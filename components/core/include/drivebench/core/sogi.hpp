@@ -71,7 +71,7 @@ struct SogiFllConfig {
   double f_min = 0.5;         ///< Hz, lower clamp of the FLL
   double f_max = 200.0;       ///< Hz, upper clamp of the FLL
   double f_init = 50.0;       ///< Hz, start frequency after reset
-  double min_amplitude = 0.05;  ///< input units; below this AC content the FLL frequency is frozen
+  double min_amplitude = 0.05;  ///< input units; below this output amplitude the FLL frequency is frozen
   /// rad/s, cut-off of the gate's DC and mean-square estimates (see SogiFll)
   double gate_cutoff = kTwoPi * 30.0;
 };
@@ -84,20 +84,21 @@ struct SogiFllOutput {
   double amplitude = 0.0;   ///< sqrt(alpha^2 + beta^2)
   double theta = 0.0;       ///< atan2(beta, alpha): angle of the fundamental (input = A cos theta)
   double error = 0.0;       ///< v - alpha
-  double ac_amplitude = 0.0;  ///< AC content of the input seen by the gate (see SogiFll)
-  bool gated = false;       ///< true when the FLL was frozen because ac_amplitude < min_amplitude
+  double ac_amplitude = 0.0;  ///< AC content of the input seen by the DC hold (see SogiFll)
+  bool gated = false;       ///< true when the FLL was frozen (small output, or a DC hold)
   bool rejected = false;    ///< true when this sample was non-finite and skipped
 };
 
-/// The amplitude gate's estimates (see SogiFll below), shared with MesogiFll:
-/// step(e) returns 2 LPF((e - d)^2), the power of the input the SOGI does not
+/// The DC hold's estimates (see SogiFll below): step(e) returns 2 LPF((e - d)^2), the power of the input the SOGI does not
 /// pass; dc() is d = LPF(e) (Tustin, like the ESOGI's; exact first-order step
 /// for the mean square).
 class FllGate {
  public:
   void reset() { dc_ = e_prev_ = ms_ = 0.0; }
-  double step(double e, double cutoff, double dt) {
-    const double h = 0.5 * cutoff * dt;
+  double step(double e, double cutoff, double dt) { return step(e, cutoff, cutoff, dt); }
+  /// dc_cutoff for d, cutoff for the mean square (rad/s).
+  double step(double e, double dc_cutoff, double cutoff, double dt) {
+    const double h = 0.5 * dc_cutoff * dt;
     dc_ = ((1.0 - h) * dc_ + h * (e + e_prev_)) / (1.0 + h);
     e_prev_ = e;
     const double r = e - dc_;
@@ -119,22 +120,24 @@ class FllGate {
 /// (its bandwidth Gamma is ~1/200 of the sampling rate, so Euler is exact
 /// enough and keeps the loop explicit).
 ///
-/// Amplitude gate: the FLL is frozen while the AC content of the input is
-/// below min_amplitude or below its DC estimate |d|, with
-///   ac^2 = alpha^2 + (beta - k d)^2 + 2 LPF((e - d)^2),  d = LPF(e),  e = v - alpha
-/// (both LPFs first order at gate_cutoff). The first two terms are the SOGI
-/// output without the DC part that a DC input leaves in beta (beta has DC gain
-/// k). A DC input (e.g. the DC magnetisation of a FOC or DTC start) is caught
-/// by |d| > ac within a few ms, long before the SOGI has settled, so the FLL
-/// holds its frequency instead of sliding down to f_min under the DC term
-/// k d^2 of e*beta (it fell from 50 to 0.5 Hz in 0.15 s, and the output gate
-/// then kept it there). A 10 % offset on a sinusoid (Table 4.3) leaves the
-/// gate open, so the thesis' DC ripple of SOGI-FLL is unchanged. The last term is the power of the input
-/// that the SOGI does not pass: when the FLL is far below the input frequency
-/// the SOGI output is tiny but the input is not, and the FLL must keep
-/// adapting (an output-amplitude gate freezes it there for good). The gate
-/// only decides when to adapt; alpha and beta are the plain SOGI's, so the
-/// thesis' DC defect of SOGI-FLL (Table 4.3, beta DC = k x input DC) remains.
+/// Amplitude gate: the FLL is frozen while the SOGI output amplitude is below
+/// min_amplitude, and its downward pull is held while the input is mostly DC:
+///   |d| > ac,  ac^2 = alpha^2 + (beta - k d)^2 + 2 LPF((e - d)^2),
+///   d = LPF(e),  e = v - alpha
+/// (first-order LPFs: d at min(gate_cutoff, w / 4), the mean square at
+/// gate_cutoff). ac is the input's AC content: the SOGI output without the DC
+/// that a DC input leaves in beta (beta has DC gain k), plus the power the
+/// SOGI does not pass. A DC input (the DC magnetisation of a FOC or DTC
+/// start) is caught within about 15 ms at 50 Hz, long before the SOGI has
+/// settled. Without it the DC term k d^2 of e*beta (always > 0) pulled the
+/// frequency from 50 Hz to f_min in 0.15 s, and once the motor turned the
+/// output-amplitude gate kept it there, since a 0.5 Hz SOGI passes almost
+/// nothing of a 40 Hz current (foc-speed-steps: 99.7 % estimator error).
+/// Only the downward pull is held: a start from a low f_init, where the input
+/// is a few Hz and the SOGI still settling, can look DC-dominated too, and must
+/// stay free to climb (vf-reduced-speed starts at 1 Hz). A 10 % offset on a
+/// sinusoid (Table 4.3) leaves the gate open, so the thesis' DC ripple of
+/// SOGI-FLL is unchanged, and alpha and beta are the plain SOGI's.
 class SogiFll {
  public:
   /// throws std::invalid_argument for an invalid config
