@@ -1,8 +1,19 @@
 // drivebench fll-bench: the synthetic frequency-step bench of thesis section
 // 4.3.3 (drivebench::core::run_fll_bench). With no signal options it prints
 // the three cases of Table 4.3 for SOGI-FLL and MESOGI-FLL beside the thesis
-// numbers; otherwise one custom case. (No --plot: traces are not exported.)
+// numbers; otherwise one custom case. --plot FILE.png draws the traces like
+// thesis Fig 4.10: the traces go to a temporary CSV file and
+// tools/plot/fll_bench_plot.py (Debian's python3-matplotlib, as `drivebench
+// plot`) draws them.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -21,6 +32,7 @@ struct Options {
   double f0 = 50.0, f1 = 55.0, t_step = 1.0, dc = 0.0, noise = 0.0, fs = 10000.0;
   std::string harmonics;
   bool json = false;
+  std::string plot;
   std::vector<CLI::Option*> signal_options;
 };
 
@@ -58,10 +70,80 @@ void print_json(const char* label, FllBenchConfig::Estimator e, const FllBenchRe
 }
 
 void print_row(const char* label, FllBenchConfig::Estimator e, const FllBenchResult& r) {
-  std::printf("%-6s %-10s alpha THD %6.3f %%  DC %6.3f %% | beta THD %6.3f %%  DC %6.3f %% | ripple %.4f Hz (p-p %.4f) | "
-              "settle %.3f s%s\n",
+  std::printf("%-6s %-10s alpha THD %6.3f %%  DC %6.3f %% | beta THD %6.3f %%  DC %6.3f %% | ripple max|f-f1| %.4f Hz "
+              "(p-p %.4f) | settle %.3f s%s\n",
               label, name(e), r.alpha_thd, r.alpha_dc, r.beta_thd, r.beta_dc, r.ripple, r.ripple_pp, r.settling_time,
               r.settled ? "" : " (not settled)");
+}
+
+/// Where the PNG goes must be writable before the runs start (one clear line otherwise).
+void check_plot_path(const std::string& png) {
+  namespace fs = std::filesystem;
+  const fs::path path(png);
+  if (path.extension() != ".png")
+    throw drivebench::cli::CommandFailure(2, "--plot " + png + ": the figure is written as PNG, name it *.png");
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec))
+    throw drivebench::cli::CommandFailure(2, "--plot " + png + ": directory " + dir.string() + " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw drivebench::cli::CommandFailure(2, "--plot " + png + ": directory " + dir.string() +
+                                                 " is not writable (" + std::strerror(errno) + ")");
+  if (fs::is_directory(path, ec)) throw drivebench::cli::CommandFailure(2, "--plot " + png + ": is a directory");
+}
+
+struct Traced {
+  std::string label;
+  drivebench::core::FllBenchTrace trace;
+};
+
+void plot(const std::string& png, const std::vector<Traced>& runs, double t_step) {
+  char tmpl[] = "/tmp/drivebench-fll-bench-XXXXXX";
+  const int fd = ::mkstemp(tmpl);
+  if (fd < 0) throw drivebench::cli::CommandFailure(1, std::string("cannot create a temporary file: ") + std::strerror(errno));
+  ::close(fd);
+  const std::string csv = tmpl;
+  {
+    std::ofstream f(csv);
+    f << "t,f_in";
+    for (const auto& r : runs) f << ',' << r.label << "/input," << r.label << "/alpha," << r.label << "/beta," << r.label << "/f";
+    f << '\n';
+    char buf[64];
+    const auto& t0 = runs.front().trace;
+    for (std::size_t n = 0; n < t0.t.size(); ++n) {
+      std::snprintf(buf, sizeof buf, "%.6f,%.6g", t0.t[n], t0.input_frequency[n]);
+      f << buf;
+      for (const auto& r : runs) {
+        std::snprintf(buf, sizeof buf, ",%.6g,%.6g,%.6g,%.8g", r.trace.input[n], r.trace.alpha[n], r.trace.beta[n],
+                      r.trace.frequency[n]);
+        f << buf;
+      }
+      f << '\n';
+    }
+    if (!f) {
+      std::remove(csv.c_str());
+      throw drivebench::cli::CommandFailure(1, "cannot write the plot data to " + csv);
+    }
+  }
+  const std::string script = std::string(DRIVEBENCH_SOURCE_DIR) + "/tools/plot/fll_bench_plot.py";
+  std::vector<std::string> args{"/usr/bin/python3", script, csv, png, "--t-step", std::to_string(t_step)};
+  std::fflush(stdout);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    std::fprintf(stderr, "drivebench fll-bench: cannot run %s: %s (tools/drivebench setup installs python3-matplotlib)\n",
+                 args[0].c_str(), std::strerror(errno));
+    ::_exit(127);
+  }
+  int status = 0;
+  if (pid < 0 || ::waitpid(pid, &status, 0) != pid) status = -1;
+  std::remove(csv.c_str());
+  if (pid < 0) throw drivebench::cli::CommandFailure(1, std::string("cannot start the plot script: ") + std::strerror(errno));
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw drivebench::cli::CommandFailure(WIFEXITED(status) && WEXITSTATUS(status) == 2 ? 2 : 1, "");  // the script said why
 }
 
 void run(const Options& o) {
@@ -74,6 +156,7 @@ void run(const Options& o) {
   bool custom = false;
   for (const auto* opt : o.signal_options) custom = custom || opt->count() > 0;
 
+  if (!o.plot.empty()) check_plot_path(o.plot);
   struct Run {
     std::string label;
     FllBenchConfig::Estimator estimator;
@@ -81,10 +164,20 @@ void run(const Options& o) {
     int table_case;  // 0 for a custom run
   };
   std::vector<Run> runs;
+  std::vector<Traced> traces;
+  auto bench = [&](const FllBenchConfig& c, const std::string& label) {
+    if (o.plot.empty()) return run_fll_bench(c);
+    traces.push_back({label + " " + name(c.estimator), {}});
+    return run_fll_bench(c, &traces.back().trace);
+  };
+  double t_step = 1.0;
   try {
     if (!custom) {
       for (int cs = 1; cs <= 3; ++cs)
-        for (auto e : estimators) runs.push_back({"case" + std::to_string(cs), e, run_fll_bench(table43_case(cs, e)), cs});
+        for (auto e : estimators) {
+          const std::string label = "case" + std::to_string(cs);
+          runs.push_back({label, e, bench(table43_case(cs, e), label), cs});
+        }
     } else {
       for (auto e : estimators) {
         FllBenchConfig c;
@@ -97,7 +190,8 @@ void run(const Options& o) {
         c.noise = o.noise;
         c.fs = o.fs;
         c.harmonics = parse_harmonics(o.harmonics);
-        runs.push_back({"custom", e, run_fll_bench(c), 0});
+        t_step = c.t_step;
+        runs.push_back({"custom", e, bench(c, "custom"), 0});
       }
     }
   } catch (const std::invalid_argument& e) {
@@ -108,16 +202,18 @@ void run(const Options& o) {
     for (std::size_t i = 0; i < runs.size(); ++i)
       print_json(runs[i].label.c_str(), runs[i].estimator, runs[i].result, i + 1 == runs.size());
     std::printf("]\n");
+    if (!o.plot.empty()) plot(o.plot, traces, t_step);
     return;
   }
   for (const auto& r : runs) {
     print_row(r.label.c_str(), r.estimator, r.result);
     if (r.table_case > 0) {
       const auto t = table43_reference(r.table_case, r.estimator);
-      std::printf("%-6s %-10s alpha THD %6.3f %%  DC %6.3f %% | beta THD %6.3f %%  DC %6.3f %% | ripple %.4f Hz  (thesis Table 4.3)\n",
+      std::printf("%-6s %-10s alpha THD %6.3f %%  DC %6.3f %% | beta THD %6.3f %%  DC %6.3f %% | ripple           %.4f Hz  (thesis Table 4.3)\n",
                   "", "", t.alpha_thd, t.alpha_dc, t.beta_thd, t.beta_dc, t.ripple);
     }
   }
+  if (!o.plot.empty()) plot(o.plot, traces, t_step);
 }
 
 const bool registered = drivebench::cli::register_command(
@@ -134,6 +230,7 @@ const bool registered = drivebench::cli::register_command(
            app.add_option("--fs", opts->fs, "sampling rate, Hz (10000)"),
        };
        app.add_flag("--json", opts->json, "print JSON instead of a table");
+       app.add_option("--plot", opts->plot, "also draw input, i_alpha, i_beta and f_est like thesis Fig 4.10 (PNG)");
        app.callback([opts] { run(*opts); });
      }});
 
