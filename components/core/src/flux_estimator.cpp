@@ -52,7 +52,11 @@ StatorFluxOutput StatorFluxEstimator::step(const AlphaBeta& v_s, const AlphaBeta
   if (mean) {
     // Advance from t_k - dt/2 to t_k: psi_x = E/w sin(th + d) = (beta_x cos d + alpha_x sin d) / w.
     const double d = 0.5 * w * dt;
-    const double cd = std::cos(d), sd = std::sin(d);
+    // d is ~0.016 at 50 Hz and 10 kHz: the series (error < 2e-9 below 0.1)
+    // keeps two trig calls off the per-sample path.
+    const double d2 = d * d;
+    const double cd = d < 0.1 ? 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0) : std::cos(d);
+    const double sd = d < 0.1 ? d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0)) : std::sin(d);
     o.psi_s = AlphaBeta(ea.beta * cd + ea.alpha * sd, eb.beta * cd + eb.alpha * sd) / w;
   } else {
     o.psi_s = AlphaBeta(ea.beta, eb.beta) / w;
