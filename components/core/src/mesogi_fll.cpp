@@ -41,6 +41,7 @@ MesogiFll::MesogiFll(const MesogiFllConfig& config)
 
 void MesogiFll::reset() {
   fundamental_.reset();
+  gate_.reset();
   for (auto& h : harmonics_) h.reset();
   omega_ = kTwoPi * config_.f_init;
   pending_dt_ = 0.0;
@@ -107,9 +108,13 @@ MesogiFllOutput MesogiFll::step(double v, double dt) {
   const double e = u1 - f.alpha - f.dc;
   const double amp2 = f.alpha * f.alpha + f.beta * f.beta;
   const double amp = std::sqrt(amp2);
-  // The ESOGI output is DC-free, so a DC-only input (DC magnetisation)
-  // closes this gate by itself (unlike SOGI-FLL's, see SogiFll).
-  const bool gated = amp < config_.min_amplitude;
+  // Gate on the input's AC content: the DC-free fundamental output plus what
+  // the fundamental unit does not pass. A DC-only input (DC magnetisation)
+  // closes it (the ESOGI output is DC-free), and an FLL far off the input
+  // frequency, whose output is tiny, keeps adapting instead of being frozen
+  // there (dtc-sensorless-steps re-acquires after losing 200 rpm only so).
+  const double ac = std::sqrt(amp2 + gate_.step(e, config_.omega_f, dt));
+  const bool gated = ac < config_.min_amplitude;
   if (!gated) {
     const double g = config_.k * omega_ * config_.gamma / std::max(amp2, floor_);
     omega_ = std::clamp(omega_ - dt * g * e * f.beta, kTwoPi * config_.f_min, kTwoPi * config_.f_max);
@@ -122,6 +127,7 @@ MesogiFllOutput MesogiFll::step(double v, double dt) {
   last_.amplitude = amp;
   last_.theta = std::atan2(f.beta, f.alpha);
   last_.error = e;
+  last_.ac_amplitude = ac;
   last_.gated = gated;
   last_.rejected = false;
   return last_;

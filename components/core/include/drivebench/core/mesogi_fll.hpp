@@ -32,7 +32,7 @@ struct MesogiFllConfig {
   double omega_f = kTwoPi * 30.0;      ///< ESOGI DC-estimator cut-off, rad/s (Table 4.2: 30 Hz)
   std::vector<int> harmonics{5, 7, 11};  ///< harmonic orders (each >= 2, distinct)
   double f_min = 0.5, f_max = 200.0, f_init = 50.0;  ///< Hz
-  double min_amplitude = 0.05;         ///< below this fundamental amplitude the FLL is frozen
+  double min_amplitude = 0.05;         ///< below this AC content of the input (fundamental output + out-of-band power) the FLL is frozen
 };
 
 struct MesogiFllOutput {
@@ -44,6 +44,7 @@ struct MesogiFllOutput {
   double amplitude = 0.0;  ///< sqrt(alpha^2 + beta^2)
   double theta = 0.0;      ///< atan2(beta, alpha)
   double error = 0.0;      ///< FLL error e
+  double ac_amplitude = 0.0;  ///< AC content of the input seen by the gate
   bool gated = false;
   bool rejected = false;
 };
@@ -77,6 +78,7 @@ class MesogiFll {
   std::vector<unsigned char> active_;        ///< unit below Nyquist this sample
   double omega_ = 0.0;
   double pending_dt_ = 0.0;
+  FllGate gate_;  ///< out-of-band power of the fundamental unit's error
   double floor_ = 1e-12;
   std::uint32_t rejected_ = 0;
   MesogiFllOutput last_{};

@@ -89,7 +89,7 @@ struct SogiFllOutput {
   bool rejected = false;    ///< true when this sample was non-finite and skipped
 };
 
-/// The DC hold's estimates (see SogiFll below): step(e) returns 2 LPF((e - d)^2), the power of the input the SOGI does not
+/// The gate estimates of SogiFll's DC hold and MesogiFll's gate: step(e) returns 2 LPF((e - d)^2), the power of the input the SOGI does not
 /// pass; dc() is d = LPF(e) (Tustin, like the ESOGI's; exact first-order step
 /// for the mean square).
 class FllGate {
