@@ -31,16 +31,36 @@ StatorFluxEstimator::StatorFluxEstimator(const MotorParameters& motor, double k,
 void StatorFluxEstimator::reset() {
   alpha_axis_.reset();
   beta_axis_.reset();
+  i_prev_.setZero();
+  first_ = true;
 }
 
 StatorFluxOutput StatorFluxEstimator::step(const AlphaBeta& v_s, const AlphaBeta& i_s, double omega, double dt) {
   const double w = std::max(std::abs(omega), config_.omega_min);
   StatorFluxOutput o;
-  o.emf = v_s - config_.Rs * i_s;
+  const bool mean = config_.voltage_period_mean;
+  if (first_) {
+    i_prev_ = i_s;
+    first_ = false;
+  }
+  // The current at the voltage's instant (see the header: period-mean voltage).
+  o.emf = v_s - config_.Rs * (mean ? 0.5 * (i_s + i_prev_) : i_s);
+  i_prev_ = i_s;
   const auto c = alpha_axis_.sogi().coefficients(w, dt);  // both axes share one tan()
-  const double qa = alpha_axis_.step(o.emf[0], c, dt).beta;
-  const double qb = beta_axis_.step(o.emf[1], c, dt).beta;
-  o.psi_s = AlphaBeta(qa, qb) / w;
+  const EsogiOutput ea = alpha_axis_.step(o.emf[0], c, dt);
+  const EsogiOutput eb = beta_axis_.step(o.emf[1], c, dt);
+  if (mean) {
+    // Advance from t_k - dt/2 to t_k: psi_x = E/w sin(th + d) = (beta_x cos d + alpha_x sin d) / w.
+    const double d = 0.5 * w * dt;
+    // d is ~0.016 at 50 Hz and 10 kHz: the series (error < 2e-9 below 0.1)
+    // keeps two trig calls off the per-sample path.
+    const double d2 = d * d;
+    const double cd = d < 0.1 ? 1.0 - 0.5 * d2 * (1.0 - d2 / 12.0) : std::cos(d);
+    const double sd = d < 0.1 ? d * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0)) : std::sin(d);
+    o.psi_s = AlphaBeta(ea.beta * cd + ea.alpha * sd, eb.beta * cd + eb.alpha * sd) / w;
+  } else {
+    o.psi_s = AlphaBeta(ea.beta, eb.beta) / w;
+  }
   o.magnitude = o.psi_s.norm();
   o.te = 1.5 * config_.pole_pairs * cross(o.psi_s, i_s);
   return o;

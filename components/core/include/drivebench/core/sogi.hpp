@@ -5,6 +5,8 @@
 //   alpha(s)/v(s) = k w s / (s^2 + k w s + w^2)   (band-pass, in phase at w)
 //   beta(s)/v(s)  = k w^2 / (s^2 + k w s + w^2)   (low-pass, 90 deg lag at w)
 //   FLL: dw/dt = -gamma e beta, e = v - alpha, gamma = k w Gamma / |v_ab|^2
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -69,7 +71,9 @@ struct SogiFllConfig {
   double f_min = 0.5;         ///< Hz, lower clamp of the FLL
   double f_max = 200.0;       ///< Hz, upper clamp of the FLL
   double f_init = 50.0;       ///< Hz, start frequency after reset
-  double min_amplitude = 0.05;  ///< input units; below this the FLL frequency is frozen
+  double min_amplitude = 0.05;  ///< input units; below this output amplitude the FLL frequency is frozen
+  /// rad/s, cut-off of the gate's DC and mean-square estimates (see SogiFll)
+  double gate_cutoff = kTwoPi * 30.0;
 };
 
 struct SogiFllOutput {
@@ -80,13 +84,60 @@ struct SogiFllOutput {
   double amplitude = 0.0;   ///< sqrt(alpha^2 + beta^2)
   double theta = 0.0;       ///< atan2(beta, alpha): angle of the fundamental (input = A cos theta)
   double error = 0.0;       ///< v - alpha
-  bool gated = false;       ///< true when the FLL was frozen because amplitude < min_amplitude
+  double ac_amplitude = 0.0;  ///< AC content of the input seen by the DC hold (see SogiFll)
+  bool gated = false;       ///< true when the FLL was frozen (small output, or a DC hold)
   bool rejected = false;    ///< true when this sample was non-finite and skipped
+};
+
+/// The gate estimates of SogiFll's DC hold and MesogiFll's gate: step(e) returns 2 LPF((e - d)^2), the power of the input the SOGI does not
+/// pass; dc() is d = LPF(e) (Tustin, like the ESOGI's; exact first-order step
+/// for the mean square).
+class FllGate {
+ public:
+  void reset() { dc_ = e_prev_ = ms_ = 0.0; }
+  double step(double e, double cutoff, double dt) { return step(e, cutoff, cutoff, dt); }
+  /// dc_cutoff for d, cutoff for the mean square (rad/s).
+  double step(double e, double dc_cutoff, double cutoff, double dt) {
+    const double h = 0.5 * dc_cutoff * dt;
+    dc_ = ((1.0 - h) * dc_ + h * (e + e_prev_)) / (1.0 + h);
+    e_prev_ = e;
+    const double r = e - dc_;
+    if (cutoff * dt != x_) {  // exp() only when the step changes
+      x_ = cutoff * dt;
+      a_ = 1.0 - std::exp(-x_);
+    }
+    ms_ += a_ * (r * r - ms_);
+    return 2.0 * ms_;
+  }
+  double dc() const { return dc_; }
+
+ private:
+  double dc_ = 0.0, e_prev_ = 0.0, ms_ = 0.0;
+  double x_ = -1.0, a_ = 0.0;  ///< cached cutoff * dt and its step coefficient
 };
 
 /// SOGI-FLL with the normalised FLL gain. The FLL integrator is forward Euler
 /// (its bandwidth Gamma is ~1/200 of the sampling rate, so Euler is exact
 /// enough and keeps the loop explicit).
+///
+/// Amplitude gate: the FLL is frozen while the SOGI output amplitude is below
+/// min_amplitude, and its downward pull is held while the input is mostly DC:
+///   |d| > ac,  ac^2 = alpha^2 + (beta - k d)^2 + 2 LPF((e - d)^2),
+///   d = LPF(e),  e = v - alpha
+/// (first-order LPFs: d at min(gate_cutoff, w / 4), the mean square at
+/// gate_cutoff). ac is the input's AC content: the SOGI output without the DC
+/// that a DC input leaves in beta (beta has DC gain k), plus the power the
+/// SOGI does not pass. A DC input (the DC magnetisation of a FOC or DTC
+/// start) is caught within about 15 ms at 50 Hz, long before the SOGI has
+/// settled. Without it the DC term k d^2 of e*beta (always > 0) pulled the
+/// frequency from 50 Hz to f_min in 0.15 s, and once the motor turned the
+/// output-amplitude gate kept it there, since a 0.5 Hz SOGI passes almost
+/// nothing of a 40 Hz current (foc-speed-steps: 99.7 % estimator error).
+/// Only the downward pull is held: a start from a low f_init, where the input
+/// is a few Hz and the SOGI still settling, can look DC-dominated too, and must
+/// stay free to climb (vf-reduced-speed starts at 1 Hz). A 10 % offset on a
+/// sinusoid (Table 4.3) leaves the gate open, so the thesis' DC ripple of
+/// SOGI-FLL is unchanged, and alpha and beta are the plain SOGI's.
 class SogiFll {
  public:
   /// throws std::invalid_argument for an invalid config
@@ -103,9 +154,18 @@ class SogiFll {
   Sogi sogi_;
   double omega_ = 0.0;
   double pending_dt_ = 0.0;  ///< time of skipped samples, added to the next good step
+  FllGate gate_;
+  double floor_ = 1e-12;     ///< floor of |v_ab|^2 in the normalised gain
   std::uint32_t rejected_ = 0;
   SogiFllOutput last_{};
 };
+
+/// Floor of |ab|^2 in the normalised FLL gain: (min_amplitude / 10)^2, at least 1e-12.
+inline double fll_normalisation_floor(double min_amplitude) {
+  return std::max(1e-12, 1e-2 * min_amplitude * min_amplitude);
+}
+
+
 
 /// Problems with a SOGI-FLL config (empty when valid).
 std::vector<std::string> validate(const SogiFllConfig& c);
