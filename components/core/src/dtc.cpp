@@ -116,6 +116,7 @@ DtcController::DtcController(const ControllerConfig& config, const MotorParamete
   nonneg("max_torque", cfg_.max_torque);
   nonneg("magnetisation_time", cfg_.magnetisation_time);
   nonneg("offset_bandwidth", cfg_.offset_bandwidth);
+  nonneg("feedback_notch_k", cfg_.feedback_notch_k);
   if (!(cfg_.flux_band > 0.0) || !std::isfinite(cfg_.flux_band))
     throw std::invalid_argument("DtcConfig.flux_band must be finite and > 0");
   if (!(cfg_.torque_band > 0.0) || !std::isfinite(cfg_.torque_band))
@@ -139,6 +140,7 @@ DtcController::DtcController(const ControllerConfig& config, const MotorParamete
   observer_ = StatorFluxObserver(motor.Rs, cfg_.offset_bandwidth);
   flux_hyst_ = FluxHysteresis(cfg_.flux_band);
   torque_hyst_ = TorqueHysteresis(cfg_.torque_band);
+  notch_ = Sogi(cfg_.feedback_notch_k);
   reset();
 }
 
@@ -148,6 +150,7 @@ void DtcController::reset() {
   flux_hyst_.reset();
   torque_hyst_.reset();
   table_.reset();
+  notch_.reset();
   t_ = 0.0;
   te_ = 0.0;
   v_dc_prev_ = 0.0;
@@ -190,7 +193,15 @@ ControllerOutput DtcController::step(const ControllerInput& in, double dt) {
     const int sec = DtcSwitchingTable::sector(psi);
     vector = table_.apply(s_phi ? sec : DtcSwitchingTable::zero_vector_after(table_.last_vector()));
   } else {
-    te_ref = speed_pi_.step(in.speed_reference - in.speed_feedback, dt);
+    double feedback = in.speed_feedback;
+    if (cfg_.feedback_notch_k > 0.0) {
+      // The notch runs on every step (no state jump when it engages) and is
+      // used above 15 Hz; below, it would sit near the loop crossover.
+      const double w_n = std::max(w_s, kTwoPi * 5.0);
+      const double ripple = notch_.step(feedback, w_n, dt)[0];
+      if (w_s > kTwoPi * 15.0) feedback -= ripple;
+    }
+    te_ref = speed_pi_.step(in.speed_reference - feedback, dt);
     const int s_phi = flux_hyst_.step(psi_ref - psi.norm());
     const int s_te = torque_hyst_.step(te_ref - te_);
     vector = table_.select(s_phi, s_te, DtcSwitchingTable::sector(psi));

@@ -30,6 +30,7 @@ core::ControllerConfig parse_controller(const Node& n, Feedback& feedback) {
     d.magnetisation_time = dtc->number("magnetisation_time", d.magnetisation_time, Range::non_negative());
     d.offset_bandwidth = dtc->number("offset_bandwidth", d.offset_bandwidth, Range::non_negative());
     d.measured_voltage = dtc->boolean("measured_voltage", d.measured_voltage);
+    d.feedback_notch_k = dtc->number("feedback_notch_k", d.feedback_notch_k, Range::non_negative());
     dtc->finish();
   }
   if (auto foc = n.optional_child("foc")) {

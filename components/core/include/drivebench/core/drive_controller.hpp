@@ -70,6 +70,13 @@ struct DtcConfig {
   double magnetisation_time = 0.2;  ///< s of flux build-up (reference ramp) before any torque, >= 0
   double offset_bandwidth = 5.0; ///< rad/s, drift-removal loop of the flux integrator (0 = pure integrator), >= 0
   bool measured_voltage = false; ///< flux from ControllerInput::v_abc instead of the applied switching states
+  /// Adaptive notch on the speed feedback at the stator pulsation (SOGI
+  /// band-pass of damping k, subtracted), >= 0; 0 = off. A current-sensor
+  /// offset makes a sensorless speed estimate ripple at the stator frequency
+  /// (a DC error of the flux vector turns with it); the speed PI would turn
+  /// that ripple into torque and speed ripple. Active above 15 Hz only, where
+  /// the notch sits well above the speed-loop crossover.
+  double feedback_notch_k = 0.0;
 };
 
 /// Indirect rotor-flux-oriented control (foc.hpp). Gains tuned on the thesis

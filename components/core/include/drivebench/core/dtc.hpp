@@ -12,6 +12,7 @@
 
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/pi_controller.hpp"
+#include "drivebench/core/sogi.hpp"
 #include "drivebench/core/types.hpp"
 
 namespace drivebench::core {
@@ -138,6 +139,7 @@ class DtcController final : public DriveController {
   FluxHysteresis flux_hyst_;
   TorqueHysteresis torque_hyst_;
   DtcSwitchingTable table_;
+  Sogi notch_;
   double t_ = 0.0;
   double te_ = 0.0;
   double v_dc_prev_ = 0.0;
