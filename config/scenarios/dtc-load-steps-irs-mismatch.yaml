@@ -6,7 +6,10 @@
 # flux/torque/slip estimates, hence speed, suffer from it. Same criteria as
 # dtc-load-steps (not loosened for the mismatch).
 # sim time: ~3.5 s wall for the 12 s (drivebench sim, Release, 2-core dev box)
-# measured (fast path + kp 0.2/ki 6): FAIL by a hair, max 2.12 %, mean 0.53 % (was 8.9 %)
+# measured, ideal sensors (fast path + kp 0.2/ki 6): FAIL by a hair, max 2.12 %, mean 0.53 %
+# measured, realistic sensors below + feedback notch (drivebench sim, 2-core dev VM): FAIL, max 2.52 %,
+#   mean 0.53 %, estimator 1.40 %: the IRS slip law biases the estimate +0.8 % at 2 N m, so the
+#   load-step dips (2.0-2.5 %) cross the band.
 name: dtc-load-steps-irs-mismatch
 description: As dtc-load-steps, controller and estimator given the IRS parameter set (Table 2.4), plant the classic one
 duration: 12.0
@@ -19,6 +22,15 @@ plant:
   encoder: {pulses_per_rev: 4096, speed_window: 0.002}
   load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
   protection: {max_current: 12, max_speed_rpm: 3000}
+  # Realistic sensors (issue 6): 12-bit ADCs, white noise, and a current
+  # offset of 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase,
+  # signs alternating so that Clarke does not cancel it. (0.5 % of the 20 A
+  # full scale, 0.1 A, is not yet held: the estimator's rotor-flux fast path
+  # ripples +-25 % at the stator frequency; see README.)
+  sensors:
+    current: {offset: [0.01, -0.01, 0.01], noise_rms: 0.02, adc_bits: 12, adc_range: 20}
+    voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 800}
+    dc_voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 1000}
 
 estimator:
   type: mesogi_fll        # Table 4.2 defaults: k 0.8, Gamma 50, 30 Hz DC cut-off
@@ -37,7 +49,7 @@ controller:
   max_current: 6
   motor: ../motors/thesis-irs.yaml   # the controller/estimator view; the plant stays thesis-classic
   # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
-  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.2, speed_ki: 6.0}
+  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.2, speed_ki: 6.0, feedback_notch_k: 0.5}
 
 reference:
   speed_rpm: {type: constant, value: 1200}

@@ -4,7 +4,11 @@
 # the whole run after the first settle time, load-step dips included.
 # DTC sends switching states: the plant's inverter model is `switching`.
 # sim time: ~2-3.5 s wall for the 12 s (drivebench sim, Release, 2-core dev box, 3.5-6x real time)
-# measured (drivebench sim, fast path + kp 0.2/ki 6): PASS, max 1.66 %, mean 0.19 %, estimator 0.58 % (was FAIL 10.2 % / 2.1 %: FLL-lagged feedback, start in reverse)
+# measured, ideal sensors (fast path + kp 0.2/ki 6): PASS, max 1.66 %, mean 0.19 %, estimator 0.58 %
+# measured, realistic sensors below + feedback notch (drivebench sim, 2-core dev VM): PASS, max 1.77 %,
+#   mean 0.20 %, estimator 1.37 %. Issue 6's 1 % band: between steps the speed stays within 0.75 %;
+#   each 0.5 N m step dips 1.43-1.77 % and is back within 1 % after 0.05-0.10 s (< 0.5 s). The
+#   criterion below stays the 2 % band judged over the whole run, dips included.
 name: dtc-load-steps
 description: Sensorless DTC at 1200 rpm, brake 0.5/1/1.5/2 N m (thesis Fig 4.14), MESOGI-FLL feedback
 duration: 12.0
@@ -17,6 +21,15 @@ plant:
   encoder: {pulses_per_rev: 4096, speed_window: 0.002}
   load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
   protection: {max_current: 12, max_speed_rpm: 3000}
+  # Realistic sensors (issue 6): 12-bit ADCs, white noise, and a current
+  # offset of 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase,
+  # signs alternating so that Clarke does not cancel it. (0.5 % of the 20 A
+  # full scale, 0.1 A, is not yet held: the estimator's rotor-flux fast path
+  # ripples +-25 % at the stator frequency; see README.)
+  sensors:
+    current: {offset: [0.01, -0.01, 0.01], noise_rms: 0.02, adc_bits: 12, adc_range: 20}
+    voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 800}
+    dc_voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 1000}
 
 estimator:
   type: mesogi_fll        # Table 4.2 defaults: k 0.8, Gamma 50, 30 Hz DC cut-off
@@ -34,7 +47,7 @@ controller:
   feedback: estimator
   max_current: 6
   # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
-  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.2, speed_ki: 6.0}
+  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.2, speed_ki: 6.0, feedback_notch_k: 0.5}
 
 reference:
   speed_rpm: {type: constant, value: 1200}

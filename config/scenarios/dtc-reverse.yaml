@@ -4,6 +4,8 @@
 # rotation both ways).
 # sim time: ~57 s wall for the 70 s on a loaded 2-core dev box (1.2x real time; an idle box should take ~12-20 s, going by the 3.3-6x real time of the short DTC runs)
 # measured (fast path + kp 0.2/ki 6): PASS, 1.50 / 1.69 / 1.58 % max per hold (was FAIL)
+# measured, realistic sensors below + feedback notch (drivebench sim, 2-core dev VM, 43 s wall):
+#   PASS, max 0.80 / 0.82 / 0.72 % at 1200 / -1200 / 1200 rpm, estimator 1.33-1.36 %
 name: dtc-reverse
 description: Sensorless DTC reversal 1200 -> -1200 rpm at 22 s and back at 52 s (thesis Fig 4.15), MESOGI-FLL feedback
 duration: 70.0
@@ -16,6 +18,15 @@ plant:
   encoder: {pulses_per_rev: 4096, speed_window: 0.002}
   load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
   protection: {max_current: 12, max_speed_rpm: 3000}
+  # Realistic sensors (issue 6): 12-bit ADCs, white noise, and a current
+  # offset of 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase,
+  # signs alternating so that Clarke does not cancel it. (0.5 % of the 20 A
+  # full scale, 0.1 A, is not yet held: the estimator's rotor-flux fast path
+  # ripples +-25 % at the stator frequency; see README.)
+  sensors:
+    current: {offset: [0.01, -0.01, 0.01], noise_rms: 0.02, adc_bits: 12, adc_range: 20}
+    voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 800}
+    dc_voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 1000}
 
 estimator:
   type: mesogi_fll
@@ -33,7 +44,7 @@ controller:
   feedback: estimator
   max_current: 6
   # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
-  dtc: {speed_kp: 0.2, speed_ki: 6.0}
+  dtc: {speed_kp: 0.2, speed_ki: 6.0, feedback_notch_k: 0.5}
 
 reference:
   speed_rpm: {type: steps, points: [[0, 1200], [22, -1200], [52, 1200]]}

@@ -5,7 +5,9 @@
 # reports its estimator failing at very low speed; 200 rpm (6.9 Hz stator) is
 # the hold that tells where ours stands.
 # sim time: ~4.5 s wall for the 15 s (drivebench sim, Release, 2-core dev box, 3.3x real time)
-# measured (fast path + kp 0.2/ki 6): 1200 1.50 %, 800 0.51 %, 400 3.07 %, 200 96 % (FAIL at 400/200; was 10/170/456 %)
+# measured, ideal sensors (fast path + kp 0.2/ki 6): 1200 1.50 %, 800 0.51 %, 400 3.07 %, 200 96 %
+# measured, realistic sensors below + feedback notch (drivebench sim, 2-core dev VM): 1200 0.69 %,
+#   800 0.66 %, 400 13.8 %, 200 126 %, 1200 1.09 % (FAIL at 400 and 200: the estimate is 8 % / 47 % off)
 name: dtc-sensorless-steps
 description: Sensorless DTC speed steps 1200/800/400/200/1200 rpm (thesis Fig 4.13), MESOGI-FLL feedback, 0.5 N m brake
 duration: 15.0
@@ -18,6 +20,15 @@ plant:
   encoder: {pulses_per_rev: 4096, speed_window: 0.002}
   load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
   protection: {max_current: 12, max_speed_rpm: 3000}
+  # Realistic sensors (issue 6): 12-bit ADCs, white noise, and a current
+  # offset of 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase,
+  # signs alternating so that Clarke does not cancel it. (0.5 % of the 20 A
+  # full scale, 0.1 A, is not yet held: the estimator's rotor-flux fast path
+  # ripples +-25 % at the stator frequency; see README.)
+  sensors:
+    current: {offset: [0.01, -0.01, 0.01], noise_rms: 0.02, adc_bits: 12, adc_range: 20}
+    voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 800}
+    dc_voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 1000}
 
 estimator:
   type: mesogi_fll
@@ -35,7 +46,7 @@ controller:
   feedback: estimator
   max_current: 6
   # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
-  dtc: {speed_kp: 0.2, speed_ki: 6.0}
+  dtc: {speed_kp: 0.2, speed_ki: 6.0, feedback_notch_k: 0.5}
 
 reference:
   speed_rpm: {type: steps, points: [[0, 1200], [3, 800], [6, 400], [9, 200], [12, 1200]]}
