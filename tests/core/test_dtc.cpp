@@ -200,3 +200,60 @@ TEST(DtcController, StopDisablesAndInvalidConfigThrows) {
   cc.dtc.flux_band = 0.0;
   EXPECT_THROW(make_drive_controller(cc, MotorParameters{}), std::invalid_argument);
 }
+
+namespace {
+// Encoder feedback plus a ripple at the stator frequency (amplitude `ripple`
+// mech rad/s, phase-locked to the true stator flux), as a current-sensor
+// offset puts on a sensorless estimate. Returns the speed swing (max - min,
+// rpm) over the last 0.5 s at 1200 rpm, 1 N m.
+double speed_swing_with_feedback_ripple(double notch_k, double ripple) {
+  PlantConfig pc;
+  pc.inverter.model = InverterConfig::Model::Switching;
+  Plant plant(pc);
+  ControllerConfig cc;
+  cc.kind = ControllerConfig::Kind::Dtc;
+  cc.dtc.speed_kp = 0.2;
+  cc.dtc.speed_ki = 6.0;
+  cc.dtc.feedback_notch_k = notch_k;
+  DtcController ctrl(cc, pc.motor);
+  const double dt = 1e-4;
+  double lo = 1e9, hi = -1e9;
+  for (int k = 0; k < 20000; ++k) {
+    const PlantMeasurement m = plant.measure();
+    const PlantTruth tr = plant.truth();
+    ControllerInput in;
+    in.speed_reference = rpm_to_rad_s(1200.0);
+    in.speed_feedback = m.encoder_speed + ripple * std::sin(std::atan2(tr.psi_s[1], tr.psi_s[0]));
+    in.i_abc = m.i_abc;
+    in.v_dc = m.v_dc;
+    PlantInput pin;
+    pin.inverter = ctrl.step(in, dt).command;
+    pin.load_torque = 1.0;
+    plant.step(pin, dt);
+    if (k >= 15000) {
+      lo = std::min(lo, rad_s_to_rpm(plant.truth().omega_m));
+      hi = std::max(hi, rad_s_to_rpm(plant.truth().omega_m));
+    }
+  }
+  return hi - lo;
+}
+}  // namespace
+
+TEST(DtcController, FeedbackNotchRemovesAStatorFrequencyRippleOfTheSpeedFeedback) {
+  // 5 rad/s (48 rpm) of ripple at ~41 Hz: without the notch the speed PI
+  // turns it into torque and speed ripple; with it the speed stays close to
+  // the clean-feedback swing.
+  const double clean = speed_swing_with_feedback_ripple(0.0, 0.0);
+  const double plain = speed_swing_with_feedback_ripple(0.0, 5.0);
+  const double notched = speed_swing_with_feedback_ripple(0.5, 5.0);
+  EXPECT_GT(plain, 2.0 * clean);
+  EXPECT_LT(notched, 0.5 * plain);
+  EXPECT_LT(notched, 0.01 * 1200.0);  // within the 1 % band of issue 6 (peak to peak)
+}
+
+TEST(DtcController, NegativeFeedbackNotchIsRefused) {
+  ControllerConfig cc;
+  cc.kind = ControllerConfig::Kind::Dtc;
+  cc.dtc.feedback_notch_k = -0.1;
+  EXPECT_THROW(DtcController(cc, MotorParameters{}), std::invalid_argument);
+}
