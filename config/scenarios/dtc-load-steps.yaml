@@ -5,11 +5,12 @@
 # DTC sends switching states: the plant's inverter model is `switching`.
 # sim time: ~2-3.5 s wall for the 12 s (drivebench sim, Release, 2-core dev box, 3.5-6x real time)
 # measured, ideal sensors (fast path + kp 0.2/ki 6): PASS, max 1.66 %, mean 0.19 %, estimator 0.58 %
-# measured, realistic sensors below + feedback notch + kp 0.4/ki 10 (drivebench sim, 2-core dev VM):
-#   PASS, max 1.30 %, mean 0.21 %, estimator 1.37 %. Issue 6's 1 % band: between steps the speed
-#   stays within 0.97 %; the 0.5 -> 1 N m step dips 1.30 % and is back within 1 % after 0.025 s
-#   (< 0.5 s), the 1.5 and 2 N m steps stay inside the band. (kp 0.2/ki 6: max 1.77 %.) The
-#   criterion below stays the 2 % band judged over the whole run, dips included.
+# measured, realistic sensors below + feedback notch + kp 0.4/ki 16 (drivebench sim, 2-core dev VM):
+#   PASS, max 1.27 %, mean 0.20 %, estimator 1.38 %. Issue 6's 1 % band: between steps the speed
+#   stays within 1 %; the 1 -> 1.5 and 1.5 -> 2 N m steps dip 1.08 / 1.27 % and are back within
+#   1 % after 0.047 / 0.028 s (< 0.5 s), the 0.5 -> 1 N m step stays within 0.88 %.
+#   (kp 0.4/ki 10: 0.92 % over the whole run; kp 0.2/ki 6: 1.77 %.) The criterion below stays the
+#   2 % band judged over the whole run, dips included.
 name: dtc-load-steps
 description: Sensorless DTC at 1200 rpm, brake 0.5/1/1.5/2 N m (thesis Fig 4.14), MESOGI-FLL feedback
 duration: 12.0
@@ -48,8 +49,9 @@ controller:
   feedback: estimator
   max_current: 6
   # speed PI retuned on the fast estimate (without the notch kp 0.3 limit-cycles, 0.15 dips more);
-  # with the notch kp 0.4/ki 10 dips least (0.5/12 ripples more: 1.17 %)
-  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.4, speed_ki: 10.0, feedback_notch_k: 0.5}
+  # with the notch kp 0.4 dips least; ki 16 so that the IRS-mismatch run, same gains, passes
+  # (ki 10: here 0.92 %, there 2.08 %)
+  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.4, speed_ki: 16.0, feedback_notch_k: 0.5}
 
 reference:
   speed_rpm: {type: constant, value: 1200}

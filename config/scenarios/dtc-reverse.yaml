@@ -4,8 +4,8 @@
 # rotation both ways).
 # sim time: ~57 s wall for the 70 s on a loaded 2-core dev box (1.2x real time; an idle box should take ~12-20 s, going by the 3.3-6x real time of the short DTC runs)
 # measured (fast path + kp 0.2/ki 6): PASS, 1.50 / 1.69 / 1.58 % max per hold (was FAIL)
-# measured, realistic sensors below + feedback notch (drivebench sim, 2-core dev VM, 43 s wall):
-#   PASS, max 0.80 / 0.82 / 0.72 % at 1200 / -1200 / 1200 rpm, estimator 1.33-1.36 %
+# measured, realistic sensors below + feedback notch (drivebench sim, 2-core dev VM, 36 s wall):
+#   PASS, max 0.78 / 0.83 / 0.74 % at 1200 / -1200 / 1200 rpm, estimator 1.33-1.35 %
 name: dtc-reverse
 description: Sensorless DTC reversal 1200 -> -1200 rpm at 22 s and back at 52 s (thesis Fig 4.15), MESOGI-FLL feedback
 duration: 70.0

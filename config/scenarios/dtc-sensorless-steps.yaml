@@ -6,8 +6,9 @@
 # the hold that tells where ours stands.
 # sim time: ~4.5 s wall for the 15 s (drivebench sim, Release, 2-core dev box, 3.3x real time)
 # measured, ideal sensors (fast path + kp 0.2/ki 6): 1200 1.50 %, 800 0.51 %, 400 3.07 %, 200 96 %
-# measured, realistic sensors below + feedback notch (drivebench sim, 2-core dev VM): 1200 0.69 %,
-#   800 0.66 %, 400 13.8 %, 200 126 %, 1200 1.09 % (FAIL at 400 and 200: the estimate is 8 % / 47 % off)
+# measured, realistic sensors below + feedback notch from 5 Hz (drivebench sim, 2-core dev VM):
+#   1200 0.78 %, 800 0.67 %, 400 3.86 %, 200 64.7 %, 1200 0.77 % (FAIL at 400 and 200: the estimate
+#   is 4.4 % / 25 % off; notch from 15 Hz: 400 13.8 %, 200 126 %; kp 0.15/ki 4 or notch k 1.0: worse)
 name: dtc-sensorless-steps
 description: Sensorless DTC speed steps 1200/800/400/200/1200 rpm (thesis Fig 4.13), MESOGI-FLL feedback, 0.5 N m brake
 duration: 15.0

@@ -74,8 +74,7 @@ struct DtcConfig {
   /// band-pass of damping k, subtracted), >= 0; 0 = off. A current-sensor
   /// offset makes a sensorless speed estimate ripple at the stator frequency
   /// (a DC error of the flux vector turns with it); the speed PI would turn
-  /// that ripple into torque and speed ripple. Active above 15 Hz only, where
-  /// the notch sits well above the speed-loop crossover.
+  /// that ripple into torque and speed ripple. Active above 5 Hz.
   double feedback_notch_k = 0.0;
 };
 
