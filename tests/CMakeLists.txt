@@ -23,3 +23,15 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/config/CMakeLists.txt AND NOT DRIVEBENCH_CORE_ONLY)
   add_subdirectory(config)
 endif()
+
+# Thesis scenarios short enough for the suite (a few seconds of `sim` each):
+# `sim` exits 6 when a scenario criterion fails. Longer ones record their
+# measured result in the scenario header and README instead.
+if(NOT DRIVEBENCH_CORE_ONLY)
+  foreach(scenario dtc-load-steps dtc-load-steps-irs-mismatch)
+    add_test(NAME ThesisScenario.${scenario}
+             COMMAND drivebench sim --scenario ${PROJECT_SOURCE_DIR}/config/scenarios/${scenario}.yaml
+                     --out ${CMAKE_CURRENT_BINARY_DIR}/thesis-${scenario}.h5)
+    set_tests_properties(ThesisScenario.${scenario} PROPERTIES TIMEOUT 120)
+  endforeach()
+endif()
