@@ -128,7 +128,8 @@ controller:
   type: dtc
   vf: {adaptive_slip_limit: false, current_limit: 2.5}
   dtc: {speed_kp: 0.2, speed_ki: 3, flux_reference: 0.9, flux_band: 0.01, torque_band: 0.2,
-        max_torque: 6, magnetisation_time: 0.3, offset_bandwidth: 2, measured_voltage: true}
+        max_torque: 6, magnetisation_time: 0.3, offset_bandwidth: 2, measured_voltage: true,
+        feedback_notch_k: 0.5}
 )");
   EXPECT_EQ(s.controller.kind, core::ControllerConfig::Kind::Dtc);
   EXPECT_FALSE(s.controller.vf.adaptive_slip_limit);
@@ -143,6 +144,7 @@ controller:
   EXPECT_DOUBLE_EQ(d.magnetisation_time, 0.3);
   EXPECT_DOUBLE_EQ(d.offset_bandwidth, 2.0);
   EXPECT_TRUE(d.measured_voltage);
+  EXPECT_DOUBLE_EQ(d.feedback_notch_k, 0.5);
   EXPECT_NO_THROW(core::make_drive_controller(s.controller, s.controller_motor));
 }
 
@@ -151,6 +153,7 @@ TEST_F(Sections, ControllerErrorsNameTheKey) {
   expect_error(error_of("controller: {type: dtc, dtc: {torque_band: -0.1}}\n"), "controller.dtc.torque_band");
   expect_error(error_of("controller: {type: dtc, dtc: {speed_kp: high}}\n"), "controller.dtc.speed_kp");
   expect_error(error_of("controller: {type: dtc, dtc: {offset_cutoff: 5}}\n"), "controller.dtc.offset_cutoff");
+  expect_error(error_of("controller: {type: dtc, dtc: {feedback_notch_k: -0.5}}\n"), "controller.dtc.feedback_notch_k");
   expect_error(error_of("controller: {vf: {current_limit: -1}}\n"), "controller.vf.current_limit");
   expect_error(error_of("controller: {vf: {adaptive_slip_limit: 3}}\n"), "controller.vf.adaptive_slip_limit");
 }
