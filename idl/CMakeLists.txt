@@ -8,10 +8,19 @@ foreach(name IN LISTS IDL_FILES)
   set(outputs ${GEN_DIR}/${name}.h ${GEN_DIR}/${name}.cxx
               ${GEN_DIR}/${name}PubSubTypes.h ${GEN_DIR}/${name}PubSubTypes.cxx
               ${GEN_DIR}/${name}TypeObject.h ${GEN_DIR}/${name}TypeObject.cxx)
+  # fastddsgen also writes the code of every included IDL (Header.*): each run
+  # generates into its own directory and copies out only its own files, so
+  # parallel runs never write the same file at once.
+  set(own_dir ${CMAKE_BINARY_DIR}/generated/fastddsgen-${name})
+  set(own_files ${own_dir}/${name}.h ${own_dir}/${name}.cxx
+                ${own_dir}/${name}PubSubTypes.h ${own_dir}/${name}PubSubTypes.cxx
+                ${own_dir}/${name}TypeObject.h ${own_dir}/${name}TypeObject.cxx)
   add_custom_command(
     OUTPUT ${outputs}
-    COMMAND ${FASTDDSGEN} -replace -typeobject -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${GEN_DIR}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${own_dir}
+    COMMAND ${FASTDDSGEN} -replace -typeobject -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${own_dir}
             ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl > ${GEN_DIR}/${name}.log
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${own_files} ${GEN_DIR}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl ${CMAKE_CURRENT_SOURCE_DIR}/Header.idl
     COMMENT "fastddsgen ${name}.idl"
     VERBATIM)
