@@ -20,7 +20,7 @@ foreach(name IN LISTS IDL_FILES)
     COMMAND ${CMAKE_COMMAND} -E make_directory ${own_dir}
     COMMAND ${FASTDDSGEN} -replace -typeobject -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${own_dir}
             ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl > ${GEN_DIR}/${name}.log
-    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${own_files} ${GEN_DIR}
+    COMMAND ${CMAKE_COMMAND} -E copy ${own_files} ${GEN_DIR}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl ${CMAKE_CURRENT_SOURCE_DIR}/Header.idl
     COMMENT "fastddsgen ${name}.idl"
     VERBATIM)
