@@ -135,7 +135,7 @@ class Server {
  public:
   explicit Server(const WebmonOptions& o) : o_(o) {
     dds::register_type_objects();
-    auto popts = dds::tool_participant(o.drive + "/webmon", o.domain, dds::find_qos_file(o.qos));
+    auto popts = dds::tool_participant(o.drive + "/webmon", o.domain, dds::find_qos_file(o.qos), "webmon");
     dds::use_operator_reference_qos(popts);
     p_ = std::make_unique<dds::Participant>(popts);
     telemetry_ = p_->reader<msg::Telemetry>(dds::topic_name<msg::Telemetry>(o.drive), dds::TopicClass::Event);

@@ -37,6 +37,10 @@ struct BenchOptions {
   std::string compare;
   std::string with;  ///< compare two files without measuring
   bool quick = false;
+  /// DDS Security for every participant of the bench: "off" or a governance
+  /// name (loop-open, loop-sign, encrypt-all) of the PKI in `security_dir`.
+  std::string security = "off";
+  std::string security_dir;  ///< empty: made for this run with tools/security/make-pki.sh
 };
 
 struct PingPong {
@@ -60,7 +64,9 @@ config::ScenarioConfig bench_scenario(const BenchOptions& o) {
 
 // The pong side: echoes every Measurements sample as an InverterCommand of the same seq.
 int pong_main(const config::ScenarioConfig& s, int samples) {
-  dds::Participant p(dds::participant_options(s, "pong"));
+  auto popts = dds::participant_options(s, "pong");
+  popts.identity = "controller";  // the pong writes inverter commands
+  dds::Participant p(popts);
   auto in = p.reader<msg::Measurements>(dds::topic_name<msg::Measurements>(s.drive), dds::TopicClass::Loop);
   auto out = p.writer<msg::InverterCommand>(dds::topic_name<msg::InverterCommand>(s.drive), dds::TopicClass::Loop);
   msg::Measurements m;
@@ -86,7 +92,9 @@ PingPong ping_pong(const BenchOptions& o) {
   if (child == 0) _exit(pong_main(s, o.samples));
   PingPong r;
   {
-    dds::Participant p(dds::participant_options(s, "ping"));
+    auto popts = dds::participant_options(s, "ping");
+    popts.identity = "plant";  // the ping writes measurements
+    dds::Participant p(popts);
     auto out = p.writer<msg::Measurements>(dds::topic_name<msg::Measurements>(s.drive), dds::TopicClass::Loop);
     auto in = p.reader<msg::InverterCommand>(dds::topic_name<msg::InverterCommand>(s.drive), dds::TopicClass::Loop);
     if (!dds::wait_matched({{[&] { return out.matched(); }, 1}, {[&] { return in.matched(); }, 1}}, 20s)) {
@@ -257,9 +265,26 @@ void run_bench(BenchOptions o) {
   if (o.quick) o.samples = std::min(o.samples, 3000);
   const std::string dir = (fs::temp_directory_path() / ("drivebench-bench-" + std::to_string(getpid()))).string();
   fs::create_directories(dir);
+  if (o.security != "off") {
+    if (o.security_dir.empty()) {
+      o.security_dir = dir + "/pki";
+      std::string out;
+      if (shell("'" + std::string(DRIVEBENCH_SOURCE_DIR) + "/tools/security/make-pki.sh' '" + o.security_dir + "'", &out) != 0)
+        throw CommandFailure(1, "bench: --security: tools/security/make-pki.sh failed:\n" + out);
+    }
+    // Every participant of the bench (ping, pong, the run's children) reads these.
+    setenv("DRIVEBENCH_SECURITY_DIR", fs::absolute(o.security_dir).c_str(), 1);
+    setenv("DRIVEBENCH_SECURITY_GOVERNANCE", o.security.c_str(), 1);
+    try {
+      (void)config::security_from_environment({});
+    } catch (const config::ConfigError& e) {
+      throw CommandFailure(2, std::string("bench: --security: ") + e.what());
+    }
+  }
   char host[256] = {};
   gethostname(host, sizeof host - 1);
-  std::printf("drivebench bench on %s (%u cores), QoS profile '%s'\n", host, std::thread::hardware_concurrency(), o.profile.c_str());
+  std::printf("drivebench bench on %s (%u cores), QoS profile '%s', DDS Security %s\n", host, std::thread::hardware_concurrency(),
+              o.profile.c_str(), o.security == "off" ? "off" : ("on, governance " + o.security).c_str());
   const auto pp = ping_pong(o);
   std::printf("  raw Fast DDS ping-pong (%d samples): RTT p50 %.1f us, p99 %.1f us, max %.0f us, mean %.1f us\n", pp.samples, pp.p50_us,
               pp.p99_us, pp.max_us, pp.mean_us);
@@ -290,6 +315,7 @@ void run_bench(BenchOptions o) {
   j["cores"] = std::thread::hardware_concurrency();
   j["profile"] = o.profile;
   j["quick"] = o.quick;
+  j["security"] = o.security;
   j["ping_pong"] = {{"samples", pp.samples}, {"rtt_p50_us", pp.p50_us}, {"rtt_p99_us", pp.p99_us}, {"rtt_max_us", pp.max_us}, {"rtt_mean_us", pp.mean_us}};
   j["reference_steps_per_s"] = reference_rate;
   j["lockstep_steps_per_s"] = loop.steps_per_second;
@@ -321,6 +347,9 @@ const bool registered = register_command(
        app.add_option("--compare", o->compare, "print new/old ratios against an earlier --json file")->check(CLI::ExistingFile);
        app.add_option("--with", o->with, "with --compare: compare this earlier result instead of measuring now")->check(CLI::ExistingFile);
        app.add_flag("--quick", o->quick, "fewer ping-pong samples, 2 s real-time runs");
+       app.add_option("--security", o->security, "DDS Security for every participant: off or a governance (docs/security.md)")
+           ->check(CLI::IsMember({"off", "loop-open", "loop-sign", "encrypt-all"}));
+       app.add_option("--security-dir", o->security_dir, "PKI made by tools/security/make-pki.sh (default: a fresh one for this run)");
        app.callback([o] { run_bench(*o); });
      }});
 

@@ -28,7 +28,7 @@ struct ParamOptions {
 /// Sends one request and waits for its answer; returns the process exit code.
 int request(const ParamOptions& o, const std::string& node, const std::string& name, double value) {
   dds::register_type_objects();
-  dds::Participant p(dds::tool_participant(o.drive + "/param", o.domain, dds::find_qos_file(o.qos)));
+  dds::Participant p(dds::tool_participant(o.drive + "/param", o.domain, dds::find_qos_file(o.qos), "operator"));
   dds::ParameterClient client(p, o.drive);
   const auto a = client.request(node, name, value, std::chrono::milliseconds(static_cast<long>(o.timeout * 1000)));
   using Outcome = dds::ParameterAnswer::Outcome;

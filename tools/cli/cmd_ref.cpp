@@ -49,7 +49,7 @@ void ref_speed(const RefOptions& o) {
   if (o.rate <= 0.0) throw CommandFailure(2, "--rate must be > 0 Hz");
   if (o.ramp < 0.0) throw CommandFailure(2, "--ramp must be >= 0 rpm/s");
   dds::register_type_objects();
-  auto popts = dds::tool_participant(o.drive + "/ref", o.domain, dds::find_qos_file(o.qos));
+  auto popts = dds::tool_participant(o.drive + "/ref", o.domain, dds::find_qos_file(o.qos), "operator");
   dds::use_operator_reference_qos(popts);  // real-time profile: never blocks, never matches lockstep readers
   dds::Participant p(popts);
   dds::ReferenceWriter w(p, o.drive);

@@ -159,6 +159,7 @@ ScenarioConfig load_scenario(const std::string& path) {
   }
   s.qos.file = resolve_path(base, "../qos/drivebench.xml");
   if (auto q = root.optional_child("qos")) parse_qos(*q, s.qos, base);
+  if (auto sec = root.optional_child("security")) s.security = parse_security(*sec, base);
   if (auto cr = root.optional_child("criteria")) {
     s.criteria.speed_tracking_percent = cr->number("speed_tracking_percent", s.criteria.speed_tracking_percent, Range::positive());
     s.criteria.settle_time = cr->number("settle_time", s.criteria.settle_time, Range::non_negative());

@@ -107,6 +107,8 @@ ParticipantOptions participant_options(const config::ScenarioConfig& s, const st
   o.name = s.drive + "/" + node;
   o.domain = s.domain;
   o.qos = s.qos;
+  o.security = s.security;
+  o.identity = node;
   return o;
 }
 

@@ -29,7 +29,27 @@ void load_profiles_once(const std::string& file) {
   loaded.insert(file);
 }
 
+/// Fast DDS accepts only file:// URIs with an absolute path.
+std::string file_uri(const std::string& path) { return "file://" + path; }
+
 }  // namespace
+
+void apply_security(fdds::DomainParticipantQos& q, const config::SecurityConfig& security, const std::string& identity) {
+  if (!security.enabled) return;
+  const std::string who = security.identity.empty() ? identity : security.identity;
+  const auto f = config::security_files(security, who);
+  auto& props = q.properties().properties();
+  auto set = [&props](const std::string& name, const std::string& value) { props.emplace_back(name, value); };
+  set("dds.sec.auth.plugin", "builtin.PKI-DH");
+  set("dds.sec.auth.builtin.PKI-DH.identity_ca", file_uri(f.ca));
+  set("dds.sec.auth.builtin.PKI-DH.identity_certificate", file_uri(f.certificate));
+  set("dds.sec.auth.builtin.PKI-DH.private_key", file_uri(f.private_key));
+  set("dds.sec.access.plugin", "builtin.Access-Permissions");
+  set("dds.sec.access.builtin.Access-Permissions.permissions_ca", file_uri(f.ca));
+  set("dds.sec.access.builtin.Access-Permissions.governance", file_uri(f.governance));
+  set("dds.sec.access.builtin.Access-Permissions.permissions", file_uri(f.permissions));
+  set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
 
 std::int64_t monotonic_ns() {
   timespec ts{};
@@ -46,8 +66,18 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
       throw DdsError(options_.qos.file + ": no participant profile named '" + options_.qos.participant + "'");
   }
   pqos.name(options_.name);
+  options_.security = config::security_from_environment(options_.security);
+  apply_security(pqos, options_.security, options_.identity);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options_.domain), pqos);
-  if (!participant_) throw DdsError("cannot create DDS participant '" + options_.name + "' on domain " + std::to_string(options_.domain));
+  if (!participant_) {
+    // Fast DDS says no more than "initialization error" when a certificate or
+    // a permissions document is refused.
+    const std::string who = options_.security.identity.empty() ? options_.identity : options_.security.identity;
+    throw DdsError("cannot create DDS participant '" + options_.name + "' on domain " + std::to_string(options_.domain) +
+                   (options_.security.enabled ? " (DDS Security identity '" + who + "' in " + options_.security.dir +
+                                                    " refused: certificate not signed by the CA, permissions not for this subject or badly signed, or expired)"
+                                              : ""));
+  }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw DdsError("cannot create publisher/subscriber for '" + options_.name + "'");
@@ -91,6 +121,12 @@ std::string Participant::reader_profile(TopicClass cls) const {
   return {};
 }
 
+std::string Participant::permission_hint(const std::string& action) const {
+  if (!options_.security.enabled) return {};
+  const std::string who = options_.security.identity.empty() ? options_.identity : options_.security.identity;
+  return " (DDS Security is on: refused also when identity '" + who + "' has no permission to " + action + " this topic)";
+}
+
 fdds::DataWriter* Participant::make_writer(fdds::Topic* t, TopicClass cls) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   const std::string profile = writer_profile(cls);
@@ -99,7 +135,7 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, TopicClass cls) {
     throw DdsError(options_.qos.file + ": no data_writer profile named '" + profile + "'");
   if (cls == TopicClass::Loop && options_.qos.deadline > 0.0) q.deadline().period = seconds_to_duration(options_.qos.deadline);
   fdds::DataWriter* w = publisher_->create_datawriter(t, q);
-  if (!w) throw DdsError("cannot create writer on '" + t->get_name() + "' with profile '" + profile + "'");
+  if (!w) throw DdsError("cannot create writer on '" + t->get_name() + "' with profile '" + profile + "'" + permission_hint("publish"));
   return w;
 }
 
@@ -112,7 +148,7 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* t, TopicClass cls) {
   // A reader requests a deadline no shorter than the writer offers (else incompatible).
   if (cls == TopicClass::Loop && options_.qos.deadline > 0.0) q.deadline().period = seconds_to_duration(options_.qos.deadline);
   fdds::DataReader* r = subscriber_->create_datareader(t, q);
-  if (!r) throw DdsError("cannot create reader on '" + t->get_name() + "' with profile '" + profile + "'");
+  if (!r) throw DdsError("cannot create reader on '" + t->get_name() + "' with profile '" + profile + "'" + permission_hint("subscribe"));
   return r;
 }
 

@@ -407,6 +407,8 @@ TopicDiscovery::TopicDiscovery(int domain) : state_(std::make_unique<State>()) {
   listener_ = std::make_unique<DiscoveryListener>(*state_);
   fdds::DomainParticipantQos q = fdds::PARTICIPANT_QOS_DEFAULT;
   q.name("drivebench-topic-" + std::to_string(getpid()));
+  // On a secured domain discovery is encrypted: listen as a monitor.
+  apply_security(q, config::security_from_environment({}), "monitor");
   // Listener from creation on, so no discovery callback is missed.
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(static_cast<fdds::DomainId_t>(domain), q, listener_.get(),
                                                                                     fdds::StatusMask::all());
@@ -472,8 +474,9 @@ int default_domain() {
   return d && *d ? std::atoi(d) : 0;
 }
 
-ParticipantOptions tool_participant(const std::string& name, int domain, const std::string& qos_file) {
+ParticipantOptions tool_participant(const std::string& name, int domain, const std::string& qos_file, const std::string& identity) {
   ParticipantOptions o;
+  o.identity = identity;
   o.name = name;
   o.domain = domain;
   o.qos.file = qos_file;

@@ -33,6 +33,16 @@ struct QosSelection {
   double deadline = 0.0;                  ///< s; > 0 sets DEADLINE on loop writers/readers (real time)
 };
 
+/// Optional DDS Security (builtin PKI-DH, Access-Permissions, AES-GCM-GMAC), files made by
+/// tools/security/make-pki.sh. Each participant authenticates as one identity (by default
+/// its component name): <dir>/<identity>.cert.pem, .key.pem, .permissions.p7s.
+struct SecurityConfig {
+  bool enabled = false;
+  std::string dir;                        ///< absolute; holds ca.cert.pem and governance-<governance>.p7s
+  std::string governance = "loop-sign";   ///< loop-open | loop-sign | encrypt-all (docs/security.md)
+  std::string identity;                   ///< empty: the participant's component name
+};
+
 enum class TimingMode { Lockstep, Realtime };
 enum class Feedback { Encoder, Estimator };
 
@@ -71,6 +81,7 @@ struct ScenarioConfig {
   core::ScenarioPlayerConfig player;
   RealtimeConfig realtime;
   QosSelection qos;
+  SecurityConfig security;   ///< `security:` (off by default)
   Criteria criteria;
   /// `recording: decimation:` -- record every Nth step of a loop topic
   /// (seq % N == 0), by topic suffix; absent topics are recorded at full rate.
@@ -133,6 +144,19 @@ core::CommissioningConfig parse_commissioning(const Node& n);
 /// `comment` lines go first, each prefixed with "# ". Throws ConfigError when
 /// the file cannot be written.
 void save_motor(const std::string& path, const core::MotorParameters& m, const std::vector<std::string>& comment);
+
+/// `security:` {enabled, dir (relative to the scenario), governance}; refuses a
+/// missing directory, CA certificate or governance document.
+SecurityConfig parse_security(const Node& n, const std::string& base);
+/// The deployment's word over the scenario's: $DRIVEBENCH_SECURITY_DIR (non-empty: security on
+/// with that directory; "off": off), $DRIVEBENCH_SECURITY_GOVERNANCE, $DRIVEBENCH_IDENTITY.
+/// A bad value is a ConfigError naming the variable.
+SecurityConfig security_from_environment(SecurityConfig s);
+/// The files of one identity (throws a ConfigError naming the missing file).
+struct SecurityFiles {
+  std::string ca, governance, certificate, private_key, permissions;  ///< absolute paths
+};
+SecurityFiles security_files(const SecurityConfig& s, const std::string& identity);
 
 /// The loop topics of a drive by suffix ("measurements", ...), as a run file names its tables.
 const std::vector<std::string>& loop_topic_names();

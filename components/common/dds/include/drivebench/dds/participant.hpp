@@ -2,6 +2,7 @@
 // The one place that knows Fast DDS: a participant created from the XML QoS
 // profiles, and typed writers/readers on drive-scoped topics.
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -137,7 +138,16 @@ struct ParticipantOptions {
   std::string name;            ///< e.g. "drive0/plant"
   int domain = 0;
   QosSelection qos;
+  /// DDS Security: the scenario's `security:`; the environment
+  /// (config::security_from_environment) is applied over it at creation.
+  config::SecurityConfig security;
+  std::string identity;        ///< security identity (certificate name): the component or tool role
 };
+
+/// Adds the dds.sec.* properties of `identity` to `q` when `security` is enabled
+/// (the builtin PKI-DH, Access-Permissions and AES-GCM-GMAC plugins); a missing
+/// file is a config::ConfigError naming it.
+void apply_security(fdds::DomainParticipantQos& q, const config::SecurityConfig& security, const std::string& identity);
 
 class Participant {
  public:
@@ -161,6 +171,8 @@ class Participant {
   fdds::Topic* topic(const std::string& name, fdds::TypeSupport type);
   fdds::DataWriter* make_writer(fdds::Topic* t, TopicClass cls);
   fdds::DataReader* make_reader(fdds::Topic* t, TopicClass cls);
+  /// Appended to a refused writer/reader error when access control may be the cause.
+  std::string permission_hint(const std::string& action) const;
 
   ParticipantOptions options_;
   fdds::DomainParticipant* participant_ = nullptr;

@@ -136,7 +136,9 @@ std::string find_qos_file(const std::string& explicit_file = "");
 int default_domain();
 
 /// A participant for a tool (`name` e.g. "drive0/topic-echo"): default
-/// profile names of config::QosSelection from `qos_file`.
-ParticipantOptions tool_participant(const std::string& name, int domain, const std::string& qos_file);
+/// profile names of config::QosSelection from `qos_file`; `identity` is the
+/// tool's DDS Security role ("operator", "monitor", "webmon"), used when
+/// $DRIVEBENCH_SECURITY_DIR turns security on.
+ParticipantOptions tool_participant(const std::string& name, int domain, const std::string& qos_file, const std::string& identity);
 
 }  // namespace drivebench::dds
