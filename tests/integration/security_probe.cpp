@@ -18,7 +18,7 @@
 #include "drivebench/dds/node_runtime.hpp"
 #include "drivebench/dds/topic_registry.hpp"
 
-using namespace drivebench;
+namespace db = drivebench;  // (a global ::dds from Fast DDS makes a bare dds:: ambiguous)
 using namespace std::chrono_literals;
 
 int main(int argc, char** argv) {
@@ -35,15 +35,15 @@ int main(int argc, char** argv) {
   app.add_flag("--read", read, "subscribe to <drive>/measurements");
   app.add_flag("--write", write, "publish <drive>/inverter_command");
   CLI11_PARSE(app, argc, argv);
-  dds::install_stop_handlers();
+  db::dds::install_stop_handlers();
 
-  auto o = dds::tool_participant(drive + "/probe", domain, dds::find_qos_file(qos), identity);
+  auto o = db::dds::tool_participant(drive + "/probe", domain, db::dds::find_qos_file(qos), identity);
   if (identity != "none") {
     o.security.enabled = true;
     o.security.dir = dir;
     o.security.governance = governance;
   }
-  std::optional<dds::Participant> p;
+  std::optional<db::dds::Participant> p;
   try {
     p.emplace(o);
   } catch (const std::exception& e) {
@@ -51,22 +51,22 @@ int main(int argc, char** argv) {
     return 3;
   }
   std::printf("participant: created\n");
-  std::optional<dds::Reader<msg::Measurements>> reader;
-  std::optional<dds::Writer<msg::InverterCommand>> writer;
+  std::optional<db::dds::Reader<db::msg::Measurements>> reader;
+  std::optional<db::dds::Writer<db::msg::InverterCommand>> writer;
   if (read) {
     try {
-      reader = p->reader<msg::Measurements>(dds::topic_name<msg::Measurements>(drive), dds::TopicClass::Monitor);
+      reader = p->reader<db::msg::Measurements>(db::dds::topic_name<db::msg::Measurements>(drive), db::dds::TopicClass::Monitor);
       std::printf("reader measurements: created\n");
-    } catch (const dds::DdsError& e) {
+    } catch (const db::dds::DdsError& e) {
       std::printf("reader measurements: refused: %s\n", e.what());
     }
   }
   if (write) {
     try {
       // The lockstep writer profile: reliable, like the controller's, so the plant's reader would take it.
-      writer = p->writer<msg::InverterCommand>(dds::topic_name<msg::InverterCommand>(drive), dds::TopicClass::Loop);
+      writer = p->writer<db::msg::InverterCommand>(db::dds::topic_name<db::msg::InverterCommand>(drive), db::dds::TopicClass::Loop);
       std::printf("writer inverter_command: created\n");
-    } catch (const dds::DdsError& e) {
+    } catch (const db::dds::DdsError& e) {
       std::printf("writer inverter_command: refused: %s\n", e.what());
     }
   }
@@ -75,12 +75,12 @@ int main(int argc, char** argv) {
 
   std::uint64_t received = 0, written = 0, seq = 0;
   int reader_matched = 0, writer_matched = 0;
-  msg::Measurements m;
-  msg::InverterCommand c;
+  db::msg::Measurements m;
+  db::msg::InverterCommand c;
   c.enable(true);
   c.kind(0);
   c.duty({1.0, 0.0, 0.0});
-  while (!dds::stop_requested()) {
+  while (!db::dds::stop_requested()) {
     if (reader) {
       reader->wait(1ms);
       while (reader->take(m)) {
@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(1ms);
     }
     if (writer) {
-      c.header(dds::make_header(seq, seq, 0.0));
+      c.header(db::dds::make_header(seq, seq, 0.0));
       writer->write(c);
       ++written;
       ++seq;  // no measurement to follow: guess the next steps

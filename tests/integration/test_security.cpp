@@ -101,12 +101,13 @@ TEST(Security, SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor) {
   ASSERT_NE(telemetry.process.output().find("reader measurements: created"), std::string::npos) << telemetry.process.output();
   EXPECT_NE(telemetry.process.output().find("writer inverter_command: refused"), std::string::npos) << telemetry.process.output();
 
-  const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--out", dir + "/run.h5", "--domain", "105"});
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--out", dir + "/run.h5", "--domain", "105", "--report-only"});
   const auto out_n = outsider.stop();
   const auto tel_n = telemetry.stop();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const auto sim = run_process({bin("drivebench"), "sim", "--scenario", scenario, "--out", dir + "/sim.h5"});
-  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  // Exit 6: the criteria cannot be judged in 0.3 s (sim has no --report-only); the file is complete.
+  ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;
   // Had one flooded command reached the plant, the trajectory would leave the sim's.
   expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", kSteps);
 
@@ -126,9 +127,9 @@ TEST(Security, SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor) {
 TEST(Security, WithoutSecurityTheOutsiderProbeHearsTheLoop) {
   const std::string dir = temp_dir("open");
   const std::string scenario = scenario_variant(dir, "open", {{"duration: 6.0", "duration: 0.3"}});
-  Probe outsider(dir + "/outsider.log", "106", "none", pki(), false);
+  Probe outsider(dir + "/outsider.log", "106", "none", "", false);
   outsider.wait_ready();
-  const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--out", dir + "/run.h5", "--domain", "106"});
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--out", dir + "/run.h5", "--domain", "106", "--report-only"});
   const auto n = outsider.stop();
   ASSERT_EQ(run.exit_code, 0) << run.output;
   ASSERT_FALSE(n.empty()) << outsider.process.output();
