@@ -155,7 +155,7 @@ TEST(Security, MissingFilesAreNamed) {
   // A component whose certificate is missing from the directory.
   const std::string partial = dir + "/partial-pki";
   fs::create_directories(partial);
-  for (const char* f : {"ca.cert.pem", "governance-loop-sign.p7s"}) fs::copy_file(pki() + "/" + f, partial + "/" + f);
+  for (const char* f : {"ca.cert.pem", "governance-loop-open.p7s"}) fs::copy_file(pki() + "/" + f, partial + "/" + f);
   r = run_process({bin("drivebench-plant"), "--config", base}, {"DRIVEBENCH_SECURITY_DIR=" + partial, "DRIVEBENCH_DOMAIN=107"});
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find(partial + "/plant.cert.pem: missing"), std::string::npos) << r.output;

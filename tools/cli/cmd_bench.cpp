@@ -41,6 +41,7 @@ struct BenchOptions {
   /// name (loop-open, loop-sign, encrypt-all) of the PKI in `security_dir`.
   std::string security = "off";
   std::string security_dir;  ///< empty: made for this run with tools/security/make-pki.sh
+  bool ping_pong_only = false;  ///< only the raw round trip (tools/security/bench-security.sh interleaves modes with it)
 };
 
 struct PingPong {
@@ -291,6 +292,10 @@ void run_bench(BenchOptions o) {
   // One lockstep step is one round trip plant -> controller -> plant.
   const double reference_rate = pp.mean_us > 0 ? 1e6 / pp.mean_us : 0.0;
   std::printf("  reference step rate (1 round trip per step, from the mean RTT): %.0f steps/s\n", reference_rate);
+  if (o.ping_pong_only) {
+    fs::remove_all(dir);
+    return;
+  }
   const auto loop = lockstep_loop(o, dir, "");
   std::printf("  five-process lockstep loop (%llu steps): %.0f steps/s = %.2fx real time at 10 kHz, %.0f %% of the reference\n",
               static_cast<unsigned long long>(loop.steps), loop.steps_per_second, loop.steps_per_second / 10000.0,
@@ -349,6 +354,9 @@ const bool registered = register_command(
        app.add_flag("--quick", o->quick, "fewer ping-pong samples, 2 s real-time runs");
        app.add_option("--security", o->security, "DDS Security for every participant: off or a governance (docs/security.md)")
            ->check(CLI::IsMember({"off", "loop-open", "loop-sign", "encrypt-all"}));
+       app.add_option("--profile", o->profile, "QoS of the ping-pong: lockstep (reliable, keep-all) or realtime (best effort, keep-last 1)")
+           ->check(CLI::IsMember({"lockstep", "realtime"}));
+       app.add_flag("--ping-pong-only", o->ping_pong_only, "measure only the raw ping-pong round trip");
        app.add_option("--security-dir", o->security_dir, "PKI made by tools/security/make-pki.sh (default: a fresh one for this run)");
        app.callback([o] { run_bench(*o); });
      }});

@@ -6,9 +6,9 @@
 #   <identity>.key.pem, <identity>.cert.pem a certificate per component / tool identity (subject CN=<identity>, O=drivebench)
 #   <identity>.permissions.xml / .p7s       what that identity may publish and subscribe (S/MIME-signed by the CA)
 #   governance-<name>.xml / .p7s            the domain rules; three choices (docs/security.md):
-#       loop-open    loop topics: access control only, no crypto; operator and state topics encrypted
-#       loop-sign    loop topics signed (AES-GMAC), operator and state topics encrypted   (the default)
-#       encrypt-all  every topic encrypted (AES-GCM)
+#       loop-open    loop topics: access control only, no crypto; operator and state topics encrypted (default: one host)
+#       loop-sign    loop topics signed (AES-GMAC), operator and state topics encrypted
+#       encrypt-all  every topic encrypted (AES-GCM)  (several hosts)
 #
 # Topic names are "<drive>/<suffix>" (components/common/dds/include/drivebench/dds/topics.hpp);
 # --drive limits the permissions to one drive instance (default: any drive, "*").

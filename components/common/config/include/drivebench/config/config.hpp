@@ -39,7 +39,7 @@ struct QosSelection {
 struct SecurityConfig {
   bool enabled = false;
   std::string dir;                        ///< absolute; holds ca.cert.pem and governance-<governance>.p7s
-  std::string governance = "loop-sign";   ///< loop-open | loop-sign | encrypt-all (docs/security.md)
+  std::string governance = "loop-open";   ///< loop-open | loop-sign | encrypt-all (docs/security.md: loop-open on one host)
   std::string identity;                   ///< empty: the participant's component name
 };
 
