@@ -1,3 +1,7 @@
+# test_security.cpp's outsider / impostor participant (reads measurements, floods inverter commands).
+add_executable(drivebench-security-probe security_probe.cpp)
+target_link_libraries(drivebench-security-probe PRIVATE drivebench_dds)
+
 # End-to-end tests: they start the real processes through the drivebench CLI
 # and judge the recorded HDF5 files. DDS runs share a resource lock so two
 # multi-process loops never compete for the two cores of the CI machine.
@@ -18,11 +22,12 @@ add_executable(integration_tests
   test_bench_compare.cpp
   test_webmon.cpp
   test_estimator_cli.cpp
+  test_security.cpp
   process.cpp
 )
 target_link_libraries(integration_tests PRIVATE drivebench_record drivebench_config GTest::gtest_main)
 target_compile_definitions(integration_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(integration_tests drivebench drivebench-plant drivebench-estimator drivebench-controller drivebench-composite
-                 drivebench-loadgen drivebench-logger drivebench-telemetry drivebench-webmon)
+                 drivebench-loadgen drivebench-logger drivebench-telemetry drivebench-webmon drivebench-security-probe)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 600)
