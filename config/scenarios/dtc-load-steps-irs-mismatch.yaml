@@ -49,3 +49,13 @@ criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
   estimator_error_percent: 2.0
+
+# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to
+# (issue 6: the IRS-parameter controller still passes the 1200 rpm load-step scenario).
+thesis:
+  figure: Fig 4.14 + Table 2.4 (IRS)
+  title: DTC load steps, controller with the IRS parameters
+  criteria:
+    max_speed_error_percent: {thesis: "- (not in the thesis)"}
+    estimator_error_percent: {thesis: "-"}
+    torque_ripple_pp_nm: {thesis: "-"}

@@ -46,3 +46,17 @@ criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
   estimator_error_percent: 2.0
+
+# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to
+# (issue 6: within 1 % of 1200 rpm under the steps, back within 0.5 s of each).
+thesis:
+  figure: Fig 4.14
+  title: sensorless DTC at 1200 rpm, brake 0.5 -> 2 N m
+  criteria:
+    max_speed_error_percent: {thesis: "holds 1200 rpm (issue 6: 1 %)", max: 1.0}
+    load_step_recovery_s: {thesis: "recovers (issue 6: 0.5 s)", max: 0.5}
+    estimator_error_percent: {thesis: "MESOGI-FLL estimate follows"}   # bound: criteria.estimator_error_percent
+    torque_ripple_pp_nm: {thesis: "-"}
+    torque_ripple_rms_nm: {thesis: "-"}
+    current_thd_percent: {thesis: "-"}
+    switching_frequency_hz: {thesis: "-"}

@@ -41,3 +41,15 @@ load:
 criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
+
+# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to
+# (issue 6: within 3 % of rated speed RMS).
+thesis:
+  figure: Fig 4.12
+  title: DTC over the NEDC with the encoder
+  long: true                # 6-16 min of sim: reproduce --skip-long skips it
+  criteria:
+    rms_speed_error_percent_rated: {thesis: "tracks the NEDC (issue 6: 3 % of rated RMS)", max: 3.0}
+    max_speed_error_percent: {thesis: "-"}
+    torque_ripple_pp_nm: {thesis: "-"}
+    switching_frequency_hz: {thesis: "-"}

@@ -45,3 +45,13 @@ criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
   estimator_error_percent: 2.0
+
+# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+thesis:
+  figure: Fig 4.15
+  title: sensorless DTC reversal 1200 -> -1200 -> 1200 rpm
+  criteria:
+    max_speed_error_percent: {thesis: "reverses at 22 s and back at 52 s"}
+    estimator_error_percent: {thesis: "-"}
+    torque_ripple_pp_nm: {thesis: "-"}
+    switching_frequency_hz: {thesis: "-"}

@@ -47,3 +47,14 @@ criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
   estimator_error_percent: 2.0
+
+# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+thesis:
+  figure: Fig 4.13
+  title: sensorless DTC 1200 -> 800 -> 400 -> 200 -> 1200 rpm
+  criteria:
+    max_speed_error_percent: {thesis: "holds each step; estimator fails at very low speed"}
+    estimator_error_percent: {thesis: "-"}
+    torque_ripple_pp_nm: {thesis: "-"}
+    current_thd_percent: {thesis: "-"}
+    switching_frequency_hz: {thesis: "-"}

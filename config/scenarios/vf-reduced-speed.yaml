@@ -42,3 +42,13 @@ criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
   max_current: 3.5
+
+# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+thesis:
+  figure: Fig 3.14
+  title: V/f reduced speed 1000 -> 300 rpm
+  criteria:
+    steady_current_a: {thesis: "about 5 A at 700 rpm (fixed slip)", max: 3.5}
+    peak_current_a: {thesis: "about 5 A (twice rated)"}   # bound: criteria.max_current
+    max_speed_error_percent: {thesis: "holds each step down to 300 rpm"}
+    current_thd_percent: {thesis: "-"}

@@ -32,3 +32,11 @@ load:
 criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
+
+# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+thesis:
+  figure: Fig 3.7
+  title: V/f sensorless reversal 1000 -> -1000 rpm at 3 s
+  criteria:
+    max_speed_error_percent: {thesis: "reverses and holds -1000 rpm (sim)"}
+    estimator_error_percent: {thesis: "-", max: 2.0}

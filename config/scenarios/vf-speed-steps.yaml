@@ -40,3 +40,13 @@ qos:
 criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
+
+# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+thesis:
+  figure: Fig 3.8
+  title: V/f variable speed 1200 / 1400 / 1000 rpm
+  criteria:
+    max_speed_error_percent: {thesis: "follows each step (no number given)"}   # bound: criteria.speed_tracking_percent
+    estimator_error_percent: {thesis: "SOGI-FLL fixed-slip estimate follows", max: 2.0}
+    current_thd_percent: {thesis: "-"}
+    switching_frequency_hz: {thesis: "-"}

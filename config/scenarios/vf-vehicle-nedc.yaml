@@ -39,3 +39,12 @@ load:
 criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
+
+# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+thesis:
+  figure: Fig 3.9 / 3.13
+  title: V/f with the EV road load over the NEDC
+  long: true                # about 11 min of sim: reproduce --skip-long skips it
+  criteria:
+    max_speed_error_percent: {thesis: "tracks the cruise holds"}
+    rms_speed_error_percent_rated: {thesis: "tracks the NEDC", max: 3.0}

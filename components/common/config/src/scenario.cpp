@@ -182,6 +182,8 @@ ScenarioConfig load_scenario(const std::string& path) {
     }
     rec->finish();
   }
+  if (auto th = root.optional_child("thesis")) s.thesis = parse_thesis(*th, s.criteria);  // after criteria: (default bounds)
+  if (auto t = root.optional_child("telemetry")) s.telemetry = parse_telemetry(*t);
   if (auto c = root.optional_child("commissioning")) s.commissioning = parse_commissioning(*c);
   root.finish();
   set_mode(s, mode == "realtime" ? TimingMode::Realtime : TimingMode::Lockstep);

@@ -52,6 +52,43 @@ struct Criteria {
   double max_current = -1.0;             ///< A peak; < 0: not judged
 };
 
+/// `telemetry:` -- the decimated monitor view (drivebench-telemetry). Command-line
+/// options of drivebench-telemetry override these values.
+struct TelemetryConfig {
+  bool enabled = false;      ///< `drivebench run` (default component list) also starts drivebench-telemetry
+  double rate_hz = 50.0;     ///< windows per second of wall time, (0, 1000]
+  double sample_hz = 1000.0; ///< loop samples taken per second of wall time, [rate_hz, 20000]
+};
+
+/// "" when valid, else why (names the key as `what_rate` / `what_sample`, e.g. "--rate-hz").
+std::string check_telemetry(const TelemetryConfig& t, const std::string& what_rate, const std::string& what_sample);
+
+/// One criterion of a thesis experiment, judged by `drivebench reproduce`.
+struct ThesisCriterion {
+  std::string metric;     ///< one of thesis_metrics()
+  std::string thesis;     ///< the thesis' value or claim as text ("about 5 A at 700 rpm", "-" when it gives none)
+  double limit = 0.0;     ///< pass bound, in the metric's unit
+  bool at_most = true;    ///< pass when ours <= limit (`max:`), else ours >= limit (`min:`)
+  bool judged = true;     ///< false: no bound (neither max/min nor a default): the number is only reported
+};
+
+/// `thesis:` -- the experiment of the thesis this scenario reproduces (THESIS-NOTES.md).
+struct ThesisExperiment {
+  bool present = false;   ///< the scenario has a `thesis:` section (reproduce runs only those)
+  std::string figure;     ///< e.g. "Fig 4.14"
+  std::string title;      ///< short name of the experiment
+  bool long_run = false;  ///< `long: true`: minutes of sim (NEDC); `reproduce --skip-long` skips it
+  std::vector<ThesisCriterion> criteria;
+};
+
+struct ThesisMetric {
+  std::string name;
+  std::string unit;
+  std::string description;
+};
+/// The metrics a thesis criterion may name (computed from a run by the CLI's run summary).
+const std::vector<ThesisMetric>& thesis_metrics();
+
 struct ScenarioConfig {
   std::string file;          ///< absolute path of the scenario file
   std::string text;          ///< the file's text (recorded as an attribute)
@@ -72,6 +109,8 @@ struct ScenarioConfig {
   RealtimeConfig realtime;
   QosSelection qos;
   Criteria criteria;
+  TelemetryConfig telemetry;
+  ThesisExperiment thesis;
   /// `recording: decimation:` -- record every Nth step of a loop topic
   /// (seq % N == 0), by topic suffix; absent topics are recorded at full rate.
   std::map<std::string, int> record_decimation;
@@ -126,6 +165,14 @@ void parse_player(const Node& root, const std::string& base, ScenarioConfig& s);
 /// config/identification/thesis-measurements.yaml.
 core::IdentificationMeasurements load_identification_measurements(const std::string& path);
 core::IdentificationMeasurements parse_identification(const Node& n);
+
+/// The scenario's optional `thesis:` section; a criterion without `max:`/`min:` takes its
+/// bound from `criteria` where one exists (speed band, estimator error, peak current), else
+/// it is reported without a verdict.
+ThesisExperiment parse_thesis(const Node& n, const Criteria& criteria);
+
+/// The scenario's optional `telemetry:` section (validated with check_telemetry).
+TelemetryConfig parse_telemetry(const Node& n);
 
 /// The scenario's optional `commissioning:` section (test currents, frequencies, limits).
 core::CommissioningConfig parse_commissioning(const Node& n);
