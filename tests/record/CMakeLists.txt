@@ -7,7 +7,8 @@ add_executable(record_tests
   h5_crash_test.cpp
   h5_errors_test.cpp
   h5py_interop_test.cpp
-  h5_roundtrip_test.cpp)
+  h5_roundtrip_test.cpp
+  string_fields_test.cpp)
 target_link_libraries(record_tests PRIVATE drivebench_record GTest::gtest_main Threads::Threads)
 if(DEFINED DRIVEBENCH_WARNINGS)
   target_compile_options(record_tests PRIVATE ${DRIVEBENCH_WARNINGS})

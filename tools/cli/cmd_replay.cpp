@@ -63,6 +63,8 @@ std::vector<record::Cell> read_column(const record::H5Reader& r, const std::stri
     case record::FieldType::UInt8:
       for (auto v : r.read_u64(table, f.name)) out.push_back(record::u64(v));
       break;
+    case record::FieldType::String:  // no loop topic has text fields
+      throw CommandFailure(2, table + "/" + f.name + ": string fields cannot be replayed");
   }
   return out;
 }

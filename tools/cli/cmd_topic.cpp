@@ -6,6 +6,7 @@
 // (record_fields/record_cells), so no command here knows a message type.
 #include <algorithm>
 #include <charconv>
+#include <cstring>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -75,6 +76,7 @@ std::string cell_text(const record::FieldSpec& f, const record::Cell& c) {
     case record::FieldType::Int64: r = std::to_chars(buf, buf + sizeof buf, c.i64); break;
     case record::FieldType::UInt64:
     case record::FieldType::UInt8: r = std::to_chars(buf, buf + sizeof buf, c.u64); break;
+    case record::FieldType::String: return std::string(c.bytes, strnlen(c.bytes, sizeof c.bytes));  // loop topics have none
   }
   return std::string(buf, r.ptr);
 }

@@ -127,7 +127,7 @@ AsyncRecorder::AsyncRecorder(H5Writer writer, std::size_t queue_rows,
   r.capacity = queue_rows;
   const std::size_t ntables = r.writer.table_count();
   for (std::size_t t = 0; t < ntables; ++t) {
-    r.table_width.push_back(r.writer.table(static_cast<int>(t)).fields.size());
+    r.table_width.push_back(row_cells(r.writer.table(static_cast<int>(t)).fields));
     r.width = std::max(r.width, r.table_width.back());
   }
   r.slots = std::make_unique<Slot[]>(r.capacity);

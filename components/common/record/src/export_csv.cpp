@@ -87,6 +87,7 @@ std::vector<CsvFile> export_csv(const H5Reader& reader, const std::filesystem::p
       std::vector<double> f64;
       std::vector<std::int64_t> i64;
       std::vector<std::uint64_t> u64;
+      std::vector<std::string> str;
     };
     std::vector<Column> cols(fields.size());
     for (std::uint64_t first = 0; first < result.rows; first += kBlock) {
@@ -97,6 +98,7 @@ std::vector<CsvFile> export_csv(const H5Reader& reader, const std::filesystem::p
           case FieldType::Int64: cols[f].i64 = reader.read_i64(table, fields[f].name, first, n); break;
           case FieldType::UInt64:
           case FieldType::UInt8: cols[f].u64 = reader.read_u64(table, fields[f].name, first, n); break;
+          case FieldType::String: cols[f].str = reader.read_strings(table, fields[f].name, first, n); break;
         }
       }
       for (std::uint64_t r = 0; r < n; ++r) {
@@ -108,6 +110,7 @@ std::vector<CsvFile> export_csv(const H5Reader& reader, const std::filesystem::p
             case FieldType::Int64: append_number(line, cols[f].i64[r]); break;
             case FieldType::UInt64:
             case FieldType::UInt8: append_number(line, cols[f].u64[r]); break;
+            case FieldType::String: line += csv_quote(cols[f].str[r]); break;
           }
         }
         line += '\n';

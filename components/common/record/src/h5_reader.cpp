@@ -98,8 +98,8 @@ std::map<std::string, std::string> all_attributes(hid_t obj) {
   return out;
 }
 
-/// Field type of a 1-D dataset, false if not one of ours.
-bool field_type_of(hid_t dset, FieldType& out) {
+/// Field type of a 1-D dataset, false if not one of ours; `length` gets a string's size.
+bool field_type_of(hid_t dset, FieldType& out, std::size_t* length = nullptr) {
   Handle type(H5Dget_type(dset), H5Tclose);
   Handle space(H5Dget_space(dset), H5Sclose);
   if (!type || !space || H5Sget_simple_extent_ndims(space.get()) != 1) return false;
@@ -121,6 +121,12 @@ bool field_type_of(hid_t dset, FieldType& out) {
       }
       return false;
     }
+    case H5T_STRING:
+      // Fixed-length strings only (what H5Writer writes); variable-length ones are not a field.
+      if (H5Tis_variable_str(type.get()) > 0 || size == 0) return false;
+      out = FieldType::String;
+      if (length != nullptr) *length = size;
+      return true;
     default: return false;
   }
 }
@@ -256,7 +262,7 @@ struct H5Reader::Impl {
       if (!obj || H5Iget_type(obj.get()) != H5I_DATASET) continue;
       Field f;
       f.spec.name = name;
-      if (!field_type_of(obj.get(), f.spec.type)) continue;
+      if (!field_type_of(obj.get(), f.spec.type, &f.spec.length)) continue;
       auto attrs = all_attributes(obj.get());
       f.spec.unit = attrs["unit"];
       f.spec.description = attrs["description"];
@@ -317,6 +323,51 @@ struct H5Reader::Impl {
     check(H5Dread(match->dataset.get(), memtype, memspace.get(), filespace.get(), H5P_DEFAULT,
                   out.data()),
           what);
+    return out;
+  }
+
+  std::vector<std::string> read_strings(const std::string& table, const std::string& field,
+                                        std::uint64_t first, std::uint64_t count) const {
+    auto lock = detail::hdf5_lock();
+    const auto fields = field_list(table);
+    const Field* match = nullptr;
+    std::vector<std::string> names;
+    for (const auto& f : fields) {
+      names.push_back(f.spec.name);
+      if (f.spec.name == field) match = &f;
+    }
+    if (match == nullptr)
+      throw RecordError(context() + ": unknown field '" + field + "' in table '" + table +
+                        "' (fields: " + join(names) + ")");
+    if (match->spec.type != FieldType::String)
+      throw RecordError(context() + ": field '" + table + "/" + field + "' is " +
+                        std::string(to_string(match->spec.type)) + ", cannot read it as string");
+    const std::uint64_t rows = row_count(fields);
+    if (first >= rows) return {};
+    const hsize_t n = std::min<std::uint64_t>(count, rows - first);
+    const std::size_t len = match->spec.length;
+    const std::string what = context() + ": cannot read '" + table + "/" + field + "'";
+    Handle mem(check_id(H5Tcopy(H5T_C_S1), what), H5Tclose);
+    check(H5Tset_size(mem.get(), len), what);
+    check(H5Tset_strpad(mem.get(), H5T_STR_NULLPAD), what);
+    // Same character set as the file (HDF5 refuses to convert between ASCII and UTF-8).
+    {
+      Handle ftype(check_id(H5Dget_type(match->dataset.get()), what), H5Tclose);
+      check(H5Tset_cset(mem.get(), H5Tget_cset(ftype.get())), what);
+    }
+    std::string buf(n * len, '\0');
+    const hsize_t start = first;
+    Handle filespace(check_id(H5Dget_space(match->dataset.get()), what), H5Sclose);
+    check(H5Sselect_hyperslab(filespace.get(), H5S_SELECT_SET, &start, nullptr, &n, nullptr), what);
+    Handle memspace(check_id(H5Screate_simple(1, &n, nullptr), what), H5Sclose);
+    check(H5Dread(match->dataset.get(), mem.get(), memspace.get(), filespace.get(), H5P_DEFAULT, buf.data()), what);
+    std::vector<std::string> out(n);
+    for (hsize_t i = 0; i < n; ++i) {
+      std::string v = buf.substr(i * len, len);
+      const auto end = v.find('\0');  // NUL padding (and NUL termination of other writers)
+      if (end != std::string::npos) v.resize(end);
+      out[i] = std::move(v);
+    }
     return out;
   }
 
@@ -440,6 +491,15 @@ std::vector<std::int64_t> H5Reader::read_i64(const std::string& table,
 std::vector<std::uint64_t> H5Reader::read_u64(const std::string& table,
                                               const std::string& field) const {
   return read_u64(table, field, 0, UINT64_MAX);
+}
+
+std::vector<std::string> H5Reader::read_strings(const std::string& table, const std::string& field,
+                                                std::uint64_t first, std::uint64_t count) const {
+  return impl_->read_strings(table, field, first, count);
+}
+std::vector<std::string> H5Reader::read_strings(const std::string& table,
+                                                const std::string& field) const {
+  return read_strings(table, field, 0, UINT64_MAX);
 }
 
 std::string H5Reader::file_attribute(const std::string& name) const {

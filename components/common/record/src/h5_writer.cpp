@@ -15,26 +15,40 @@ using detail::Handle;
 
 namespace {
 
-hid_t file_type(FieldType t) {
-  switch (t) {
-    case FieldType::Float64: return H5T_NATIVE_DOUBLE;
-    case FieldType::Int64: return H5T_NATIVE_INT64;
-    case FieldType::UInt64: return H5T_NATIVE_UINT64;
-    case FieldType::UInt8: return H5T_NATIVE_UINT8;
+/// Fixed-length NUL-padded C string type of `size` bytes (the caller closes it).
+Handle string_type(std::size_t size, const std::string& what) {
+  Handle t(check_id(H5Tcopy(H5T_C_S1), what), H5Tclose);
+  check(H5Tset_size(t.get(), size), what);
+  check(H5Tset_strpad(t.get(), H5T_STR_NULLPAD), what);
+  check(H5Tset_cset(t.get(), H5T_CSET_UTF8), what);
+  return t;
+}
+
+/// The dataset's type in the file (owned: strings need their own type id).
+Handle file_type(const FieldSpec& f, const std::string& what) {
+  switch (f.type) {
+    case FieldType::Float64: return Handle(check_id(H5Tcopy(H5T_NATIVE_DOUBLE), what), H5Tclose);
+    case FieldType::Int64: return Handle(check_id(H5Tcopy(H5T_NATIVE_INT64), what), H5Tclose);
+    case FieldType::UInt64: return Handle(check_id(H5Tcopy(H5T_NATIVE_UINT64), what), H5Tclose);
+    case FieldType::UInt8: return Handle(check_id(H5Tcopy(H5T_NATIVE_UINT8), what), H5Tclose);
+    case FieldType::String: return string_type(f.length, what);
   }
-  return H5T_NATIVE_DOUBLE;
+  return Handle(check_id(H5Tcopy(H5T_NATIVE_DOUBLE), what), H5Tclose);
 }
 
 // Cells are buffered as 8-byte values; UInt8 columns go through HDF5's u64 -> u8
-// conversion, which clips values above 255.
-hid_t memory_type(FieldType t) {
-  switch (t) {
-    case FieldType::Float64: return H5T_NATIVE_DOUBLE;
-    case FieldType::Int64: return H5T_NATIVE_INT64;
+// conversion, which clips values above 255. A string column's rows are
+// string_cells(length) cells each, read as strings of 8 * cells bytes that HDF5
+// cuts to the file's length (the padding is NUL).
+Handle memory_type(const FieldSpec& f, const std::string& what) {
+  switch (f.type) {
+    case FieldType::Float64: return Handle(check_id(H5Tcopy(H5T_NATIVE_DOUBLE), what), H5Tclose);
+    case FieldType::Int64: return Handle(check_id(H5Tcopy(H5T_NATIVE_INT64), what), H5Tclose);
     case FieldType::UInt64:
-    case FieldType::UInt8: return H5T_NATIVE_UINT64;
+    case FieldType::UInt8: return Handle(check_id(H5Tcopy(H5T_NATIVE_UINT64), what), H5Tclose);
+    case FieldType::String: return string_type(8 * string_cells(f.length), what);
   }
-  return H5T_NATIVE_DOUBLE;
+  return Handle(check_id(H5Tcopy(H5T_NATIVE_DOUBLE), what), H5Tclose);
 }
 
 /// "a//b/" -> segments {a, b}; throws on an empty path or '.'/'..' segments.
@@ -60,7 +74,13 @@ struct Table {
   TableSpec spec;
   Handle group;
   std::vector<Handle> datasets;
-  std::vector<Cell> buffer;  // field-major: buffer[field * chunk_rows + row]
+  std::vector<Handle> memory_types;  // per field
+  std::vector<std::size_t> width;    // cells per row of each field (1, or a string's cells)
+  std::vector<std::size_t> offset;   // first cell of each field in a row
+  std::size_t row_width = 0;         // cells per row
+  // Field-major: field f's rows start at buffer[offset[f] * chunk_rows], row r of it at
+  // + r * width[f] (for numbers: buffer[field * chunk_rows + row] as before).
+  std::vector<Cell> buffer;
   std::size_t buffered = 0;
   std::uint64_t written = 0;  // rows already in the datasets
 };
@@ -97,8 +117,8 @@ struct H5Writer::Impl {
       Handle filespace(check_id(H5Dget_space(dset), what), H5Sclose);
       check(H5Sselect_hyperslab(filespace.get(), H5S_SELECT_SET, &start, nullptr, &n, nullptr),
             what);
-      check(H5Dwrite(dset, memory_type(t.spec.fields[f].type), memspace.get(), filespace.get(),
-                     H5P_DEFAULT, t.buffer.data() + f * opts.chunk_rows),
+      check(H5Dwrite(dset, t.memory_types[f].get(), memspace.get(), filespace.get(),
+                     H5P_DEFAULT, t.buffer.data() + t.offset[f] * opts.chunk_rows),
             what);
     }
     t.written = new_size;
@@ -185,6 +205,9 @@ int H5Writer::add_table(const TableSpec& spec) {
       throw RecordError(ctx + ": table '" + path + "': bad field name '" + f.name + "'");
     if (!names.insert(f.name).second)
       throw RecordError(ctx + ": table '" + path + "': field '" + f.name + "' given twice");
+    if (f.type == FieldType::String && (f.length == 0 || f.length > kMaxStringLength))
+      throw RecordError(ctx + ": table '" + path + "': string field '" + f.name + "' needs a length of 1.." +
+                        std::to_string(kMaxStringLength) + " bytes (got " + std::to_string(f.length) + ")");
   }
 
   auto lock = detail::hdf5_lock();
@@ -221,10 +244,15 @@ int H5Writer::add_table(const TableSpec& spec) {
   Handle space(check_id(H5Screate_simple(1, &zero, &unlimited), what), H5Sclose);
   for (const auto& f : spec.fields) {
     const std::string fwhat = what + " (field '" + f.name + "')";
-    Handle dset(check_id(H5Dcreate2(group.get(), f.name.c_str(), file_type(f.type), space.get(),
+    Handle ftype = file_type(f, fwhat);
+    Handle dset(check_id(H5Dcreate2(group.get(), f.name.c_str(), ftype.get(), space.get(),
                                     H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                          fwhat),
                 H5Dclose);
+    t.memory_types.push_back(memory_type(f, fwhat));
+    t.offset.push_back(t.row_width);
+    t.width.push_back(cell_count(f));
+    t.row_width += t.width.back();
     detail::write_string_attribute(dset.get(), "unit", f.unit, fwhat);
     detail::write_string_attribute(dset.get(), "description", f.description, fwhat);
     t.datasets.push_back(std::move(dset));
@@ -239,7 +267,7 @@ void H5Writer::start() {
   Impl& w = *impl_;
   if (w.closed) throw RecordError(w.context() + ": start() after close()");
   if (w.started) return;
-  for (auto& t : w.tables) t.buffer.resize(w.opts.chunk_rows * t.spec.fields.size());
+  for (auto& t : w.tables) t.buffer.resize(w.opts.chunk_rows * t.row_width);
   if (w.opts.swmr) {
     auto lock = detail::hdf5_lock();
     check(H5Fstart_swmr_write(w.file.get()), w.context() + ": cannot start SWMR write mode");
@@ -256,12 +284,17 @@ void H5Writer::append(int table, std::span<const Cell> row) {
   if (w.closed) throw RecordError(w.context() + ": append() after close()");
   Table& t = w.table_at(table);
   const std::size_t nfields = t.spec.fields.size();
-  if (row.size() != nfields)
+  if (row.size() != t.row_width)
     throw RecordError(w.context() + ": table '" + t.spec.path + "' has " +
-                      std::to_string(nfields) + " fields, row has " + std::to_string(row.size()));
+                      std::to_string(nfields) + " fields, row has " + std::to_string(row.size()) +
+                      " cells (expected " + std::to_string(t.row_width) + ": a string field takes several)");
   const std::size_t chunk = w.opts.chunk_rows;
-  Cell* column = t.buffer.data() + t.buffered;
-  for (std::size_t f = 0; f < nfields; ++f) column[f * chunk] = row[f];
+  Cell* base = t.buffer.data();
+  for (std::size_t f = 0; f < nfields; ++f) {
+    const std::size_t wf = t.width[f];
+    Cell* dst = base + t.offset[f] * chunk + t.buffered * wf;
+    for (std::size_t c = 0; c < wf; ++c) dst[c] = row[t.offset[f] + c];
+  }
   if (++t.buffered == chunk) {
     auto lock = detail::hdf5_lock();
     w.write_buffer(t);
@@ -297,6 +330,7 @@ void H5Writer::close() {
   auto lock = detail::hdf5_lock();
   for (auto& t : w.tables) {
     for (auto& d : t.datasets) d.reset();
+    for (auto& m : t.memory_types) m.reset();
     t.group.reset();
     t.buffer.clear();
     t.buffer.shrink_to_fit();

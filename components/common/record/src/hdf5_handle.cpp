@@ -71,6 +71,7 @@ std::string_view to_string(FieldType type) noexcept {
     case FieldType::Int64: return "int64";
     case FieldType::UInt64: return "uint64";
     case FieldType::UInt8: return "uint8";
+    case FieldType::String: return "string";
   }
   return "unknown";
 }

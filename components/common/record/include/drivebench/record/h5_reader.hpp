@@ -48,6 +48,12 @@ class H5Reader {
   std::vector<std::uint64_t> read_u64(const std::string& table, const std::string& field,
                                       std::uint64_t first, std::uint64_t count) const;
 
+  /// A String field's values (NUL padding removed); throws naming table/field if unknown or
+  /// not a string field.
+  std::vector<std::string> read_strings(const std::string& table, const std::string& field) const;
+  std::vector<std::string> read_strings(const std::string& table, const std::string& field,
+                                        std::uint64_t first, std::uint64_t count) const;
+
   /// A root attribute as text (numbers are formatted); throws naming it if missing.
   std::string file_attribute(const std::string& name) const;
   std::map<std::string, std::string> file_attributes() const;
