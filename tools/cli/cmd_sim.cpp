@@ -1,16 +1,13 @@
-#include <array>
 // drivebench sim: the scenario with the same core classes in one process, no
 // DDS. The step order and the samples each algorithm sees are exactly those
 // of the lockstep processes (see components/*/main.cpp), so the recorded
 // values are identical, step by step.
-#include <chrono>
 #include <cstdio>
 
 #include "command.hpp"
-#include "drivebench/dds/participant.hpp"
-#include "drivebench/dds/recording.hpp"
 #include "run_paths.hpp"
 #include "run_summary.hpp"
+#include "simulation.hpp"
 
 namespace drivebench::cli {
 namespace {
@@ -20,8 +17,6 @@ struct SimOptions {
   std::string out;
   bool no_record = false;
 };
-
-using dds::LoopTopic;
 
 void run_sim(const SimOptions& o) {
   config::ScenarioConfig s;
@@ -35,75 +30,10 @@ void run_sim(const SimOptions& o) {
   const std::string out = o.out.empty() ? default_run_file() : o.out;
   make_parent_dir(out);
 
-  core::Plant plant(s.plant);
-  auto estimator = core::make_speed_estimator(s.estimator, s.controller_motor);
-  auto controller = core::make_drive_controller(s.controller, s.controller_motor);
-  core::ScenarioPlayer player(s.player);
+  const auto result = simulate(s, o.no_record ? std::string() : out);
+  const double wall = result.wall_seconds;
+  const std::uint64_t steps = result.steps;
   const double dt = s.control_period;
-  const bool use_estimate = s.feedback == config::Feedback::Estimator;
-  const bool estimator_needs_reference = s.estimator.direction == core::EstimatorConfig::Direction::FromReference;
-
-  record::H5Writer file = dds::create_run_file(out, s, "drivebench sim", /*swmr=*/false);
-  file.start();
-  std::vector<record::Cell> cells;
-  std::array<std::uint32_t, static_cast<int>(LoopTopic::Count)> decimation{};
-  for (int t = 0; t < static_cast<int>(LoopTopic::Count); ++t) decimation[t] = dds::record_decimation(s, static_cast<LoopTopic>(t));
-  auto rec = [&](LoopTopic t, const auto& m) {
-    if (!dds::recorded_step(m.header().seq(), decimation[static_cast<int>(t)])) return;
-    dds::record_cells(m, cells);
-    file.append(static_cast<int>(t), cells);
-  };
-
-  core::EstimatorOutput estimate_prev;   // estimate of step k-1 as the controller receives it
-  double reference_prev = 0.0;           // reference of step k-1
-  double load_prev = 0.0;                // load command of step k-1
-  double load_speed_prev = 0.0;          // dynamometer speed demand of step k-1
-  const std::uint64_t steps = s.steps();
-  const auto wall0 = std::chrono::steady_clock::now();
-  for (std::uint64_t k = 0; k < steps; ++k) {
-    const double t = static_cast<double>(k) * dt;
-    const auto h = dds::make_header(k, k, t);
-    auto m = dds::to_msg(plant.measure(), h);
-    auto tr = dds::to_msg(plant.truth(), h);
-    m.header().publish_time_ns(dds::monotonic_ns());
-    tr.header().publish_time_ns(m.header().publish_time_ns());
-    const auto meas = dds::from_msg(m);
-
-    // Estimator process.
-    const double est_ref = (estimator_needs_reference && k > 0) ? reference_prev : 0.0;
-    auto e = dds::to_msg(estimator->step(dds::estimator_input(meas, est_ref), dt), h);
-    // Load generator process.
-    const auto scen = player.step({m.header().sim_time(), m.encoder_speed()}, dt);
-    auto ref = dds::reference_to_msg(scen.speed_reference, h);
-    auto load = dds::load_to_msg(scen.load_torque, h, scen.load_speed);
-    // Controller process: measurement k, estimate and reference of step k-1.
-    const double feedback = use_estimate ? estimate_prev.omega_m : meas.encoder_speed;
-    const auto in = dds::controller_input(meas, reference_prev, feedback);
-    auto cmd = dds::to_msg(controller->step(in, dt), in, h);
-    // Plant process.
-    core::PlantInput pin;
-    pin.inverter = dds::from_msg(cmd);
-    pin.load_torque = load_prev;  // the brake follows the load command of step k-1
-    pin.imposed_speed = load_speed_prev;  // so does the dynamometer
-    plant.step(pin, dt);
-
-    const std::int64_t now = dds::monotonic_ns();
-    for (auto* hdr : {&e.header(), &ref.header(), &load.header(), &cmd.header()}) hdr->publish_time_ns(now);
-    if (!o.no_record) {
-      rec(LoopTopic::Measurements, m);
-      rec(LoopTopic::PlantTruth, tr);
-      rec(LoopTopic::Estimate, e);
-      rec(LoopTopic::InverterCommand, cmd);
-      rec(LoopTopic::LoadCommand, load);
-      rec(LoopTopic::Reference, ref);
-    }
-    estimate_prev = dds::from_msg(e);
-    reference_prev = ref.speed();
-    load_prev = load.torque();
-    load_speed_prev = load.speed();
-  }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  file.close();
   std::printf("sim: %llu steps in %.3f s wall (%.0f steps/s, %.1fx real time) -> %s\n", static_cast<unsigned long long>(steps), wall,
               static_cast<double>(steps) / wall, static_cast<double>(steps) * dt / wall, out.c_str());
   if (o.no_record) return;

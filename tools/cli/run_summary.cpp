@@ -1,8 +1,12 @@
 #include "run_summary.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <map>
+#include <span>
 
 #include "drivebench/core/types.hpp"
 #include "drivebench/record/h5_reader.hpp"
@@ -93,13 +97,18 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
   // The reference of step k is applied by the controller at step k+1.
   const std::size_t n = std::min({t.size(), w.size(), ref.size()});
   std::size_t start = 0;
+  // Sample spacing of the plant_truth rows (decimation N: N control periods).
+  const double dt_truth = t.size() > 1 ? t[1] - t[0] : s.control_period;
+  const auto te_all = r.read_f64(d + "plant_truth", "te");
   auto close_window = [&](std::size_t a, std::size_t b) {
     const double t0 = t[a] + s.criteria.settle_time;
     SegmentResult seg;
     double sum = 0.0, sum_est = 0.0;
-    std::size_t cnt = 0;
+    std::size_t cnt = 0, first = b;
     for (std::size_t k = a; k < b; ++k) {
       if (t[k] < t0 || seq[k] == 0) continue;
+      first = std::min(first, k);
+      if (k < ia.size() && k < ib.size()) seg.max_current = std::max(seg.max_current, std::hypot(ia[k], ib[k]));
       const double rk = ref_prev[k];
       if (std::abs(rk) < 1e-9) continue;
       const double e = 100.0 * std::abs(rk - w[k]) / std::abs(rk);
@@ -114,6 +123,14 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
     seg.reference_rpm = core::rad_s_to_rpm(ref_prev[b - 1]);
     seg.mean_error_percent = sum / static_cast<double>(cnt);
     if (!est.empty()) seg.estimator_error_percent = sum_est / static_cast<double>(cnt);
+    // Waveform quality of the window, from plant truth.
+    const std::size_t last = std::min({b, te_all.size(), ia.size(), ib.size()});
+    if (first < last && dt_truth > 0.0) {
+      const std::span<const double> te_w(te_all.data() + first, last - first);
+      if (core::kRippleBlock >= dt_truth) seg.torque_ripple = core::torque_ripple(te_w, dt_truth);
+      seg.current = core::current_distortion(std::span<const double>(ia.data() + first, last - first),
+                                             std::span<const double>(ib.data() + first, last - first), dt_truth);
+    }
     out.segments.push_back(seg);
   };
   for (std::size_t k = 1; k < n; ++k) {
@@ -124,6 +141,77 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
     }
   }
   if (n > 1 && t[n - 1] - t[start] > s.criteria.settle_time) close_window(start + 1, n);
+
+  // Run-level waveform quality: mean of the windows' values.
+  {
+    double pp = 0, rms = 0, thd = 0;
+    std::size_t n_rip = 0, n_thd = 0;
+    for (const auto& seg : out.segments) {
+      if (seg.torque_ripple.blocks > 0) {
+        pp += seg.torque_ripple.peak_to_peak;
+        rms += seg.torque_ripple.rms;
+        ++n_rip;
+      }
+      if (seg.current.thd >= 0) {
+        thd += 100.0 * seg.current.thd;
+        ++n_thd;
+      }
+    }
+    if (n_rip > 0) {
+      out.quality.torque_ripple_pp = pp / static_cast<double>(n_rip);
+      out.quality.torque_ripple_rms = rms / static_cast<double>(n_rip);
+    }
+    if (n_thd > 0) out.quality.current_thd_percent = thd / static_cast<double>(n_thd);
+  }
+  // Switching frequency from every inverter command (a decimated table would miss commutations).
+  {
+    const std::string cmd = d + "inverter_command";
+    const auto attrs = r.rows(cmd) > 0 ? r.table_attributes(cmd) : std::map<std::string, std::string>{};
+    const auto it = attrs.find("decimation");
+    if (r.rows(cmd) > 0 && (it == attrs.end() || it->second == "1")) {
+      const auto en = r.read_u64(cmd, "enable");
+      const auto kind = r.read_u64(cmd, "kind");
+      const std::array<std::vector<double>, 3> duty{r.read_f64(cmd, "duty_a"), r.read_f64(cmd, "duty_b"), r.read_f64(cmd, "duty_c")};
+      const std::array<std::vector<std::uint64_t>, 3> sw{r.read_u64(cmd, "switch_a"), r.read_u64(cmd, "switch_b"), r.read_u64(cmd, "switch_c")};
+      core::SwitchingCounter counter;
+      for (std::size_t k = 0; k < en.size(); ++k) {
+        core::SwitchingSample smp;
+        smp.enable = en[k] != 0;
+        smp.switching_states = kind[k] == 1;
+        for (int p = 0; p < 3; ++p) {
+          smp.duty[p] = duty[p][k];
+          smp.switches[p] = static_cast<std::uint8_t>(sw[p][k] != 0);
+        }
+        counter.step(smp, s.control_period);
+      }
+      out.quality.switching_frequency = counter.average_frequency();
+    }
+  }
+  // Recovery after each step of a `steps` load profile: time until the speed error is back
+  // within the speed band and stays there until the next step (or the end).
+  if (s.player.load_source == core::ScenarioPlayerConfig::LoadSource::Profile &&
+      s.player.load_torque.kind == core::ProfileSpec::Kind::Steps) {
+    std::vector<double> steps;
+    for (const auto& [ts, v] : s.player.load_torque.points)
+      if (ts > 0.0 && ts < s.duration) steps.push_back(ts);
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      const double t_end = i + 1 < steps.size() ? steps[i + 1] : std::numeric_limits<double>::infinity();
+      LoadStepRecovery rec{steps[i], 0.0};
+      bool any = false, out_at_end = false;
+      double last_out = -1.0;
+      for (std::size_t k = 0; k < n; ++k) {
+        if (t[k] < steps[i] || t[k] >= t_end) continue;
+        any = true;
+        const double rk = ref_prev[k];
+        const bool outside = std::abs(rk) > 1e-9 && 100.0 * std::abs(rk - w[k]) / std::abs(rk) > s.criteria.speed_tracking_percent;
+        if (outside) last_out = t[k];
+        out_at_end = outside;
+      }
+      if (!any) continue;
+      rec.recovery = out_at_end ? -1.0 : (last_out < 0 ? 0.0 : last_out + dt_truth - steps[i]);
+      out.load_steps.push_back(rec);
+    }
+  }
 
   char buf[256];
   for (const auto& seg : out.segments) {
@@ -154,14 +242,21 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
 
 void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const std::string& title) {
   std::printf("\n%s: %s (%s)\n", title.c_str(), s.name.c_str(), s.mode == config::TimingMode::Lockstep ? "lockstep" : "real time");
-  std::printf("  %-22s %10s %14s %14s %16s\n", "window [s]", "ref [rpm]", "max err [%]", "mean err [%]", "estimator [%]");
+  std::printf("  %-22s %10s %14s %14s %16s %12s %9s\n", "window [s]", "ref [rpm]", "max err [%]", "mean err [%]", "estimator [%]",
+              "ripple [N m]", "THD [%]");
   for (const auto& seg : r.segments) {
     char win[32];
     std::snprintf(win, sizeof win, "%.2f-%.2f", seg.t_start, seg.t_end);
     char est[32];
     if (seg.estimator_error_percent >= 0) std::snprintf(est, sizeof est, "%.3f", seg.estimator_error_percent);
     else std::snprintf(est, sizeof est, "-");
-    std::printf("  %-22s %10.0f %14.3f %14.3f %16s\n", win, seg.reference_rpm, seg.max_error_percent, seg.mean_error_percent, est);
+    char rip[32], thd[32];
+    if (seg.torque_ripple.blocks > 0) std::snprintf(rip, sizeof rip, "%.3f", seg.torque_ripple.peak_to_peak);
+    else std::snprintf(rip, sizeof rip, "-");
+    if (seg.current.thd >= 0) std::snprintf(thd, sizeof thd, "%.2f", 100.0 * seg.current.thd);
+    else std::snprintf(thd, sizeof thd, "-");
+    std::printf("  %-22s %10.0f %14.3f %14.3f %16s %12s %9s\n", win, seg.reference_rpm, seg.max_error_percent, seg.mean_error_percent, est, rip,
+                thd);
   }
   std::printf("  steps %llu, simulated %.3f s, wall %.3f s, %.0f steps/s (%.2fx real time), peak current %.2f A\n",
               static_cast<unsigned long long>(r.steps), r.simulated_seconds, r.wall_seconds, r.steps_per_second,
@@ -172,9 +267,63 @@ void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const s
               "peak power %.0f W drawn / %.0f W regenerated, %.2f s outside the %.1f %% band\n",
               rep.distance / 1000.0, rep.energy_drawn_wh, rep.energy_regenerated_wh, rep.net_wh_per_km, rep.peak_torque, rep.peak_power_drawn,
               rep.peak_power_regenerated, rep.time_outside_band, s.criteria.speed_tracking_percent);
+  const auto& q = r.quality;
+  auto num = [](double v, const char* fmt) {
+    char b[32];
+    if (v < 0) return std::string("-");
+    std::snprintf(b, sizeof b, fmt, v);
+    return std::string(b);
+  };
+  std::printf("  quality: torque ripple %s N m peak-to-peak, %s N m rms (20 ms blocks, steady windows); stator current THD %s %%; "
+              "switching %s Hz per device\n",
+              num(q.torque_ripple_pp, "%.3f").c_str(), num(q.torque_ripple_rms, "%.3f").c_str(), num(q.current_thd_percent, "%.2f").c_str(),
+              num(q.switching_frequency, "%.0f").c_str());
+  if (!r.load_steps.empty()) {
+    std::printf("  load steps: recovery into the %.2f %% band", s.criteria.speed_tracking_percent);
+    for (const auto& l : r.load_steps) {
+      if (l.recovery < 0) std::printf(", %.2f s: never", l.t_step);
+      else std::printf(", %.2f s: %.3f s", l.t_step, l.recovery);
+    }
+    std::printf("\n");
+  }
   std::printf("  criteria (speed band %.2f %% after %.2f s): %s\n", s.criteria.speed_tracking_percent, s.criteria.settle_time,
               r.passed ? "PASS" : "FAIL");
   for (const auto& f : r.failures) std::printf("    - %s\n", f.c_str());
+}
+
+}  // namespace drivebench::cli
+
+namespace drivebench::cli {
+
+std::optional<double> metric_value(const RunSummary& r, const config::ScenarioConfig& s, const std::string& metric) {
+  auto over_windows = [&](auto get) -> std::optional<double> {
+    std::optional<double> best;
+    for (const auto& seg : r.segments) {
+      const double v = get(seg);
+      if (v < 0) continue;
+      best = best ? std::max(*best, v) : v;
+    }
+    return best;
+  };
+  auto known = [](double v) -> std::optional<double> { return v < 0 ? std::nullopt : std::optional<double>(v); };
+  if (metric == "max_speed_error_percent") return over_windows([](const SegmentResult& g) { return g.max_error_percent; });
+  if (metric == "mean_speed_error_percent") return over_windows([](const SegmentResult& g) { return g.mean_error_percent; });
+  if (metric == "estimator_error_percent") return over_windows([](const SegmentResult& g) { return g.estimator_error_percent; });
+  if (metric == "steady_current_a") return over_windows([](const SegmentResult& g) { return g.max_current; });
+  if (metric == "rms_speed_error_percent_rated") return 100.0 * r.report.rms_speed_error / s.plant.motor.rated_speed;
+  if (metric == "peak_current_a") return r.max_current;
+  if (metric == "load_step_recovery_s") {
+    if (r.load_steps.empty()) return std::nullopt;
+    double worst = 0;
+    for (const auto& l : r.load_steps) worst = l.recovery < 0 ? std::numeric_limits<double>::infinity() : std::max(worst, l.recovery);
+    return worst;
+  }
+  if (metric == "torque_ripple_pp_nm") return known(r.quality.torque_ripple_pp);
+  if (metric == "torque_ripple_rms_nm") return known(r.quality.torque_ripple_rms);
+  if (metric == "current_thd_percent") return known(r.quality.current_thd_percent);
+  if (metric == "switching_frequency_hz") return known(r.quality.switching_frequency);
+  if (metric == "windows") return static_cast<double>(r.segments.size());
+  return std::nullopt;
 }
 
 }  // namespace drivebench::cli

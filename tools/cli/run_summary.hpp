@@ -1,11 +1,13 @@
 #pragma once
 // The numbers of a recorded run, judged against the scenario's criteria.
 // Shared by `drivebench run` and `drivebench sim` (same file layout).
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "drivebench/config/config.hpp"
 #include "drivebench/core/scenario_player.hpp"
+#include "drivebench/core/scenario_quality.hpp"
 
 namespace drivebench::cli {
 
@@ -15,6 +17,22 @@ struct SegmentResult {
   double max_error_percent = 0.0;     ///< max |ref - true speed| / |ref| in the window
   double mean_error_percent = 0.0;
   double estimator_error_percent = -1.0;  ///< mean |est - true| / |ref|; < 0 if no estimate
+  double max_current = 0.0;           ///< A, largest |i_s| in the window
+  core::TorqueRipple torque_ripple;   ///< electromagnetic torque (plant truth)
+  core::CurrentDistortion current;    ///< stator current THD (plant truth)
+};
+
+/// Waveform quality of the whole run (core/scenario_quality.hpp), over the steady windows.
+struct RunQuality {
+  double torque_ripple_pp = -1.0;     ///< N m, mean of the windows' values; < 0: no window
+  double torque_ripple_rms = -1.0;    ///< N m
+  double current_thd_percent = -1.0;  ///< mean over the windows where it is measurable; < 0: none
+  double switching_frequency = -1.0;  ///< Hz per device while enabled; < 0: not known (decimated commands)
+};
+
+struct LoadStepRecovery {
+  double t_step = 0.0;         ///< s, time of the load step
+  double recovery = 0.0;       ///< s until the speed is back in the band for good (0: never left it); < 0: never back
 };
 
 struct RunSummary {
@@ -26,11 +44,17 @@ struct RunSummary {
   std::vector<SegmentResult> segments;
   std::uint64_t late_commands = 0;     ///< real time only
   core::ScenarioSummary report;        ///< distance, energy, peaks (vehicle terms through the scenario's R and gr)
+  RunQuality quality;
+  std::vector<LoadStepRecovery> load_steps;  ///< steps of a `steps` load profile after t = 0
   bool passed = true;
   std::vector<std::string> failures;
 };
 
 RunSummary summarize_run(const std::string& h5_path, const config::ScenarioConfig& s);
 void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const std::string& title);
+
+/// The value of a thesis metric (config::thesis_metrics()) for this run; nullopt when
+/// the run does not have it (no estimate, no load step, THD not measurable, ...).
+std::optional<double> metric_value(const RunSummary& r, const config::ScenarioConfig& s, const std::string& metric);
 
 }  // namespace drivebench::cli
