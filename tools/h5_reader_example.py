@@ -27,7 +27,7 @@ def main():
     with h5py.File(sys.argv[1], "r", swmr=True) as f:
         if "drivebench_layout" not in f.attrs:
             sys.exit(f"{sys.argv[1]}: not a drivebench file")
-        for key in ("drivebench_version", "start_time", "host"):
+        for key in ("drivebench_version", "start_time", "host", "hosts", "qos_profiles"):
             if key in f.attrs:
                 print(f"{key}: {f.attrs[key]}")
         if len(sys.argv) == 2:
@@ -42,7 +42,8 @@ def main():
         columns = {name: d[:10] for name, d in g.items()}  # d[:] would read the whole column
         print(",".join(columns))
         for row in zip(*columns.values()):
-            print(",".join(str(v) for v in row))
+            # Fixed-length string fields (drive0/events: node, text) come back as bytes.
+            print(",".join(v.decode() if isinstance(v, bytes) else str(v) for v in row))
 
 
 if __name__ == "__main__":

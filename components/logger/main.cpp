@@ -68,6 +68,27 @@ class RecordingListener : public fdds::DataReaderListener {
   std::vector<record::Cell> cells_;
 };
 
+/// Events (faults, trips, refusals) into the events table: every sample, in arrival order.
+class EventListener : public fdds::DataReaderListener {
+ public:
+  EventListener(record::AsyncRecorder& rec, double control_period) : rec_(rec), period_(control_period) {}
+  void on_data_available(fdds::DataReader* reader) override {
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&msg_, &info) == ReturnCode::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      event_cells(msg_, period_, monotonic_ns(), cells_);
+      (rec_.push(kEventsTable, cells_) ? pushed : dropped).fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  std::atomic<std::uint64_t> pushed{0}, dropped{0};
+
+ private:
+  record::AsyncRecorder& rec_;
+  double period_;
+  msg::Event msg_;
+  std::vector<record::Cell> cells_;
+};
+
 constexpr int kTopics = static_cast<int>(LoopTopic::Count);
 const char* const kSuffix[kTopics] = {"measurements", "plant_truth", "estimate", "inverter_command", "load_command", "reference"};
 
@@ -97,6 +118,11 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   auto r3 = attach(p.reader<msg::InverterCommand>(topic_name<msg::InverterCommand>(s.drive), TopicClass::Record), LoopTopic::InverterCommand, msg::InverterCommand{});
   auto r4 = attach(p.reader<msg::LoadCommand>(topic_name<msg::LoadCommand>(s.drive), TopicClass::Record), LoopTopic::LoadCommand, msg::LoadCommand{});
   auto r5 = attach(p.reader<msg::Reference>(topic_name<msg::Reference>(s.drive), TopicClass::Record), LoopTopic::Reference, msg::Reference{});
+  // Events are durable (transient-local, last 100 per writer), so those raised before this
+  // reader matched still arrive.
+  EventListener event_listener(rec, s.control_period);
+  auto events_r = p.reader<msg::Event>(topic_name<msg::Event>(s.drive), TopicClass::Event);
+  events_r.raw()->set_listener(&event_listener);
   status.publish(msg::ComponentState::STARTING);
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
   if (!wait_matched({reader_match(r0), reader_match(r1), reader_match(r2), reader_match(r3),
@@ -128,7 +154,10 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
       if (expected_topic(t) && (!counters[t].any || counters[t].last_seq < *final_seq)) complete = false;
     if (complete || std::chrono::steady_clock::now() > *drain_deadline) break;
   }
+  // Events published at the very end (a trip in the last step) still get a moment to arrive.
+  std::this_thread::sleep_for(100ms);
   for (auto* r : readers) r->set_listener(nullptr);
+  events_r.raw()->set_listener(nullptr);
   rec.stop();
   const auto stats = rec.stats();
 
@@ -153,6 +182,8 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
     const std::uint64_t expected_rows = expected == 0 ? 0 : (expected - 1) / every + 1;
     if (lockstep && present && (gaps > 0 || rec_n != expected || drops > 0 || recorded != expected_rows)) ok = false;
   }
+  std::printf("  %-18s %10llu %10s %8s %10llu %6u %8llu\n", "events", static_cast<unsigned long long>(event_listener.pushed + event_listener.dropped), "-", "-",
+              static_cast<unsigned long long>(stats.written[kEventsTable]), 1u, static_cast<unsigned long long>(stats.dropped[kEventsTable]));
   if (!final_seq) std::printf("  (stopped before the plant finished)\n");
   // What recording costs, per simulated second (the README's logger benchmark).
   {
@@ -169,10 +200,18 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   // The effective configuration each component announced on its status topic.
   {
     std::map<std::string, std::string> configs;
-    for (const auto& [node, st] : peers.poll())
+    // Host of every component (they may run on several machines), the logger's own included.
+    std::string hosts = "logger=" + host_name();
+    configs["component_host_logger"] = host_name();
+    for (const auto& [node, st] : peers.poll()) {
       if (!st.config().empty()) configs["component_config_" + node] = st.config();
+      if (node == "logger") continue;
+      configs["component_host_" + node] = st.host().to_string();
+      hosts += " " + node + "=" + st.host().to_string();
+    }
+    configs["hosts"] = hosts;
     try {
-      if (!configs.empty()) record::add_file_attributes(out, configs);
+      record::add_file_attributes(out, configs);
     } catch (const std::exception& e) {
       spdlog::warn("component configurations not stored: {}", e.what());
     }

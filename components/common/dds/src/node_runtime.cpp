@@ -102,6 +102,12 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
   }
 }
 
+std::string host_name() {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0) return "";
+  return host;
+}
+
 ParticipantOptions participant_options(const config::ScenarioConfig& s, const std::string& node) {
   ParticipantOptions o;
   o.name = s.drive + "/" + node;
@@ -113,6 +119,7 @@ ParticipantOptions participant_options(const config::ScenarioConfig& s, const st
 StatusReporter::StatusReporter(Participant& p, const config::ScenarioConfig& s, const std::string& node)
     : node_(node),
       config_text_(s.text),
+      host_(host_name()),
       status_(p.writer<msg::Status>(topic_name<msg::Status>(s.drive), TopicClass::State)),
       events_(p.writer<msg::Event>(topic_name<msg::Event>(s.drive), TopicClass::Event)) {}
 
@@ -127,6 +134,7 @@ void StatusReporter::publish(msg::ComponentState state, std::uint64_t last_seq, 
   st.faults(faults);
   st.config(config_text_);
   st.detail(detail);
+  st.host(host_);
   status_.write(st);
 }
 

@@ -133,6 +133,35 @@ void record_cells(const Msg& m, std::vector<record::Cell>& out) {
   visit(m, v);
 }
 
+std::vector<record::FieldSpec> event_fields() {
+  return {
+      {"seq", FieldType::UInt64, "", "control step the event belongs to"},
+      {"sim_time", FieldType::Float64, "s", "seq x control period"},
+      {"receive_time_ns", FieldType::Int64, "ns", "CLOCK_MONOTONIC when the recorder took the event"},
+      {"node", FieldType::String, "", "component that raised the event", 32},
+      {"severity", FieldType::UInt8, "", "0 INFO, 1 WARNING, 2 ERROR, 3 FATAL"},
+      {"severity_name", FieldType::String, "", "INFO, WARNING, ERROR or FATAL", 8},
+      {"code", FieldType::UInt64, "", "event code (plant trips: the fault bits)"},
+      {"text", FieldType::String, "", "event text (cut to 256 bytes)", kEventTextLength},
+  };
+}
+
+void event_cells(const msg::Event& e, double control_period, std::int64_t receive_time_ns, std::vector<record::Cell>& out) {
+  static const std::size_t n = record::row_cells(event_fields());
+  out.resize(n);
+  static const char* const names[] = {"INFO", "WARNING", "ERROR", "FATAL"};
+  const auto sev = static_cast<unsigned>(e.severity());
+  Cell* c = out.data();
+  *c++ = record::u64(e.seq());
+  *c++ = record::f64(static_cast<double>(e.seq()) * control_period);
+  *c++ = record::i64(receive_time_ns);
+  c += record::put_string(c, 32, e.node().to_string());
+  *c++ = record::u64(sev);
+  c += record::put_string(c, 8, sev < 4 ? names[sev] : "?");
+  *c++ = record::u64(e.code());
+  record::put_string(c, kEventTextLength, e.text());
+}
+
 #define DRIVEBENCH_RECORDED(T)                                  \
   template std::vector<record::FieldSpec> record_fields<T>(); \
   template void record_cells<T>(const T&, std::vector<record::Cell>&);
@@ -172,14 +201,16 @@ record::H5Writer create_run_file(const std::string& path, const config::Scenario
       {"scenario_file", s.file},
       {"config", s.text},
       {"host", host},
+      // Every component's host is added at close from its status (component_host_<node>, hosts).
       {"start_time", now_iso8601()},
       {"mode", s.mode == config::TimingMode::Lockstep ? "lockstep" : "realtime"},
       {"control_period", std::to_string(s.control_period)},
       {"drive", s.drive},
       {"qos_file", s.qos.file},
-      {"qos_profiles", "loop_writer=" + s.qos.loop_writer + " loop_reader=" + s.qos.loop_reader +
+      {"qos_profiles", "participant=" + s.qos.participant + " loop_writer=" + s.qos.loop_writer + " loop_reader=" + s.qos.loop_reader +
                            " record_reader=" + s.qos.record_reader + " state=" + s.qos.state_writer +
-                           " events=" + s.qos.event_writer},
+                           " state_reader=" + s.qos.state_reader + " events=" + s.qos.event_writer +
+                           " event_reader=" + s.qos.event_reader + " monitor_reader=" + s.qos.monitor_reader},
   };
   record::H5Writer::Options opts;
   opts.swmr = swmr;
@@ -198,6 +229,9 @@ record::H5Writer create_run_file(const std::string& path, const config::Scenario
   table(LoopTopic::InverterCommand, record_fields<msg::InverterCommand>());
   table(LoopTopic::LoadCommand, record_fields<msg::LoadCommand>());
   table(LoopTopic::Reference, record_fields<msg::Reference>());
+  const int events = w.add_table({s.drive + "/" + TopicType<msg::Event>::suffix, event_fields(),
+                                  {{"topic", s.drive + "/" + TopicType<msg::Event>::suffix}, {"decimation", "1"}}});
+  if (events != kEventsTable) throw std::logic_error("run file events table out of order");
   return w;
 }
 

@@ -50,6 +50,9 @@ bool stop_requested();
 /// SIGINT/SIGTERM set the stop flag instead of killing the process (run_node does this).
 void install_stop_handlers();
 
+/// This machine's host name (gethostname), "" if unknown.
+std::string host_name();
+
 /// Participant of `node` for the scenario's drive and QoS.
 ParticipantOptions participant_options(const config::ScenarioConfig& s, const std::string& node);
 
@@ -66,6 +69,7 @@ class StatusReporter {
  private:
   std::string node_;
   std::string config_text_;
+  std::string host_;
   Writer<msg::Status> status_;
   Writer<msg::Event> events_;
 };

@@ -27,9 +27,18 @@ std::uint32_t record_decimation(const config::ScenarioConfig& s, LoopTopic t);
 /// True if the sample of step `seq` of topic t is recorded.
 inline bool recorded_step(std::uint64_t seq, std::uint32_t decimation) { return decimation <= 1 || seq % decimation == 0; }
 
+/// The events table ("<drive>/events"): one row per Event received, its table index in a run
+/// file is kEventsTable (after the loop topics). Fields: seq, sim_time (seq x control period,
+/// the Event itself carries no time), receive_time_ns (CLOCK_MONOTONIC when recorded), node,
+/// severity (0 INFO, 1 WARNING, 2 ERROR, 3 FATAL), severity_name, code, text.
+inline constexpr int kEventsTable = static_cast<int>(LoopTopic::Count);
+inline constexpr std::size_t kEventTextLength = 256;  ///< bytes kept of an event's text (longer texts are cut)
+std::vector<record::FieldSpec> event_fields();
+void event_cells(const msg::Event& e, double control_period, std::int64_t receive_time_ns, std::vector<record::Cell>& out);
+
 /// Creates a run file with the common layout: root attributes (config, version,
-/// host, start time, mode, QoS profiles) and one table per loop topic.
-/// Returns the writer (not started), table indices follow LoopTopic.
+/// host, start time, mode, QoS profiles) and one table per loop topic, then the events table.
+/// Returns the writer (not started), table indices follow LoopTopic, then kEventsTable.
 record::H5Writer create_run_file(const std::string& path, const config::ScenarioConfig& scenario,
                                  const std::string& producer, bool swmr);
 
