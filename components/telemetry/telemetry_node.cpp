@@ -20,15 +20,17 @@ namespace drivebench::nodes {
 
 namespace {
 
-void check_options(const TelemetryOptions& o) {
-  auto text = [](double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%g", v);
-    return std::string(b);
-  };
-  if (!(o.rate_hz > 0.0 && o.rate_hz <= 1000.0)) throw config::ConfigError("--rate-hz: must be in (0, 1000] Hz (got " + text(o.rate_hz) + ")");
-  if (!(o.sample_hz >= o.rate_hz && o.sample_hz <= 20000.0))
-    throw config::ConfigError("--sample-hz: must be in [--rate-hz, 20000] Hz (got " + text(o.sample_hz) + ")");
+/// The scenario's `telemetry:` values with the command-line overrides applied.
+config::TelemetryConfig effective_options(const config::ScenarioConfig& s, const TelemetryOptions& o) {
+  config::TelemetryConfig t = s.telemetry;
+  if (o.rate_hz) t.rate_hz = *o.rate_hz;
+  if (o.sample_hz) t.sample_hz = *o.sample_hz;
+  // Name what the user gave: the option if set on the command line, else the scenario key.
+  const std::string rate = o.rate_hz ? "--rate-hz" : s.file + ": telemetry.rate_hz";
+  const std::string sample = o.sample_hz ? "--sample-hz" : s.file + ": telemetry.sample_hz";
+  const std::string why = config::check_telemetry(t, rate, sample);
+  if (!why.empty()) throw config::ConfigError(why);
+  return t;
 }
 
 void advance(timespec& t, long ns) {
@@ -41,8 +43,9 @@ void advance(timespec& t, long ns) {
 
 }  // namespace
 
-int run_telemetry(const config::ScenarioConfig& s, const NodeArgs& args, const TelemetryOptions& o) {
-  check_options(o);
+int run_telemetry(const config::ScenarioConfig& s, const NodeArgs& args, const TelemetryOptions& opts) {
+  const config::TelemetryConfig o = effective_options(s, opts);
+  spdlog::info("telemetry: {} Hz windows, {} Hz sampling", o.rate_hz, o.sample_hz);
   Participant p(participant_options(s, "telemetry"));
   StatusReporter status(p, s, "telemetry");
   PeerWatch peers(p, s);

@@ -31,6 +31,7 @@ struct RunOptions {
   double timeout = 0.0;  ///< s of wall time; 0 = derived from the scenario
   std::vector<std::string> components{"plant", "estimator", "controller", "loadgen", "logger"};
   std::vector<std::string> compose;  ///< components run together in one drivebench-composite process
+  bool components_given = false;     ///< --components on the command line (else telemetry.enabled may add telemetry)
 };
 
 std::uint64_t parse_late(const std::string& log) {
@@ -43,7 +44,8 @@ std::uint64_t parse_late(const std::string& log) {
   return late;
 }
 
-void run(const RunOptions& o) {
+void run(const RunOptions& options) {
+  RunOptions o = options;
   config::ScenarioConfig s;
   try {
     s = config::load_scenario(o.scenario);
@@ -53,6 +55,10 @@ void run(const RunOptions& o) {
     throw CommandFailure(2, std::string("configuration error: ") + e.what());
   }
   if (!s.pending.empty()) throw CommandFailure(7, "scenario '" + s.name + "' is pending: " + s.pending);
+  // `telemetry: {enabled: true}` adds the monitor view to the default component list;
+  // an explicit --components list is taken as given.
+  if (s.telemetry.enabled && !o.components_given && std::find(o.components.begin(), o.components.end(), "telemetry") == o.components.end())
+    o.components.push_back("telemetry");
   const std::string out = o.out.empty() ? default_run_file() : o.out;
   make_parent_dir(out);
   const fs::path logdir = fs::absolute(out).parent_path();
@@ -152,8 +158,13 @@ const bool registered = register_command(
        app.add_option("--timeout", o->timeout, "wall-clock limit in s (default from the scenario)");
        app.add_option("--compose", o->compose, "run these components in one process (drivebench-composite)")->delimiter(',');
        app.add_flag("--report-only", o->report_only, "print the criteria without failing on them");
-       app.add_option("--components", o->components, "components to start (default: all five; add telemetry for monitors)")->delimiter(',');
-       app.callback([o] { run(*o); });
+       auto* comps = app.add_option("--components", o->components,
+                                    "components to start (default: all five, plus telemetry when the scenario says telemetry.enabled)")
+                         ->delimiter(',');
+       app.callback([o, comps] {
+         o->components_given = comps->count() > 0;
+         run(*o);
+       });
      }});
 
 }  // namespace
