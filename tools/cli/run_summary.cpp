@@ -274,10 +274,12 @@ void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const s
     std::snprintf(b, sizeof b, fmt, v);
     return std::string(b);
   };
+  const std::string switching =
+      q.switching_frequency < 0 ? std::string("not known (inverter_command decimated)") : num(q.switching_frequency, "%.0f") + " Hz per device";
   std::printf("  quality: torque ripple %s N m peak-to-peak, %s N m rms (20 ms blocks, steady windows); stator current THD %s %%; "
-              "switching %s Hz per device\n",
+              "switching %s\n",
               num(q.torque_ripple_pp, "%.3f").c_str(), num(q.torque_ripple_rms, "%.3f").c_str(), num(q.current_thd_percent, "%.2f").c_str(),
-              num(q.switching_frequency, "%.0f").c_str());
+              switching.c_str());
   if (!r.load_steps.empty()) {
     std::printf("  load steps: recovery into the %.2f %% band", s.criteria.speed_tracking_percent);
     for (const auto& l : r.load_steps) {
