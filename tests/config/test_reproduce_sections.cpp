@@ -49,7 +49,7 @@ thesis:
     max_speed_error_percent: {thesis: "1 %"}
     estimator_error_percent: {}
     peak_current_a: {thesis: "about 5 A"}
-    load_step_recovery_s: {thesis: 0.5, max: 0.5}
+    load_step_recovery_s: {thesis: 0.5, max: 0.5, band_percent: 1}
     switching_frequency_hz: {min: 1000}
     torque_ripple_pp_nm: {thesis: "-"}
 )");
@@ -68,6 +68,8 @@ thesis:
   EXPECT_EQ(c[3].thesis, "0.5");
   EXPECT_DOUBLE_EQ(c[3].limit, 0.5);
   EXPECT_TRUE(c[3].at_most);
+  EXPECT_DOUBLE_EQ(c[3].band_percent, 1.0);
+  EXPECT_LT(c[0].band_percent, 0.0);  // not given: the speed band
   EXPECT_FALSE(c[4].at_most);
   EXPECT_DOUBLE_EQ(c[4].limit, 1000.0);
   EXPECT_TRUE(c[4].judged);
@@ -83,6 +85,10 @@ TEST_F(ReproduceSections, ThesisBadInputNamesTheKey) {
   expect_error(error_of("thesis: {figure: F, criteria: {windows: {max: 1, min: 0}}}\n"), "thesis.criteria.windows.min: give either max or min");
   expect_error(error_of("thesis: {figure: F, criteria: {windows: {maximum: 1}}}\n"), "thesis.criteria.windows.maximum: unknown key");
   expect_error(error_of("thesis: {figure: F, criteria: {windows: {max: lots}}}\n"), "thesis.criteria.windows.max: must be a number");
+  expect_error(error_of("thesis: {figure: F, criteria: {windows: {max: 1, band_percent: 1}}}\n"),
+               "thesis.criteria.windows.band_percent: only load_step_recovery_s takes a band");
+  expect_error(error_of("thesis: {figure: F, criteria: {load_step_recovery_s: {max: 1, band_percent: 0}}}\n"),
+               "thesis.criteria.load_step_recovery_s.band_percent: out of range");
   expect_error(error_of("thesis: {figure: F, long: maybe, criteria: {windows: {max: 1}}}\n"), "thesis.long: must be true or false");
 }
 

@@ -203,7 +203,7 @@ void reproduce(const ReproduceOptions& o) {
       Row r = row(c.metric, c.thesis);
       const std::string unit = unit_of(c.metric);
       r.bound = bound_text(c, unit);
-      const auto v = metric_value(summary, s, c.metric);
+      const auto v = metric_value(summary, s, c.metric, c.band_percent);
       if (!v) {
         r.ours = "not measurable";
         r.verdict = c.judged ? Verdict::Fail : Verdict::Reported;

@@ -196,19 +196,15 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
       if (ts > 0.0 && ts < s.duration) steps.push_back(ts);
     for (std::size_t i = 0; i < steps.size(); ++i) {
       const double t_end = i + 1 < steps.size() ? steps[i + 1] : std::numeric_limits<double>::infinity();
-      LoadStepRecovery rec{steps[i], 0.0};
-      bool any = false, out_at_end = false;
-      double last_out = -1.0;
+      LoadStepRecovery rec{steps[i], 0.0, {}, {}};
       for (std::size_t k = 0; k < n; ++k) {
         if (t[k] < steps[i] || t[k] >= t_end) continue;
-        any = true;
         const double rk = ref_prev[k];
-        const bool outside = std::abs(rk) > 1e-9 && 100.0 * std::abs(rk - w[k]) / std::abs(rk) > s.criteria.speed_tracking_percent;
-        if (outside) last_out = t[k];
-        out_at_end = outside;
+        rec.time.push_back(t[k]);
+        rec.error_percent.push_back(std::abs(rk) > 1e-9 ? 100.0 * std::abs(rk - w[k]) / std::abs(rk) : -1.0);
       }
-      if (!any) continue;
-      rec.recovery = out_at_end ? -1.0 : (last_out < 0 ? 0.0 : last_out + dt_truth - steps[i]);
+      if (rec.time.empty()) continue;
+      rec.recovery = recovery_within(rec, s.criteria.speed_tracking_percent, dt_truth);
       out.load_steps.push_back(rec);
     }
   }
@@ -297,7 +293,18 @@ void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const s
 
 namespace drivebench::cli {
 
-std::optional<double> metric_value(const RunSummary& r, const config::ScenarioConfig& s, const std::string& metric) {
+double recovery_within(const LoadStepRecovery& step, double band_percent, double dt) {
+  double last_out = -1.0;
+  bool out_at_end = false;
+  for (std::size_t k = 0; k < step.time.size(); ++k) {
+    const bool outside = step.error_percent[k] > band_percent;
+    if (outside) last_out = step.time[k];
+    out_at_end = outside;
+  }
+  return out_at_end ? -1.0 : (last_out < 0 ? 0.0 : last_out + dt - step.t_step);
+}
+
+std::optional<double> metric_value(const RunSummary& r, const config::ScenarioConfig& s, const std::string& metric, double band_percent) {
   auto over_windows = [&](auto get) -> std::optional<double> {
     std::optional<double> best;
     for (const auto& seg : r.segments) {
@@ -316,8 +323,12 @@ std::optional<double> metric_value(const RunSummary& r, const config::ScenarioCo
   if (metric == "peak_current_a") return r.max_current;
   if (metric == "load_step_recovery_s") {
     if (r.load_steps.empty()) return std::nullopt;
+    const double dt = r.load_steps.front().time.size() > 1 ? r.load_steps.front().time[1] - r.load_steps.front().time[0] : s.control_period;
     double worst = 0;
-    for (const auto& l : r.load_steps) worst = l.recovery < 0 ? std::numeric_limits<double>::infinity() : std::max(worst, l.recovery);
+    for (const auto& l : r.load_steps) {
+      const double rec = band_percent > 0 ? recovery_within(l, band_percent, dt) : l.recovery;
+      worst = rec < 0 ? std::numeric_limits<double>::infinity() : std::max(worst, rec);
+    }
     return worst;
   }
   if (metric == "torque_ripple_pp_nm") return known(r.quality.torque_ripple_pp);

@@ -32,8 +32,13 @@ struct RunQuality {
 
 struct LoadStepRecovery {
   double t_step = 0.0;         ///< s, time of the load step
-  double recovery = 0.0;       ///< s until the speed is back in the band for good (0: never left it); < 0: never back
+  double recovery = 0.0;       ///< s until the speed is back in the speed band for good (0: never left it); < 0: never back
+  std::vector<double> time;           ///< s, samples from the step to the next one
+  std::vector<double> error_percent;  ///< |ref - true speed| / |ref| at those samples (< 0: ref 0, not judged)
 };
+
+/// Recovery time of one load step into a band of `band_percent` (the same rule as `recovery`).
+double recovery_within(const LoadStepRecovery& step, double band_percent, double dt);
 
 struct RunSummary {
   std::uint64_t steps = 0;
@@ -55,6 +60,8 @@ void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const s
 
 /// The value of a thesis metric (config::thesis_metrics()) for this run; nullopt when
 /// the run does not have it (no estimate, no load step, THD not measurable, ...).
-std::optional<double> metric_value(const RunSummary& r, const config::ScenarioConfig& s, const std::string& metric);
+/// `band_percent` > 0 replaces the speed band for load_step_recovery_s.
+std::optional<double> metric_value(const RunSummary& r, const config::ScenarioConfig& s, const std::string& metric,
+                                   double band_percent = -1.0);
 
 }  // namespace drivebench::cli

@@ -7,7 +7,7 @@
 //     long: false                       # true: skipped by `drivebench reproduce --skip-long`
 //     criteria:
 //       max_speed_error_percent: {thesis: "1 % (issue 6)", max: 1.0}
-//       load_step_recovery_s: {thesis: "0.5 s", max: 0.5}
+//       load_step_recovery_s: {thesis: "0.5 s", max: 0.5, band_percent: 1.0}
 //       torque_ripple_pp_nm: {thesis: "-"}   # no bound: reported, not judged
 // max: pass when ours <= max; min: pass when ours >= min; neither: the scenario's
 // criteria: bound where there is one (speed band, estimator error, max current).
@@ -25,7 +25,7 @@ const std::vector<ThesisMetric>& thesis_metrics() {
       {"rms_speed_error_percent_rated", "%", "RMS of ref - true speed over the whole run, % of rated speed"},
       {"peak_current_a", "A", "largest |i_s| (plant truth)"},
       {"steady_current_a", "A", "largest |i_s| in the steady-state windows"},
-      {"load_step_recovery_s", "s", "longest time after a load step until the speed stays in the speed band"},
+      {"load_step_recovery_s", "s", "longest time after a load step until the speed stays in the speed band (or band_percent)"},
       {"torque_ripple_pp_nm", "N m", "electromagnetic torque ripple, peak to peak (mean of 20 ms blocks, steady windows)"},
       {"torque_ripple_rms_nm", "N m", "electromagnetic torque ripple, RMS deviation from the 20 ms block means"},
       {"current_thd_percent", "%", "stator current THD in the steady windows (mean over windows)"},
@@ -69,6 +69,10 @@ ThesisExperiment parse_thesis(const Node& n, const Criteria& criteria) {
       tc.limit = criteria.max_current;
     } else {
       tc.judged = false;  // e.g. torque ripple: the thesis gives no number to hold it to
+    }
+    if (c.has("band_percent")) {
+      if (metric != "load_step_recovery_s") c.fail("band_percent", "only load_step_recovery_s takes a band");
+      tc.band_percent = c.required_number("band_percent", Range::positive());
     }
     c.finish();
     t.criteria.push_back(tc);

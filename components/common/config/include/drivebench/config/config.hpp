@@ -70,6 +70,7 @@ struct ThesisCriterion {
   double limit = 0.0;     ///< pass bound, in the metric's unit
   bool at_most = true;    ///< pass when ours <= limit (`max:`), else ours >= limit (`min:`)
   bool judged = true;     ///< false: no bound (neither max/min nor a default): the number is only reported
+  double band_percent = -1.0;  ///< load_step_recovery_s only: speed band to recover into (< 0: criteria.speed_tracking_percent)
 };
 
 /// `thesis:` -- the experiment of the thesis this scenario reproduces (THESIS-NOTES.md).
