@@ -23,11 +23,13 @@ add_executable(integration_tests
   test_webmon.cpp
   test_estimator_cli.cpp
   test_security.cpp
+  test_reproduce.cpp
+  test_run_file_events.cpp
   process.cpp
 )
 target_link_libraries(integration_tests PRIVATE drivebench_record drivebench_config GTest::gtest_main)
 target_compile_definitions(integration_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                           DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+                           DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}" DRIVEBENCH_VERSION="${PROJECT_VERSION}")
 add_dependencies(integration_tests drivebench drivebench-plant drivebench-estimator drivebench-controller drivebench-composite
                  drivebench-loadgen drivebench-logger drivebench-telemetry drivebench-webmon drivebench-security-probe)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 600)
