@@ -49,4 +49,17 @@ core::ControllerConfig parse_controller(const Node& n, Feedback& feedback) {
   return c;  // the caller finishes `n` (it also holds `motor`)
 }
 
+core::FaultReactionConfig parse_fault_reaction(const Node& n, Feedback feedback) {
+  core::FaultReactionConfig f;
+  f.estimator_feedback = feedback == Feedback::Estimator;
+  if (n.has("on_missing_estimate") && !f.estimator_feedback)
+    n.fail("on_missing_estimate", "applies only with feedback: estimator (this controller uses the encoder)");
+  f.on_missing_estimate = n.choice("on_missing_estimate", "disable", {"disable", "encoder"}) == "encoder"
+                              ? core::FaultReactionConfig::OnMissingEstimate::Encoder
+                              : core::FaultReactionConfig::OnMissingEstimate::Disable;
+  f.estimate_timeout_steps = n.integer("estimate_timeout_steps", f.estimate_timeout_steps, 1, 100000000);
+  f.measurement_timeout_steps = n.integer("measurement_timeout_steps", f.measurement_timeout_steps, 1, 100000000);
+  return f;
+}
+
 }  // namespace drivebench::config

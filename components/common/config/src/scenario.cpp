@@ -126,6 +126,7 @@ ScenarioConfig load_scenario(const std::string& path) {
   s.controller_motor = motor;
   if (auto c = root.optional_child("controller")) {
     s.controller = parse_controller(*c, s.feedback);
+    s.fault_reaction = parse_fault_reaction(*c, s.feedback);
     if (c->has("motor")) {
       const std::string file = resolve_path(base, c->required_string("motor"));
       try {

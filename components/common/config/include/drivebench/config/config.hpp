@@ -9,6 +9,7 @@
 #include "drivebench/core/commissioning.hpp"
 #include "drivebench/core/csv_table.hpp"
 #include "drivebench/core/drive_controller.hpp"
+#include "drivebench/core/fault_reaction.hpp"
 #include "drivebench/core/motor_identification.hpp"
 #include "drivebench/core/motor_parameters.hpp"
 #include "drivebench/core/plant.hpp"
@@ -68,6 +69,8 @@ struct ScenarioConfig {
   core::EstimatorConfig estimator;
   core::ControllerConfig controller;
   Feedback feedback = Feedback::Encoder;
+  /// controller: on_missing_estimate, estimate_timeout_steps, measurement_timeout_steps.
+  core::FaultReactionConfig fault_reaction;
   core::ScenarioPlayerConfig player;
   RealtimeConfig realtime;
   QosSelection qos;
@@ -94,6 +97,8 @@ core::MotorParameters parse_motor(const Node& n);
 core::PlantConfig parse_plant(const Node& n, const core::MotorParameters& motor);
 core::EstimatorConfig parse_estimator(const Node& n);
 core::ControllerConfig parse_controller(const Node& n, Feedback& feedback);
+/// The fault-reaction keys of the controller: section (after parse_controller set `feedback`).
+core::FaultReactionConfig parse_fault_reaction(const Node& controller, Feedback feedback);
 core::ProfileSpec parse_profile(const Node& n, double unit_scale);
 
 /// A CSV file read for a scenario key, with the text line of each data row.
