@@ -4,6 +4,11 @@
 // step k-1, as on a digital drive with one-step estimator latency), so the
 // critical lockstep path is plant -> controller -> plant and the choice of
 // samples is deterministic.
+// Fault reaction (core::FaultReaction, docs/faults.md): a plant that reports
+// faults holds the strategy at rest with the inverter disabled; in real time a
+// missing estimate (sensorless) disables the inverter or falls back to the
+// encoder, a missing measurement disables it, and a plant silent for
+// --peer-timeout ends the controller with exit code 5.
 #include <spdlog/spdlog.h>
 
 #include "controller_node.hpp"
@@ -16,9 +21,10 @@ namespace drivebench::nodes {
 
 int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
   auto controller = core::make_drive_controller(s.controller, s.controller_motor);
+  core::FaultReaction reaction(s.fault_reaction);
   const double dt = s.control_period;
   const bool lockstep = s.mode == config::TimingMode::Lockstep;
-  const bool use_estimate = s.feedback == config::Feedback::Estimator;
+  const bool use_estimate = s.feedback == config::Feedback::Estimator;  // configured; the fault reaction may fall back
   Participant p(participant_options(s, "controller"));
   StatusReporter status(p, s, "controller");
   PeerWatch peers(p, s);
@@ -47,6 +53,53 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
   core::EstimatorOutput estimate;
   int exit_code = kExitOk;
   MeasurementFollower follow(meas_r, peers, status, lockstep);
+  bool have_estimate = false;
+  std::uint64_t estimate_seq = 0;
+  const long timeout_ns = static_cast<long>(static_cast<double>(s.fault_reaction.measurement_timeout_steps) * dt * 1e9);
+  if (!lockstep) {
+    // No measurement past the deadline: command the inverter off (a plant whose
+    // measurement path failed still hears it) and latch until a fault reset.
+    // Its seq is the next step: the plant ignores a seq it already accepted.
+    follow.watch_silence(std::chrono::nanoseconds(timeout_ns), [&](std::uint64_t last) {
+      reaction.measurement_lost();
+      msg::InverterCommand off;
+      off.header(make_header(last + 1, last, m.header().sim_time() + dt));
+      off.enable(false);
+      off.kind(0);
+      off.duty({0.5, 0.5, 0.5});
+      off.header().publish_time_ns(monotonic_ns());
+      cmd_w.write(off);
+      status.event(msg::Severity::ERROR, 24, last,
+                   "no measurement for " + std::to_string(s.fault_reaction.measurement_timeout_steps) + " control periods after step " +
+                       std::to_string(last) + ": inverter disable commanded, latched until controller.fault_reset");
+      status.publish(msg::ComponentState::FAULT, last, follow.processed(), 0, 1, "measurements missing after step " + std::to_string(last));
+    });
+    follow.lose_plant_after(args.peer_timeout_ms());
+  }
+  auto report = [&](const core::FaultReactionOutput& fr, std::uint64_t k) {
+    using E = core::FaultReactionEvent;
+    const std::string age = std::to_string(fr.estimate_age);
+    switch (fr.event) {
+      case E::None: return;
+      case E::PlantFault:
+        status.event(msg::Severity::WARNING, 20, k, "plant reports faults (bits " + std::to_string(m.faults()) + "): strategy held at rest, inverter commanded off");
+        break;
+      case E::PlantFaultCleared: status.event(msg::Severity::INFO, 21, k, "plant faults cleared: the strategy starts again from rest"); break;
+      case E::EstimateLost:
+        status.event(msg::Severity::ERROR, 22, k, "estimate missing for " + age + " steps (deadline " + std::to_string(s.fault_reaction.estimate_timeout_steps) +
+                                                      "): inverter disabled (on_missing_estimate: disable), latched until controller.fault_reset");
+        break;
+      case E::EstimateFallback:
+        status.event(msg::Severity::WARNING, 23, k, "estimate missing for " + age + " steps (deadline " + std::to_string(s.fault_reaction.estimate_timeout_steps) +
+                                                        "): speed feedback switched to the encoder (on_missing_estimate: encoder)");
+        break;
+      case E::MeasurementLost: break;  // reported by the silence watch when it happened
+      case E::Reset: status.event(msg::Severity::INFO, 25, k, "controller fault reset: latched faults cleared"); break;
+    }
+    if (fr.event != E::MeasurementLost && fr.event != E::None)
+      status.publish(fr.run ? msg::ComponentState::RUNNING : msg::ComponentState::FAULT, k, follow.processed(), 0, reaction.latched() ? 1 : 0,
+                     fr.run ? (fr.use_estimate || !s.fault_reaction.estimator_feedback ? "running" : "running on encoder fallback") : "inverter disabled");
+  };
   while (follow.next(m)) {
     const std::uint64_t k = m.header().seq();
     if (lockstep) {
@@ -57,6 +110,8 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
           break;
         }
         estimate = from_msg(e);
+        have_estimate = true;
+        estimate_seq = e.header().seq();
       }
       if (k > 0 && node_present("loadgen")) {
         if (!ref_r.take_seq(k - 1, r, args.peer_timeout_ms())) {
@@ -67,22 +122,52 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
         speed_reference = r.speed();
       }
     } else {
-      if (est_r.take_latest(e)) estimate = from_msg(e);
+      if (est_r.take_latest(e)) {
+        estimate = from_msg(e);
+        have_estimate = true;
+        estimate_seq = e.header().seq();
+      }
       if (ref_r.take_latest(r)) speed_reference = r.speed();
     }
     // Keep-all readers must be drained even when unused, or they stop acknowledging.
     if (!use_estimate) est_r.take_latest(e);
     // Operator tuning applies between two steps (ControlDesk-style).
-    params.poll([&](const std::string& name, double value) { return controller->set_parameter(name, value); },
-                [&] { return controller->parameters(); });
+    // controller.fault_reset = 1 clears the controller's latched faults.
+    params.poll(
+        [&](const std::string& name, double value) {
+          if (name != "fault_reset") return controller->set_parameter(name, value);
+          core::ParameterResult r;
+          if (value != 1.0) {
+            r.reason = "fault_reset takes the value 1";
+          } else {
+            reaction.clear();
+            r.accepted = true;
+            r.value = 1.0;
+          }
+          return r;
+        },
+        [&] {
+          auto list = controller->parameters();
+          list.emplace_back("fault_reset", 0.0);
+          return list;
+        });
+    const auto fr = reaction.step({k, m.faults(), have_estimate, estimate_seq});
+    report(fr, k);
     const auto meas = from_msg(m);
-    const double feedback = use_estimate ? estimate.omega_m : meas.encoder_speed;
-    const auto in = controller_input(meas, speed_reference, feedback);
+    const double feedback = fr.use_estimate ? estimate.omega_m : meas.encoder_speed;
+    auto in = controller_input(meas, speed_reference, feedback);
+    in.run = fr.run;
     const auto out = controller->step(in, dt);
     auto c = to_msg(out, in, make_header(k, k, m.header().sim_time()));
     c.header().publish_time_ns(monotonic_ns());
     cmd_w.write(c);
     follow.done();
+  }
+  if (follow.plant_lost()) {
+    status.event(msg::Severity::FATAL, 26, follow.last_seq(),
+                 "plant lost: no measurement for " + std::to_string(follow.silent_for()) + " s after step " + std::to_string(follow.last_seq()) +
+                     "; stopped commanding");
+    exit_code = kExitFault;
   }
   follow.finish("controller", exit_code == kExitOk, [&] { cmd_w.wait_for_acknowledgments(5s); });
   return exit_code;

@@ -36,6 +36,9 @@ int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
   msg::Reference ref;
   double speed_reference = 0.0;
   MeasurementFollower follow(meas_r, peers, status, lockstep);
+  // Real time: a plant silent for --peer-timeout is lost; the estimator stops
+  // publishing, reports it and exits with code 5.
+  if (!lockstep) follow.lose_plant_after(args.peer_timeout_ms());
   while (follow.next(m)) {
     const std::uint64_t k = m.header().seq();
     if (needs_reference) {
@@ -52,6 +55,13 @@ int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
     e.header().publish_time_ns(monotonic_ns());
     est_w.write(e);
     follow.done();
+  }
+  if (follow.plant_lost()) {
+    status.event(msg::Severity::FATAL, 26, follow.last_seq(),
+                 "plant lost: no measurement for " + std::to_string(follow.silent_for()) + " s after step " + std::to_string(follow.last_seq()) +
+                     "; stopped estimating");
+    follow.finish("estimator", false, [&] { est_w.wait_for_acknowledgments(1s); });
+    return kExitFault;
   }
   follow.finish("estimator", true, [&] { est_w.wait_for_acknowledgments(5s); });
   return kExitOk;

@@ -10,6 +10,8 @@
 #include <spdlog/spdlog.h>
 #include <time.h>
 
+#include "drivebench/core/command_screen.hpp"
+#include "drivebench/core/inverter.hpp"
 #include "plant_node.hpp"
 
 using namespace drivebench;
@@ -38,6 +40,13 @@ std::string describe_faults(std::uint32_t f) {
   return out;
 }
 
+std::string describe_counts(const core::CommandCounts& c) {
+  return "rejected_commands=" + std::to_string(c.rejected()) + " (nan_duty=" + std::to_string(c.non_finite_duty) +
+         " duty_out_of_range=" + std::to_string(c.duty_out_of_range) + " invalid_switching_state=" + std::to_string(c.invalid_switching_state) +
+         " unknown_kind=" + std::to_string(c.unknown_kind) + " stale_seq=" + std::to_string(c.stale_seq) +
+         " future_seq=" + std::to_string(c.future_seq) + ")";
+}
+
 }  // namespace
 
 namespace drivebench::nodes {
@@ -52,7 +61,10 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   PeerWatch peers(p, s);
   auto meas_w = p.writer<msg::Measurements>(topic_name<msg::Measurements>(s.drive), TopicClass::Loop);
   auto truth_w = p.writer<msg::PlantTruth>(topic_name<msg::PlantTruth>(s.drive), TopicClass::Loop);
-  auto cmd_r = p.reader<msg::InverterCommand>(topic_name<msg::InverterCommand>(s.drive), TopicClass::Loop);
+  // Real time: the command reader is deep (the record profile), so that every
+  // sample of every writer is screened and counted; a keep-last-1 reader would
+  // let one writer's sample overwrite another's unseen.
+  auto cmd_r = p.reader<msg::InverterCommand>(topic_name<msg::InverterCommand>(s.drive), lockstep ? TopicClass::Loop : TopicClass::Record);
   auto load_r = p.reader<msg::LoadCommand>(topic_name<msg::LoadCommand>(s.drive), TopicClass::Loop);
   ParameterServer params(p, s, "plant");
   status.publish(msg::ComponentState::STARTING);
@@ -76,6 +88,29 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   const bool has_loadgen = expected_writers("load_command", present_nodes()) > 0;
   std::uint64_t late = 0, k = 0;
   std::uint32_t reported_faults = 0;
+  core::CommandScreen screen;
+  std::uint64_t reported_rejections = 0, status_at = 0;
+  const std::uint64_t status_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(0.1 / dt));
+  bool armed = false;                  // a first valid command arrived: the command timeout counts from then
+  std::uint64_t last_fresh = 0;        // step of the newest fresh command
+  std::uint64_t late_run = 0, max_late_run = 0;
+  std::uint32_t warned_kinds = 0;      // verdicts already reported as an event (first of each kind)
+  // Screens one received command; false when it must not reach the plant.
+  // A command with invalid content is passed on: the plant trips on it.
+  auto screen_command = [&](const msg::InverterCommand& c, std::uint64_t step) {
+    const auto v = screen.step(from_msg(c), c.header().seq(), step);
+    if (v == core::CommandVerdict::Accepted) return true;
+    const auto bit = 1u << static_cast<unsigned>(v);
+    if (!(warned_kinds & bit)) {
+      warned_kinds |= bit;
+      status.event(msg::Severity::WARNING, 100 + static_cast<std::uint32_t>(v), step,
+                   std::string("rejected inverter command (") + core::verdict_name(v) + "): seq " + std::to_string(c.header().seq()) +
+                       " at step " + std::to_string(step) +
+                       (core::is_content_fault(v) ? "; invalid content trips the plant" : "; ignored, the last command holds") +
+                       " (first of its kind; counts in status)");
+    }
+    return core::is_content_fault(v);
+  };
   core::PlantInput input;  // real time: holds the last command received
   input.inverter.enable = false;
   msg::InverterCommand cmd;
@@ -107,6 +142,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
         exit_code = kExitTimeout;
         break;
       }
+      input.command_fresh = screen_command(cmd, k);
       input.inverter = from_msg(cmd);
       input.load_torque = k == 0 || !has_loadgen ? 0.0 : load.torque();
       input.imposed_speed = k == 0 || !has_loadgen ? 0.0 : load.speed();  // dynamometer: same one-step lag
@@ -115,10 +151,19 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
       next.tv_nsec += period_ns;
       while (next.tv_nsec >= 1000000000) { next.tv_nsec -= 1000000000; ++next.tv_sec; }
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
-      bool fresh = false;
+      bool fresh = false, bad = false;
       while (cmd_r.take(cmd)) {
+        if (!screen_command(cmd, k)) continue;
+        if (bad) continue;  // an invalid command this period wins: the plant trips on it
+        const auto c = from_msg(cmd);
+        if (!core::Inverter::valid(c)) {
+          bad = true;
+          input.inverter = c;
+          continue;
+        }
+        armed = true;
         if (cmd.header().seq() == k) fresh = true;
-        input.inverter = from_msg(cmd);
+        input.inverter = c;
       }
       while (load_r.take(load)) {
         input.load_torque = load.torque();
@@ -126,8 +171,13 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
       }
       // A missing command holds the last one; past plant.protection.command_timeout_steps
       // the plant trips (inverter disabled, fault latched) -- see core::Plant.
-      input.command_fresh = fresh;
+      // Before the first command (a controller still starting) the inverter is
+      // simply off: that is no command timeout.
+      input.command_fresh = fresh || bad || !armed;
+      if (fresh) last_fresh = k;
       if (!fresh) ++late;
+      late_run = fresh ? 0 : late_run + 1;
+      max_late_run = std::max(max_late_run, late_run);
     }
     // `drivebench fault reset` = parameter plant.fault_reset: clears the latched trip at this step.
     // plant.end_run = 1 ends the scenario after this step, as if its duration
@@ -156,9 +206,20 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
     plant.step(input, dt);
     const std::uint32_t faults = plant.measure().faults;
     if (faults & ~reported_faults) {
+      std::string why;
+      if ((faults & ~reported_faults) & core::kFaultCommandTimeout)
+        why = " (no fresh command for " + std::to_string(s.plant.protection.command_timeout_steps) + " periods; last fresh command: step " +
+              std::to_string(last_fresh) + ")";
       status.event(msg::Severity::ERROR, faults, k, "plant trip (fault bits 0x" + hex(faults) + "): " + describe_faults(faults & ~reported_faults) +
-                                                      "; inverter disabled, the motor coasts until a fault reset");
+                                                      why + "; inverter disabled, the motor coasts until a fault reset");
       reported_faults = faults;
+      status.publish(msg::ComponentState::RUNNING, k, k + 1, late, faults, "tripped: " + describe_faults(faults) + "; " + describe_counts(screen.counts()));
+    }
+    // Rejection counters, visible in status while the run goes on.
+    if (screen.counts().rejected() != reported_rejections && k >= status_at) {
+      reported_rejections = screen.counts().rejected();
+      status_at = k + status_every;
+      status.publish(msg::ComponentState::RUNNING, k, k + 1, late, faults, describe_counts(screen.counts()));
     }
     if (end_requested) {
       ++k;
@@ -169,10 +230,12 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   const std::uint64_t last = k == 0 ? 0 : k - 1;
   meas_w.wait_for_acknowledgments(5s);
   truth_w.wait_for_acknowledgments(5s);
+  const std::string counts = describe_counts(screen.counts());
   status.publish(exit_code == kExitOk ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, last, k, late, plant.measure().faults,
-                 "late_commands=" + std::to_string(late));
-  spdlog::info("finished: {} steps, {} late commands", k, late);
-  std::printf("plant: steps=%llu late_commands=%llu\n", static_cast<unsigned long long>(k), static_cast<unsigned long long>(late));
+                 "late_commands=" + std::to_string(late) + " max_late_run=" + std::to_string(max_late_run) + " " + counts);
+  spdlog::info("finished: {} steps, {} late commands (longest run {}), {}", k, late, max_late_run, counts);
+  std::printf("plant: steps=%llu late_commands=%llu max_late_run=%llu faults=0x%x %s\n", static_cast<unsigned long long>(k),
+              static_cast<unsigned long long>(late), static_cast<unsigned long long>(max_late_run), plant.measure().faults, counts.c_str());
   status.drain(3s);
   return exit_code;
 }

@@ -38,6 +38,7 @@ void run_sim(const SimOptions& o) {
   core::Plant plant(s.plant);
   auto estimator = core::make_speed_estimator(s.estimator, s.controller_motor);
   auto controller = core::make_drive_controller(s.controller, s.controller_motor);
+  core::FaultReaction reaction(s.fault_reaction);  // as in drivebench-controller: a plant fault holds the strategy at rest
   core::ScenarioPlayer player(s.player);
   const double dt = s.control_period;
   const bool use_estimate = s.feedback == config::Feedback::Estimator;
@@ -78,7 +79,8 @@ void run_sim(const SimOptions& o) {
     auto load = dds::load_to_msg(scen.load_torque, h, scen.load_speed);
     // Controller process: measurement k, estimate and reference of step k-1.
     const double feedback = use_estimate ? estimate_prev.omega_m : meas.encoder_speed;
-    const auto in = dds::controller_input(meas, reference_prev, feedback);
+    auto in = dds::controller_input(meas, reference_prev, feedback);
+    in.run = reaction.step({k, m.faults(), k > 0, k > 0 ? k - 1 : 0}).run;
     auto cmd = dds::to_msg(controller->step(in, dt), in, h);
     // Plant process.
     core::PlantInput pin;

@@ -218,15 +218,41 @@ void ParameterServer::poll(const Handler& handler, const Lister& lister) {
 
 bool MeasurementFollower::next(msg::Measurements& m) {
   using namespace std::chrono_literals;
+  using Clock = std::chrono::steady_clock;
   while (!stop_requested()) {
     if (final_seq_ && next_seq_ > *final_seq_ && processed_ > 0) return false;
-    const bool got = lockstep_ ? reader_.take_seq(next_seq_, m, 200ms) : (reader_.wait(200ms) && reader_.take_latest(m));
+    // Real time: wake up in time for the silence and plant-lost deadlines.
+    std::chrono::nanoseconds wait_for = 200ms;
+    if (!lockstep_ && last_rx_) {
+      const auto now = Clock::now();
+      auto until = [&](std::chrono::nanoseconds after) {
+        const auto left = *last_rx_ + after - now;
+        wait_for = std::max<std::chrono::nanoseconds>(0ns, std::min<std::chrono::nanoseconds>(wait_for, left));
+      };
+      if (on_silence_ && !silence_reported_ && silence_after_.count() > 0) until(silence_after_);
+      if (lost_after_.count() > 0) until(lost_after_);
+    }
+    const bool got = lockstep_ ? reader_.take_seq(next_seq_, m, 200ms) : (reader_.wait(wait_for) && reader_.take_latest(m));
     if (got) {
       next_seq_ = m.header().seq();
+      last_rx_ = Clock::now();
+      silence_reported_ = false;
       return true;
     }
     if (!final_seq_) final_seq_ = peers_.plant_finished();
     if (final_seq_ && (processed_ == 0 || next_seq_ > *final_seq_)) return false;
+    if (!lockstep_ && last_rx_ && !final_seq_) {
+      const auto silent = Clock::now() - *last_rx_;
+      if (on_silence_ && !silence_reported_ && silence_after_.count() > 0 && silent >= silence_after_) {
+        silence_reported_ = true;
+        on_silence_(last_seq());
+      }
+      if (lost_after_.count() > 0 && silent >= lost_after_) {
+        lost_ = true;
+        silent_for_ = std::chrono::duration<double>(silent).count();
+        return false;
+      }
+    }
   }
   return false;
 }

@@ -141,6 +141,18 @@ class MeasurementFollower {
   std::uint64_t last_seq() const { return next_seq_ == 0 ? 0 : next_seq_ - 1; }
   /// Publishes FINISHED (or FAULT) after `flush` ran, prints "<node>: steps=N".
   void finish(const std::string& node, bool ok, const std::function<void()>& flush);
+  /// Real time: `on_silence(last_seq)` runs once when no measurement arrived
+  /// for `after` since the last one (again after measurements resumed and stopped).
+  void watch_silence(std::chrono::nanoseconds after, std::function<void(std::uint64_t)> on_silence) {
+    silence_after_ = after;
+    on_silence_ = std::move(on_silence);
+  }
+  /// Real time: next() ends the run (false) and plant_lost() turns true when no
+  /// measurement arrived for `after` and the plant did not report its end.
+  void lose_plant_after(std::chrono::nanoseconds after) { lost_after_ = after; }
+  bool plant_lost() const { return lost_; }
+  /// s since the last measurement when the plant was declared lost.
+  double silent_for() const { return silent_for_; }
 
  private:
   Reader<msg::Measurements>& reader_;
@@ -150,6 +162,13 @@ class MeasurementFollower {
   std::uint64_t next_seq_ = 0;
   std::uint64_t processed_ = 0;
   std::optional<std::uint64_t> final_seq_;
+  std::chrono::nanoseconds silence_after_{0};
+  std::function<void(std::uint64_t)> on_silence_;
+  bool silence_reported_ = false;
+  std::chrono::nanoseconds lost_after_{0};
+  bool lost_ = false;
+  double silent_for_ = 0.0;
+  std::optional<std::chrono::steady_clock::time_point> last_rx_;
 };
 
 /// Waits until `matched()` of every entity reaches its wanted count (discovery).
