@@ -1,7 +1,7 @@
 # End-to-end tests: they start the real processes through the drivebench CLI
 # and judge the recorded HDF5 files. DDS runs share a resource lock so two
 # multi-process loops never compete for the two cores of the CI machine.
-add_executable(integration_tests test_walking_skeleton.cpp test_operator.cpp test_topic_tools.cpp test_replay.cpp test_multihost.cpp test_plant_trip.cpp test_dynamometer.cpp test_commissioning.cpp test_recording_decimation.cpp test_plot.cpp test_realtime_tuning.cpp test_bench_compare.cpp test_webmon.cpp process.cpp)
+add_executable(integration_tests test_walking_skeleton.cpp test_operator.cpp test_topic_tools.cpp test_replay.cpp test_multihost.cpp test_plant_trip.cpp test_dynamometer.cpp test_commissioning.cpp test_recording_decimation.cpp test_plot.cpp test_realtime_tuning.cpp test_bench_compare.cpp test_webmon.cpp test_faults_controller.cpp test_faults_estimator.cpp test_faults_plant_logger.cpp test_faults_garbage.cpp process.cpp)
 target_link_libraries(integration_tests PRIVATE drivebench_record drivebench_config GTest::gtest_main)
 target_compile_definitions(integration_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

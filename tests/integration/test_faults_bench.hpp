@@ -1,0 +1,150 @@
+#pragma once
+// Shared by the fault tests (tests/integration/test_faults*.cpp): a real-time
+// bench whose components are started one by one, so that a test can kill and
+// restart any of them, and helpers that wait for the bench's own state
+// (a step reached, an event published) -- never for wall-clock time.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "drivebench/record/h5_reader.hpp"
+#include "process.hpp"
+
+namespace drivebench::testing {
+
+/// Components of one drive on one domain, real-time mode, each in its own process.
+struct FaultBench {
+  std::string dir, scenario, domain;
+  std::string peers = "estimator,controller,loadgen,logger";
+  std::vector<std::string> extra_env;
+  std::map<std::string, std::unique_ptr<Background>> procs;
+  int restarts = 0;
+
+  FaultBench(std::string d, std::string s, std::string dom) : dir(std::move(d)), scenario(std::move(s)), domain(std::move(dom)) {}
+
+  std::vector<std::string> env() const {
+    std::vector<std::string> e{"DRIVEBENCH_PEERS=" + peers, "DRIVEBENCH_DOMAIN=" + domain};
+    e.insert(e.end(), extra_env.begin(), extra_env.end());
+    return e;
+  }
+  /// Starts (or restarts) a component; its log is <dir>/<name>[-N].log.
+  void start(const std::string& name) {
+    std::vector<std::string> argv{bin("drivebench-" + name), "--config", scenario, "--mode", "realtime"};
+    if (name == "logger") argv.insert(argv.end(), {"--out", dir + "/run.h5"});
+    const std::string log = dir + "/" + name + (procs.count(name) ? "-" + std::to_string(++restarts) : "") + ".log";
+    procs[name] = std::make_unique<Background>(argv, log, env());
+  }
+  /// The plant last: it waits for the others to be ready anyway.
+  void start_all(const std::vector<std::string>& names) {
+    for (const auto& n : names)
+      if (n != "plant") start(n);
+    start("plant");
+  }
+  Background& operator[](const std::string& name) { return *procs.at(name); }
+  /// SIGKILL, and reap it (the exit status of a killed process is -1).
+  void kill_hard(const std::string& name) {
+    auto& p = *procs.at(name);
+    ASSERT_GT(p.pid, 0);
+    ::kill(p.pid, SIGKILL);
+    EXPECT_EQ(p.wait(20), -1);
+  }
+  void terminate(const std::string& name) { ::kill(procs.at(name)->pid, SIGTERM); }
+  std::string logs() const {
+    std::string out;
+    for (const auto& [n, p] : procs) out += "--- " + n + " (" + p->log + ")\n" + read_file(p->log) + "\n";
+    return out;
+  }
+};
+
+/// One value of a loop topic's field as `drivebench topic echo` prints it, or NaN.
+inline double echo_field(const std::string& domain, const std::string& topic, const std::string& field) {
+  const auto r = run_process({bin("drivebench"), "topic", "echo", topic, "--field", field, "--count", "1", "--domain", domain, "--timeout", "5"});
+  if (r.exit_code != 0) return std::nan("");
+  try {
+    return std::stod(r.output);
+  } catch (...) {
+    return std::nan("");
+  }
+}
+
+/// Waits until the plant published a measurement of step >= `seq`; false after `limit_s` (a hung bench).
+inline bool wait_for_step(const std::string& domain, double seq, double limit_s = 120) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  while (std::chrono::steady_clock::now() < end) {
+    const double k = echo_field(domain, "measurements", "seq");
+    if (k >= seq) return true;
+  }
+  return false;
+}
+
+/// Waits until `log` (a background `topic echo events`) holds `pattern`.
+inline bool wait_for_text(const Background& log, const std::string& pattern, double limit_s = 120) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  const std::regex re(pattern);
+  while (std::chrono::steady_clock::now() < end) {
+    if (std::regex_search(log.output(), re)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+/// The events echo: every event of the domain until it is interrupted.
+inline std::unique_ptr<Background> echo_events(const std::string& dir, const std::string& domain) {
+  return std::make_unique<Background>(std::vector<std::string>{bin("drivebench"), "topic", "echo", "events", "--domain", domain, "--timeout", "600"},
+                                      dir + "/events.out");
+}
+
+/// One event as `topic echo events` prints it: node, severity, code, seq, text.
+struct EchoedEvent {
+  std::string node, severity;
+  unsigned long code = 0;
+  unsigned long long seq = 0;
+  std::string text;
+};
+inline std::vector<EchoedEvent> parse_events(const std::string& out) {
+  std::vector<EchoedEvent> v;
+  const std::regex block(R"(node: (\w+)\nseverity: (\w+)\ncode: (\d+)\nseq: (\d+)\ntext: ([^\n]*)\n)");
+  for (auto it = std::sregex_iterator(out.begin(), out.end(), block); it != std::sregex_iterator(); ++it)
+    v.push_back({(*it)[1], (*it)[2], std::stoul((*it)[3]), std::stoull((*it)[4]), (*it)[5]});
+  return v;
+}
+inline const EchoedEvent* find_event(const std::vector<EchoedEvent>& v, const std::string& node, unsigned long code) {
+  for (const auto& e : v)
+    if (e.node == node && e.code == code) return &e;
+  return nullptr;
+}
+
+/// A recorded loop table's columns by name, rows keyed by seq (best effort: gaps possible).
+struct Table {
+  std::vector<std::uint64_t> seq;
+  std::map<std::string, std::vector<double>> f64;
+  std::map<std::string, std::vector<std::uint64_t>> u64;
+  std::map<std::uint64_t, std::size_t> row;  ///< seq -> row
+  Table(record::H5Reader& r, const std::string& table, const std::vector<std::string>& doubles, const std::vector<std::string>& ints) {
+    seq = r.read_u64(table, "seq");
+    for (const auto& d : doubles) f64[d] = r.read_f64(table, d);
+    for (const auto& i : ints) u64[i] = r.read_u64(table, i);
+    for (std::size_t i = 0; i < seq.size(); ++i) row[seq[i]] = i;
+  }
+};
+
+/// The plant's last line, "plant: steps=N late_commands=L max_late_run=M faults=0xF rejected_commands=..."; value of `key` or -1.
+inline long long plant_count(const std::string& plant_log, const std::string& key) {
+  std::smatch m;
+  const std::regex re("plant: steps=.*[ (]" + key + "=(\\d+)");
+  if (!std::regex_search(plant_log, m, re)) return -1;
+  return std::stoll(m[1]);
+}
+
+}  // namespace drivebench::testing

@@ -1,0 +1,141 @@
+// Fault: the controller is killed (SIGKILL) in a real-time run (issue 8).
+// The plant must disable the inverter within 2 control periods of missing
+// commands (plant.protection.command_timeout_steps: 2), latch the fault and
+// publish it; the motor coasts (true speed falls, phase currents reach zero).
+// A restarted controller sees the latched fault and holds the inverter off;
+// only `drivebench fault reset` re-enables it, and then the motor follows the
+// reference again. Everything is judged on the motor's recorded state and the
+// events, never on wall-clock time.
+#include <cmath>
+
+#include "test_faults_bench.hpp"
+
+using namespace drivebench;
+using namespace drivebench::testing;
+
+namespace {
+// 1 kHz: on the shared 2-core VM a 10 kHz real-time loop misses most periods
+// (README: 73 % late), so a 2-period timeout would trip before the kill. At
+// 1 kHz the controller answers within the period, and the test still
+// exercises the same step-counted timeout.
+constexpr double kPeriod = 1e-3;
+constexpr double kRefRpm = 1200.0;
+}  // namespace
+
+// Domain 85.
+TEST(FaultsController, KilledControllerTripsThePlantAndOnlyAFaultResetResumes) {
+  const std::string dir = temp_dir("faults-controller");
+  const std::string domain = "85";
+  const std::string scenario = scenario_variant(
+      dir, "controller-kill",
+      {{"duration: 6.0", "duration: 14.0"},
+       {"control_period: 1.0e-4", "control_period: 1.0e-3"},
+       {"substeps: 4", "substeps: 20"},
+       {"protection: {max_current: 12, max_speed_rpm: 3000}", "protection: {max_current: 12, max_speed_rpm: 3000, command_timeout_steps: 2}"},
+       {"{type: steps, points: [[0, 1200], [2, 1400], [4, 1000]]}", "{type: constant, value: 1200}"}});
+  auto events = echo_events(dir, domain);
+  FaultBench b(dir, scenario, domain);
+  b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
+
+  // Up to speed (2 s of steps), then the controller dies. A loaded machine can
+  // stall the live controller for 2 periods too: such a trip is reset first
+  // (the trip judged below is the first one after the kill).
+  ASSERT_TRUE(wait_for_step(domain, 2.0 / kPeriod)) << b.logs();
+  for (int i = 0; i < 3 && echo_field(domain, "measurements", "faults") != 0.0; ++i) {
+    run_process({bin("drivebench"), "fault", "reset", "--domain", domain});
+    const double now = echo_field(domain, "measurements", "seq");
+    ASSERT_TRUE(wait_for_step(domain, now + 1.0 / kPeriod)) << b.logs();
+  }
+  const double kill_step = echo_field(domain, "measurements", "seq");
+  b.kill_hard("controller");
+  auto trip_after_kill = [&]() -> const EchoedEvent* {
+    static std::vector<EchoedEvent> ev;
+    ev = parse_events(events->output());
+    for (const auto& e : ev)
+      if (e.node == "plant" && (e.code & 4u) && static_cast<double>(e.seq) >= kill_step) return &e;
+    return nullptr;
+  };
+  for (int i = 0; i < 2400 && !trip_after_kill(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_NE(trip_after_kill(), nullptr) << events->output() << b.logs();
+
+  // The restarted controller sees the latch and reports that it holds the inverter off.
+  b.start("controller");
+  ASSERT_TRUE(wait_for_text(*events, "code: 20\nseq: \\d+\ntext: plant reports faults")) << events->output() << b.logs();
+  const double before_reset = echo_field(domain, "measurements", "seq");
+  ASSERT_TRUE(wait_for_step(domain, before_reset + 0.5 / kPeriod)) << b.logs();
+  const auto reset = run_process({bin("drivebench"), "fault", "reset", "--domain", domain});
+  ASSERT_EQ(reset.exit_code, 0) << reset.output;
+  ASSERT_TRUE(wait_for_text(*events, "code: 21\nseq: \\d+\ntext: plant faults cleared")) << events->output() << b.logs();
+
+  ASSERT_EQ(b["plant"].wait(120), 0) << b.logs();
+  for (const std::string n : {"controller", "estimator", "loadgen", "logger"}) EXPECT_EQ(b[n].wait(60), 0) << n << "\n" << b.logs();
+  kill(events->pid, SIGINT);
+  events->wait(20);
+
+  // The plant's own account: the trip step and the last fresh command.
+  const auto* trip = trip_after_kill();
+  ASSERT_NE(trip, nullptr) << events->output();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(trip->text, m, std::regex("last fresh command: step (\\d+)"))) << trip->text;
+  const std::uint64_t last_fresh = std::stoull(m[1]), T = trip->seq;
+  EXPECT_GT(T, last_fresh);
+  EXPECT_LE(T, last_fresh + 2) << "the inverter must be off within 2 control periods of the last fresh command";
+
+  record::H5Reader r(dir + "/run.h5");
+  Table meas(r, "drive0/measurements", {"i_a", "i_b", "i_c"}, {"faults", "inverter_enabled"});
+  Table truth(r, "drive0/plant_truth", {"omega_m"}, {});
+  Table cmd(r, "drive0/inverter_command", {}, {"enable"});
+  // The reset step R: the first measurement after the trip without faults.
+  std::uint64_t R = 0;
+  for (std::size_t i = 0; i < meas.seq.size(); ++i)
+    if (meas.seq[i] > T + 1 && meas.u64["faults"][i] == 0) {
+      R = meas.seq[i];
+      break;
+    }
+  ASSERT_GT(R, T) << "no fault reset recorded";
+  // Between trip and reset: disabled, command-timeout bit latched, currents die out and stay at zero.
+  bool open = false;
+  std::uint64_t open_at = 0;
+  for (std::size_t i = 0; i < meas.seq.size(); ++i) {
+    const auto k = meas.seq[i];
+    if (k <= T || k >= R) continue;
+    ASSERT_EQ(meas.u64["inverter_enabled"][i], 0u) << "step " << k;
+    ASSERT_NE(meas.u64["faults"][i] & 4u, 0u) << "step " << k;
+    const bool zero = meas.f64["i_a"][i] == 0.0 && meas.f64["i_b"][i] == 0.0 && meas.f64["i_c"][i] == 0.0;
+    if (open) ASSERT_TRUE(zero) << "current after the stator opened, step " << k;
+    if (zero && !open) open = true, open_at = k;
+  }
+  ASSERT_TRUE(open) << "the phase currents never reached zero";
+  EXPECT_LT(open_at, T + 10);
+  // The motor coasts: the true speed never rises between trip and reset, and falls.
+  double prev = INFINITY, at_trip = NAN, at_reset = NAN;
+  for (std::size_t i = 0; i < truth.seq.size(); ++i) {
+    const auto k = truth.seq[i];
+    if (k <= T || k >= R) continue;
+    const double w = truth.f64["omega_m"][i];
+    if (std::isnan(at_trip)) at_trip = w;
+    ASSERT_LE(w, prev + 1e-9) << "speed rose while coasting, step " << k;
+    prev = at_reset = w;
+  }
+  EXPECT_GT(at_trip, 0.5 * kRefRpm * M_PI / 30) << "the motor was running when the controller died";
+  EXPECT_LT(at_reset, 0.5 * at_trip);
+  // The restarted controller commanded (inverter off) before the reset; the plant stayed off.
+  std::size_t restarted_cmds = 0;
+  for (std::size_t i = 0; i < cmd.seq.size(); ++i)
+    if (cmd.seq[i] > T + 2 && cmd.seq[i] < R) {
+      ++restarted_cmds;
+      ASSERT_EQ(cmd.u64["enable"][i], 0u) << "the restarted controller must not command a latched plant, step " << cmd.seq[i];
+    }
+  EXPECT_GT(restarted_cmds, 100u) << "the restarted controller did not run before the reset";
+  // After the reset the motor follows the reference again: the inverter runs and
+  // the true speed climbs from the coasting minimum back to the reference.
+  std::size_t enabled_after = 0;
+  for (std::size_t i = 0; i < meas.seq.size(); ++i)
+    if (meas.seq[i] > R) enabled_after += meas.u64["inverter_enabled"][i];
+  EXPECT_GT(enabled_after, static_cast<std::size_t>(0.5 / kPeriod));
+  double peak_after = 0.0;
+  for (std::size_t i = 0; i < truth.seq.size(); ++i)
+    if (truth.seq[i] > R) peak_after = std::max(peak_after, truth.f64["omega_m"][i] * 30 / M_PI);
+  EXPECT_GT(peak_after, 0.9 * kRefRpm) << "the motor did not return to the reference after the reset";
+  EXPECT_LT(peak_after, 1.2 * kRefRpm);
+}

@@ -1,0 +1,126 @@
+// Fault: the estimator is killed while the controller runs sensorless
+// (feedback: estimator), real time (issue 8, issue 6's fault reaction). Past
+// controller.estimate_timeout_steps without a new estimate the controller
+// either disables the inverter (on_missing_estimate: disable) or switches its
+// speed feedback to the encoder (on_missing_estimate: encoder), and publishes
+// an event either way. Judged on the recorded commands and motor state.
+#include <cmath>
+
+#include "test_faults_bench.hpp"
+
+using namespace drivebench;
+using namespace drivebench::testing;
+
+namespace {
+
+constexpr double kPeriod = 1e-3;  // 1 kHz: see test_faults_controller.cpp
+
+struct Outcome {
+  std::string dir;
+  EchoedEvent event;
+};
+
+// Runs the default scenario sensorless at 1 kHz, kills the estimator once the
+// motor runs, lets the scenario end; returns the controller's fault event.
+Outcome run_and_kill_estimator(const std::string& name, const std::string& domain, const std::string& reaction) {
+  Outcome o;
+  o.dir = temp_dir(name);
+  const std::string scenario =
+      scenario_variant(o.dir, name,
+                       {{"duration: 6.0", "duration: 6.0"},
+                        {"control_period: 1.0e-4", "control_period: 1.0e-3"},
+                        {"substeps: 4", "substeps: 20"},
+                        {"protection: {max_current: 12, max_speed_rpm: 3000}", "protection: {max_current: 12, max_speed_rpm: 3000, command_timeout_steps: 0}"},
+                        {"{type: steps, points: [[0, 1200], [2, 1400], [4, 1000]]}", "{type: constant, value: 1200}"},
+                        {"feedback: encoder", "feedback: estimator\n  on_missing_estimate: " + reaction + "\n  estimate_timeout_steps: 20"}});
+  auto events = echo_events(o.dir, domain);
+  FaultBench b(o.dir, scenario, domain);
+  b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
+  EXPECT_TRUE(wait_for_step(domain, 1.5 / kPeriod)) << b.logs();
+  b.kill_hard("estimator");
+  const std::string code = reaction == "disable" ? "22" : "23";
+  EXPECT_TRUE(wait_for_text(*events, "node: controller\nseverity: \\w+\ncode: " + code + "\n")) << events->output() << b.logs();
+  EXPECT_EQ(b["plant"].wait(120), 0) << b.logs();
+  for (const std::string n : {"controller", "loadgen", "logger"}) EXPECT_EQ(b[n].wait(60), 0) << n << "\n" << b.logs();
+  kill(events->pid, SIGINT);
+  events->wait(20);
+  const auto ev = parse_events(events->output());
+  if (const auto* e = find_event(ev, "controller", std::stoul(code))) o.event = *e;
+  return o;
+}
+
+}  // namespace
+
+// Domain 86.
+TEST(FaultsEstimator, MissingEstimateDisablesTheInverter) {
+  const auto o = run_and_kill_estimator("faults-estimator-disable", "86", "disable");
+  ASSERT_FALSE(o.event.text.empty()) << "no controller event 22";
+  EXPECT_EQ(o.event.severity, "ERROR");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(o.event.text, m, std::regex("estimate missing for (\\d+) steps \\(deadline 20\\)"))) << o.event.text;
+  EXPECT_GT(std::stoul(m[1]), 20u);
+  const std::uint64_t E = o.event.seq;
+
+  record::H5Reader r(o.dir + "/run.h5");
+  Table cmd(r, "drive0/inverter_command", {}, {"enable"});
+  Table meas(r, "drive0/measurements", {}, {"faults", "inverter_enabled"});
+  Table truth(r, "drive0/plant_truth", {"omega_m"}, {});
+  // Sensorless operation before the kill, then every command from the event on is "off".
+  std::size_t on_before = 0, after = 0;
+  for (std::size_t i = 0; i < cmd.seq.size(); ++i) {
+    if (cmd.seq[i] < E) on_before += cmd.u64["enable"][i];
+    if (cmd.seq[i] >= E) {
+      ++after;
+      ASSERT_EQ(cmd.u64["enable"][i], 0u) << "command enabled after the estimate was lost, step " << cmd.seq[i];
+    }
+  }
+  EXPECT_GT(on_before, static_cast<std::size_t>(1.0 / kPeriod));
+  EXPECT_GT(after, static_cast<std::size_t>(1.0 / kPeriod)) << "the controller went on commanding (inverter off)";
+  // The plant obeys: inverter off, no plant fault (the controller disabled it), the motor slows down.
+  double w_event = NAN, w_end = truth.f64["omega_m"].back();
+  for (std::size_t i = 0; i < meas.seq.size(); ++i) {
+    if (meas.seq[i] <= E + 2) continue;
+    ASSERT_EQ(meas.u64["inverter_enabled"][i], 0u) << "step " << meas.seq[i];
+    ASSERT_EQ(meas.u64["faults"][i], 0u) << "step " << meas.seq[i];
+  }
+  if (auto it = truth.row.find(E); it != truth.row.end()) w_event = truth.f64["omega_m"][it->second];
+  EXPECT_GT(w_event, 0.5 * 1200 * M_PI / 30);
+  EXPECT_LT(w_end, 0.5 * w_event) << "the motor did not coast down";
+}
+
+// Domain 87.
+TEST(FaultsEstimator, MissingEstimateFallsBackToTheEncoder) {
+  const auto o = run_and_kill_estimator("faults-estimator-encoder", "87", "encoder");
+  ASSERT_FALSE(o.event.text.empty()) << "no controller event 23";
+  EXPECT_EQ(o.event.severity, "WARNING");
+  EXPECT_NE(o.event.text.find("switched to the encoder"), std::string::npos) << o.event.text;
+  const std::uint64_t E = o.event.seq;
+
+  record::H5Reader r(o.dir + "/run.h5");
+  Table cmd(r, "drive0/inverter_command", {"speed_feedback"}, {"enable"});
+  Table meas(r, "drive0/measurements", {"encoder_speed"}, {"inverter_enabled"});
+  Table truth(r, "drive0/plant_truth", {"omega_m"}, {});
+  // Before: the feedback is the estimate (it differs from the encoder); from the
+  // event on: exactly the encoder speed of the same step, and the drive stays on.
+  std::size_t sensorless = 0, before = 0, on_encoder = 0, after = 0;
+  for (std::size_t i = 0; i < cmd.seq.size(); ++i) {
+    const auto it = meas.row.find(cmd.seq[i]);
+    if (it == meas.row.end()) continue;
+    const double enc = meas.f64["encoder_speed"][it->second], fb = cmd.f64["speed_feedback"][i];
+    if (cmd.seq[i] < E && cmd.seq[i] > 1000) {
+      ++before;
+      sensorless += fb != enc;
+    }
+    if (cmd.seq[i] >= E) {
+      ++after;
+      on_encoder += fb == enc;
+      ASSERT_EQ(cmd.u64["enable"][i], 1u) << "step " << cmd.seq[i];
+    }
+  }
+  EXPECT_GT(before, 0u);
+  EXPECT_GT(sensorless, before * 9 / 10) << "the controller was not running on the estimate before the kill";
+  EXPECT_GT(after, static_cast<std::size_t>(1.0 / kPeriod));
+  EXPECT_EQ(on_encoder, after) << "every command after the fallback uses the encoder speed of its own step";
+  const double end_rpm = truth.f64["omega_m"].back() * 30 / M_PI;
+  EXPECT_NEAR(end_rpm, 1200.0, 60.0) << "on the encoder the motor keeps following the reference";
+}

@@ -1,0 +1,86 @@
+// Fault: garbage on <drive>/inverter_command in a real-time run (issue 8).
+// `drivebench inject command KIND` writes, beside the real controller, commands
+// that ask to drive the inverter with a seq from the past, a seq from the far
+// future, an invalid switching state and a NaN duty. The plant rejects and
+// counts each kind (status, events, its final line); the seq kinds are ignored
+// (no trip, the motor keeps running), the invalid contents trip the plant and
+// the motor coasts with the inverter off. Judged on counters and motor state.
+#include <cmath>
+
+#include "test_faults_bench.hpp"
+
+using namespace drivebench;
+using namespace drivebench::testing;
+
+namespace {
+constexpr double kPeriod = 1e-3;  // 1 kHz: see test_faults_controller.cpp
+}
+
+// Domain 90.
+TEST(FaultsGarbage, GarbageCommandsAreRejectedCountedAndTheMotorStaysSafe) {
+  const std::string dir = temp_dir("faults-garbage");
+  const std::string domain = "90";
+  // command_timeout_steps: 0 so that only the garbage can trip the plant here.
+  const std::string scenario = scenario_variant(
+      dir, "garbage",
+      {{"duration: 6.0", "duration: 8.0"},
+       {"control_period: 1.0e-4", "control_period: 1.0e-3"},
+       {"substeps: 4", "substeps: 20"},
+       {"protection: {max_current: 12, max_speed_rpm: 3000}", "protection: {max_current: 12, max_speed_rpm: 3000, command_timeout_steps: 0}"},
+       {"{type: steps, points: [[0, 1200], [2, 1400], [4, 1000]]}", "{type: constant, value: 1200}"}});
+  auto events = echo_events(dir, domain);
+  FaultBench b(dir, scenario, domain);
+  b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
+  ASSERT_TRUE(wait_for_step(domain, 1.5 / kPeriod)) << b.logs();
+
+  auto inject = [&](const std::string& kind) {
+    const auto r = run_process({bin("drivebench"), "inject", "command", kind, "--count", "20", "--domain", domain});
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    ASSERT_TRUE(wait_for_text(*events, "text: rejected inverter command \\(" + kind + "\\)")) << events->output() << b.logs();
+  };
+  inject("stale_seq");
+  inject("future_seq");
+  const double before_content = echo_field(domain, "measurements", "seq");
+  inject("invalid_switching_state");
+  inject("nan_duty");
+
+  ASSERT_EQ(b["plant"].wait(120), 0) << b.logs();
+  for (const std::string n : {"controller", "estimator", "loadgen", "logger"}) EXPECT_EQ(b[n].wait(60), 0) << n << "\n" << b.logs();
+  kill(events->pid, SIGINT);
+  events->wait(20);
+
+  // Each kind counted (at least one of the 20 of each reached the plant's screen).
+  const std::string plant = b["plant"].output();
+  for (const std::string k : {"stale_seq", "future_seq", "invalid_switching_state", "nan_duty"}) EXPECT_GE(plant_count(plant, k), 1) << k << ": " << plant;
+  EXPECT_EQ(plant_count(plant, "duty_out_of_range"), 0) << plant;
+  EXPECT_EQ(plant_count(plant, "unknown_kind"), 0) << plant;
+
+  // The trip: invalid content only (bit 8), after the seq garbage, which did not trip the plant.
+  const auto ev = parse_events(events->output());
+  const auto* trip = find_event(ev, "plant", 8);
+  ASSERT_NE(trip, nullptr) << events->output();
+  EXPECT_GE(static_cast<double>(trip->seq), before_content);
+  record::H5Reader r(dir + "/run.h5");
+  Table meas(r, "drive0/measurements", {"i_a", "i_b", "i_c"}, {"faults", "inverter_enabled"});
+  Table truth(r, "drive0/plant_truth", {"omega_m"}, {});
+  std::size_t running_before = 0;
+  double peak = 0.0;
+  for (std::size_t i = 0; i < meas.seq.size(); ++i) {
+    const auto k = meas.seq[i];
+    for (const char* p : {"i_a", "i_b", "i_c"}) peak = std::max(peak, std::abs(meas.f64[p][i]));
+    if (k <= trip->seq) {
+      ASSERT_EQ(meas.u64["faults"][i], 0u) << "stale or future seq must not trip the plant, step " << k;
+      running_before += meas.u64["inverter_enabled"][i];
+    } else {
+      ASSERT_EQ(meas.u64["faults"][i], 8u) << "invalid command bit only, latched, step " << k;
+      ASSERT_EQ(meas.u64["inverter_enabled"][i], 0u) << "step " << k;
+      if (k > trip->seq + 10) ASSERT_EQ(meas.f64["i_a"][i], 0.0) << "step " << k;
+    }
+  }
+  EXPECT_GT(running_before, static_cast<std::size_t>(1.0 / kPeriod)) << "the motor ran normally through the seq garbage";
+  EXPECT_LT(peak, 12.0) << "no over-current at any time";
+  // Coasting after the trip: the true speed at the end is below the speed at the trip.
+  const auto it = truth.row.find(trip->seq);
+  ASSERT_NE(it, truth.row.end());
+  EXPECT_LT(truth.f64["omega_m"].back(), 0.5 * truth.f64["omega_m"][it->second]);
+}

@@ -1,0 +1,97 @@
+// Faults of the plant and of the logger in a real-time run (issue 8).
+//  - Plant killed: the controller commands the inverter off once no measurement
+//    came for controller.measurement_timeout_steps periods, then, after
+//    --peer-timeout without one, it and the estimator report the plant lost and
+//    exit with code 5; the logger's file stays readable while it still runs
+//    (SWMR) and after it is stopped.
+//  - Logger killed: the loop does not depend on it; the run completes without
+//    a trip and every other component exits 0.
+#include <cmath>
+
+#include "test_faults_bench.hpp"
+
+using namespace drivebench;
+using namespace drivebench::testing;
+
+namespace {
+constexpr double kPeriod = 1e-3;  // 1 kHz: see test_faults_controller.cpp
+
+std::string fault_scenario(const std::string& dir, const std::string& name, const std::string& duration) {
+  return scenario_variant(dir, name,
+                          {{"duration: 6.0", "duration: " + duration},
+                           {"control_period: 1.0e-4", "control_period: 1.0e-3"},
+                           {"substeps: 4", "substeps: 20"},
+                           {"max_current: 6", "max_current: 6\n  measurement_timeout_steps: 20"}});
+}
+}  // namespace
+
+// Domain 88.
+TEST(FaultsPlant, KilledPlantStopsControllerAndEstimatorAndTheFileStaysValid) {
+  const std::string dir = temp_dir("faults-plant");
+  const std::string domain = "88";
+  auto events = echo_events(dir, domain);
+  FaultBench b(dir, fault_scenario(dir, "plant-kill", "30.0"), domain);
+  b.extra_env = {"DRIVEBENCH_PEER_TIMEOUT=3"};
+  b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
+  ASSERT_TRUE(wait_for_step(domain, 1.5 / kPeriod)) << b.logs();
+  b.kill_hard("plant");
+
+  EXPECT_EQ(b["controller"].wait(60), 5) << b.logs();
+  EXPECT_EQ(b["estimator"].wait(60), 5) << b.logs();
+  ASSERT_TRUE(wait_for_text(*events, "node: estimator\nseverity: FATAL\ncode: 26\n")) << events->output();
+  // The logger still runs: its SWMR file is readable now...
+  {
+    record::H5Reader live(dir + "/run.h5");
+    EXPECT_GT(live.rows("drive0/measurements"), 1000u);
+  }
+  // ...and once stopped, closed and complete up to the plant's last step.
+  b.terminate("logger");
+  EXPECT_EQ(b["logger"].wait(60), 0) << b.logs();
+  b.terminate("loadgen");
+  b["loadgen"].wait(60);
+  kill(events->pid, SIGINT);
+  events->wait(20);
+
+  const auto ev = parse_events(events->output());
+  const auto* lost = find_event(ev, "controller", 24);
+  const auto* gone = find_event(ev, "controller", 26);
+  ASSERT_NE(lost, nullptr) << events->output();
+  ASSERT_NE(gone, nullptr) << events->output();
+  EXPECT_NE(lost->text.find("no measurement for 20 control periods"), std::string::npos) << lost->text;
+  EXPECT_NE(gone->text.find("plant lost"), std::string::npos) << gone->text;
+  EXPECT_EQ(gone->severity, "FATAL");
+
+  record::H5Reader r(dir + "/run.h5");
+  Table meas(r, "drive0/measurements", {}, {});
+  Table cmd(r, "drive0/inverter_command", {}, {"enable"});
+  ASSERT_FALSE(meas.seq.empty());
+  ASSERT_FALSE(cmd.seq.empty());
+  const std::uint64_t last_meas = *std::max_element(meas.seq.begin(), meas.seq.end());
+  EXPECT_GE(last_meas, static_cast<std::uint64_t>(1.5 / kPeriod));
+  // The controller's last word: inverter off, for the step after the last it saw.
+  EXPECT_EQ(cmd.u64["enable"].back(), 0u);
+  EXPECT_EQ(cmd.seq.back(), lost->seq + 1);
+  EXPECT_LE(lost->seq, last_meas);
+}
+
+// Domain 89.
+TEST(FaultsLogger, KilledLoggerLeavesTheLoopRunning) {
+  const std::string dir = temp_dir("faults-logger");
+  const std::string domain = "89";
+  FaultBench b(dir, fault_scenario(dir, "logger-kill", "5.0"), domain);
+  b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
+  ASSERT_TRUE(wait_for_step(domain, 1.0 / kPeriod)) << b.logs();
+  b.kill_hard("logger");
+
+  ASSERT_EQ(b["plant"].wait(120), 0) << b.logs();
+  for (const std::string n : {"controller", "estimator", "loadgen"}) EXPECT_EQ(b[n].wait(60), 0) << n << "\n" << b.logs();
+  const std::string plant = b["plant"].output();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(plant, m, std::regex("plant: steps=(\\d+) late_commands=(\\d+) max_late_run=(\\d+) faults=0x([0-9a-f]+)"))) << plant;
+  EXPECT_EQ(std::stoull(m[1]), static_cast<unsigned long long>(5.0 / kPeriod + 0.5)) << "the run completed";
+  EXPECT_EQ(m[4], "0") << "no trip: " << plant;
+  // The late-command count is printed for a qualitative comparison with a run
+  // whose logger lives (README, Faults); no bound: it depends on the machine's load.
+  std::printf("logger killed: plant late commands %s of %s steps, longest run %s\n", m[2].str().c_str(), m[1].str().c_str(), m[3].str().c_str());
+  EXPECT_NE(b["controller"].output().find("controller: steps="), std::string::npos);
+}
