@@ -14,11 +14,11 @@ struct FaultReactionConfig {
   bool estimator_feedback = false;
   /// Steps a measurement may be newer than the newest estimate before the
   /// estimate counts as missing (real time), >= 1.
-  int estimate_timeout_steps = 1000;
+  int estimate_timeout_steps = 5000;
   OnMissingEstimate on_missing_estimate = OnMissingEstimate::Disable;
   /// Control periods of wall time without a measurement before the controller
   /// disables the inverter (real time; applied by the node), >= 1.
-  int measurement_timeout_steps = 1000;
+  int measurement_timeout_steps = 5000;
 };
 
 /// What changed at this step (at most one per step, the node publishes it).
