@@ -112,16 +112,17 @@ TEST(CommandScreen, EachKindOfGarbageIsRejectedAndCounted) {
   InverterCommand kind = ok;
   kind.kind = static_cast<InverterCommand::Kind>(7);
   EXPECT_EQ(s.step(kind, 11, 11), CommandVerdict::UnknownKind);
+  EXPECT_EQ(s.step(nan, 3, 11), CommandVerdict::NonFiniteDuty) << "content is judged before the seq";
   EXPECT_EQ(s.step(ok, 11, 11), CommandVerdict::Accepted) << "rejections do not advance the accepted seq";
   const auto& c = s.counts();
   EXPECT_EQ(c.accepted, 2u);
   EXPECT_EQ(c.stale_seq, 2u);
   EXPECT_EQ(c.future_seq, 2u);
-  EXPECT_EQ(c.non_finite_duty, 1u);
+  EXPECT_EQ(c.non_finite_duty, 2u);
   EXPECT_EQ(c.duty_out_of_range, 1u);
   EXPECT_EQ(c.invalid_switching_state, 1u);
   EXPECT_EQ(c.unknown_kind, 1u);
-  EXPECT_EQ(c.rejected(), 8u);
+  EXPECT_EQ(c.rejected(), 9u);
   EXPECT_TRUE(is_content_fault(CommandVerdict::NonFiniteDuty));
   EXPECT_FALSE(is_content_fault(CommandVerdict::StaleSeq));
 }

@@ -24,12 +24,9 @@ void CommandScreen::reset() {
 }
 
 CommandVerdict CommandScreen::step(const InverterCommand& cmd, std::uint64_t seq, std::uint64_t published_step) {
+  // Content first: a corrupt command is evidence of a broken writer whatever its seq.
   CommandVerdict v = CommandVerdict::Accepted;
-  if (seq > published_step) {
-    v = CommandVerdict::FutureSeq;
-  } else if (any_ && seq <= last_accepted_) {
-    v = CommandVerdict::StaleSeq;
-  } else if (cmd.kind == InverterCommand::Kind::Duty) {
+  if (cmd.kind == InverterCommand::Kind::Duty) {
     for (int k = 0; k < 3 && v == CommandVerdict::Accepted; ++k) {
       if (!std::isfinite(cmd.duty[k])) v = CommandVerdict::NonFiniteDuty;
       else if (cmd.duty[k] < 0.0 || cmd.duty[k] > 1.0) v = CommandVerdict::DutyOutOfRange;
@@ -39,6 +36,10 @@ CommandVerdict CommandScreen::step(const InverterCommand& cmd, std::uint64_t seq
       if (s > 1) v = CommandVerdict::InvalidSwitchingState;
   } else {
     v = CommandVerdict::UnknownKind;
+  }
+  if (v == CommandVerdict::Accepted) {
+    if (seq > published_step) v = CommandVerdict::FutureSeq;
+    else if (any_ && seq <= last_accepted_) v = CommandVerdict::StaleSeq;
   }
   switch (v) {
     case CommandVerdict::Accepted:

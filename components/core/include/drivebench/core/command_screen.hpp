@@ -5,7 +5,7 @@
 //   content: a duty that is NaN/infinite or outside [0, 1], a switching state
 //     other than 0/1, an unknown kind -- the plant trips on these (the writer
 //     is broken), see Plant's kFaultBadCommand;
-//   sequence: seq not newer than the last accepted command (a replayed or
+//   sequence (checked only for valid content): seq not newer than the last accepted command (a replayed or
 //     reordered sample) or newer than the step the plant has published (no
 //     controller can have computed it) -- ignored, the last command holds.
 #include <cstdint>
