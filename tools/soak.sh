@@ -11,7 +11,7 @@
 # Writes DIR/rss.csv (t_s,component,pid,rss_kb), DIR/run.h5 (every loop topic
 # decimated 1:100, so an hour stays ~100 MB), the component logs and
 # DIR/soak.txt (the report, also printed). Exit 0 when no component crashed
-# and the plant completed every step, 1 otherwise.
+# and the plant completed every step without a trip, 1 otherwise.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -83,7 +83,9 @@ sample() {
   local t pid comm rss
   t=$(awk "BEGIN{printf \"%.1f\", $(date +%s.%N) - $START}")
   for pid in $(pgrep -P "$RUN" || true); do
-    comm=$(cat "/proc/$pid/comm" 2>/dev/null || true)
+    # argv[0]'s basename: /proc/PID/comm is cut at 15 characters.
+    comm=$(tr '\0' '\n' < "/proc/$pid/cmdline" 2>/dev/null | head -1 || true)
+    comm=${comm##*/}
     rss=$(awk '/^VmRSS:/{print $2}' "/proc/$pid/status" 2>/dev/null || true)
     [ -n "$comm" ] && [ -n "$rss" ] && echo "$t,${comm#drivebench-},$pid,$rss" >> "$OUT/rss.csv"
   done
@@ -130,7 +132,12 @@ else:
     print('  plant: no final line (crashed or killed)')
 print('  crashes: %s' % (', '.join('%s (%s)' % f for f in failed) if failed else 'none'))
 print('  drivebench run exit code %d' % rc)
-ok = not failed and steps == expected and rc in (0, 6)
-print('  result: %s' % ('OK' if ok else 'PROBLEM'))
+problems = []
+if failed: problems.append('crashed: ' + ', '.join(f[0] for f in failed))
+if steps != expected: problems.append('plant ran %d of %d steps' % (steps, expected))
+if m and m.group(4) and m.group(4) != '0': problems.append('plant tripped (fault bits 0x%s, see plant.log)' % m.group(4))
+if rc not in (0, 6): problems.append('drivebench run failed')
+print('  result: %s' % ('OK' if not problems else 'PROBLEM: ' + '; '.join(problems)))
+ok = not problems
 sys.exit(0 if ok else 1)
 PY

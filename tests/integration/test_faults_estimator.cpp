@@ -32,7 +32,7 @@ Outcome run_and_kill_estimator(const std::string& name, const std::string& domai
                         {"substeps: 4", "substeps: 20"},
                         {"protection: {max_current: 12, max_speed_rpm: 3000}", "protection: {max_current: 12, max_speed_rpm: 3000, command_timeout_steps: 0}"},
                         {"{type: steps, points: [[0, 1200], [2, 1400], [4, 1000]]}", "{type: constant, value: 1200}"},
-                        {"feedback: encoder", "feedback: estimator\n  on_missing_estimate: " + reaction + "\n  estimate_timeout_steps: 20"}});
+                        {"feedback: encoder", "feedback: estimator\n  on_missing_estimate: " + reaction + "\n  estimate_timeout_steps: 200"}});
   auto events = echo_events(o.dir, domain);
   FaultBench b(o.dir, scenario, domain);
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
@@ -57,8 +57,8 @@ TEST(FaultsEstimator, MissingEstimateDisablesTheInverter) {
   ASSERT_FALSE(o.event.text.empty()) << "no controller event 22";
   EXPECT_EQ(o.event.severity, "ERROR");
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(o.event.text, m, std::regex("estimate missing for (\\d+) steps \\(deadline 20\\)"))) << o.event.text;
-  EXPECT_GT(std::stoul(m[1]), 20u);
+  ASSERT_TRUE(std::regex_search(o.event.text, m, std::regex("estimate missing for (\\d+) steps \\(deadline 200\\)"))) << o.event.text;
+  EXPECT_GT(std::stoul(m[1]), 200u);
   const std::uint64_t E = o.event.seq;
 
   record::H5Reader r(o.dir + "/run.h5");

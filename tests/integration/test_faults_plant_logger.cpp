@@ -1,6 +1,7 @@
 // Faults of the plant and of the logger in a real-time run (issue 8).
 //  - Plant killed: the controller commands the inverter off once no measurement
-//    came for controller.measurement_timeout_steps periods, then, after
+//    came for controller.measurement_timeout_steps periods (200: a loaded VM stalls
+//    processes for tens of ms), then, after
 //    --peer-timeout without one, it and the estimator report the plant lost and
 //    exit with code 5; the logger's file stays readable while it still runs
 //    (SWMR) and after it is stopped.
@@ -16,12 +17,12 @@ using namespace drivebench::testing;
 namespace {
 constexpr double kPeriod = 1e-3;  // 1 kHz: see test_faults_controller.cpp
 
-std::string fault_scenario(const std::string& dir, const std::string& name, const std::string& duration) {
+std::string fault_scenario(const std::string& dir, const std::string& name, const std::string& duration, const std::string& controller_keys) {
   return scenario_variant(dir, name,
                           {{"duration: 6.0", "duration: " + duration},
                            {"control_period: 1.0e-4", "control_period: 1.0e-3"},
                            {"substeps: 4", "substeps: 20"},
-                           {"max_current: 6", "max_current: 6\n  measurement_timeout_steps: 20"}});
+                           {"max_current: 6", "max_current: 6" + controller_keys}});
 }
 }  // namespace
 
@@ -30,7 +31,7 @@ TEST(FaultsPlant, KilledPlantStopsControllerAndEstimatorAndTheFileStaysValid) {
   const std::string dir = temp_dir("faults-plant");
   const std::string domain = "88";
   auto events = echo_events(dir, domain);
-  FaultBench b(dir, fault_scenario(dir, "plant-kill", "30.0"), domain);
+  FaultBench b(dir, fault_scenario(dir, "plant-kill", "30.0", "\n  measurement_timeout_steps: 200"), domain);
   b.extra_env = {"DRIVEBENCH_PEER_TIMEOUT=3"};
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
   ASSERT_TRUE(wait_for_step(domain, 1.5 / kPeriod)) << b.logs();
@@ -57,7 +58,7 @@ TEST(FaultsPlant, KilledPlantStopsControllerAndEstimatorAndTheFileStaysValid) {
   const auto* gone = find_event(ev, "controller", 26);
   ASSERT_NE(lost, nullptr) << events->output();
   ASSERT_NE(gone, nullptr) << events->output();
-  EXPECT_NE(lost->text.find("no measurement for 20 control periods"), std::string::npos) << lost->text;
+  EXPECT_NE(lost->text.find("no measurement for 200 control periods"), std::string::npos) << lost->text;
   EXPECT_NE(gone->text.find("plant lost"), std::string::npos) << gone->text;
   EXPECT_EQ(gone->severity, "FATAL");
 
@@ -78,7 +79,7 @@ TEST(FaultsPlant, KilledPlantStopsControllerAndEstimatorAndTheFileStaysValid) {
 TEST(FaultsLogger, KilledLoggerLeavesTheLoopRunning) {
   const std::string dir = temp_dir("faults-logger");
   const std::string domain = "89";
-  FaultBench b(dir, fault_scenario(dir, "logger-kill", "5.0"), domain);
+  FaultBench b(dir, fault_scenario(dir, "logger-kill", "5.0", ""), domain);
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
   ASSERT_TRUE(wait_for_step(domain, 1.0 / kPeriod)) << b.logs();
   b.kill_hard("logger");
