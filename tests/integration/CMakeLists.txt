@@ -25,6 +25,10 @@ add_executable(integration_tests
   test_security.cpp
   test_reproduce.cpp
   test_run_file_events.cpp
+  test_faults_controller.cpp
+  test_faults_estimator.cpp
+  test_faults_plant_logger.cpp
+  test_faults_garbage.cpp
   process.cpp
 )
 target_link_libraries(integration_tests PRIVATE drivebench_record drivebench_config GTest::gtest_main)
