@@ -136,15 +136,15 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
     params.poll(
         [&](const std::string& name, double value) {
           if (name != "fault_reset") return controller->set_parameter(name, value);
-          core::ParameterResult r;
+          core::ParameterResult reset;
           if (value != 1.0) {
-            r.reason = "fault_reset takes the value 1";
+            reset.reason = "fault_reset takes the value 1";
           } else {
             reaction.clear();
-            r.accepted = true;
-            r.value = 1.0;
+            reset.accepted = true;
+            reset.value = 1.0;
           }
-          return r;
+          return reset;
         },
         [&] {
           auto list = controller->parameters();
