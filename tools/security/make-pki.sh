@@ -54,7 +54,8 @@ RIGHTS=(
   "controller|inverter_command $COMPONENT_PUB|measurements estimate reference $COMPONENT_SUB"
   # the load generator is the scenario player: it writes the scenario's references
   "loadgen|load_command reference $COMPONENT_PUB|measurements $COMPONENT_SUB"
-  "logger|$COMPONENT_PUB|$LOOP_TOPICS $COMPONENT_SUB"
+  # the logger records every loop topic and the events (components/logger)
+  "logger|$COMPONENT_PUB|$LOOP_TOPICS events $COMPONENT_SUB"
   "telemetry|telemetry $COMPONENT_PUB|measurements plant_truth estimate inverter_command $COMPONENT_SUB"
   # drivebench identify: drives inverter and brake, ends the plant's run with plant.end_run
   "commissioning|inverter_command load_command parameters $COMPONENT_PUB|measurements parameter_acks $COMPONENT_SUB"
