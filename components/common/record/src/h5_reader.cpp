@@ -291,21 +291,25 @@ struct H5Reader::Impl {
     return n;
   }
 
+  /// The field named `field` of `table`, or an error that lists the table's fields.
+  const Field& find_field(const std::vector<Field>& fields, const std::string& table,
+                          const std::string& field) const {
+    std::vector<std::string> names;
+    for (const auto& f : fields) {
+      if (f.spec.name == field) return f;
+      names.push_back(f.spec.name);
+    }
+    throw RecordError(context() + ": unknown field '" + field + "' in table '" + table +
+                      "' (fields: " + join(names) + ")");
+  }
+
   template <class T>
   std::vector<T> read(const std::string& table, const std::string& field, std::uint64_t first,
                       std::uint64_t count, hid_t memtype, std::initializer_list<FieldType> ok,
                       const char* wanted) const {
     auto lock = detail::hdf5_lock();
     const auto fields = field_list(table);
-    const Field* match = nullptr;
-    std::vector<std::string> names;
-    for (const auto& f : fields) {
-      names.push_back(f.spec.name);
-      if (f.spec.name == field) match = &f;
-    }
-    if (match == nullptr)
-      throw RecordError(context() + ": unknown field '" + field + "' in table '" + table +
-                        "' (fields: " + join(names) + ")");
+    const Field* match = &find_field(fields, table, field);
     if (std::find(ok.begin(), ok.end(), match->spec.type) == ok.end())
       throw RecordError(context() + ": field '" + table + "/" + field + "' is " +
                         std::string(to_string(match->spec.type)) + ", cannot read it as " +
@@ -330,15 +334,7 @@ struct H5Reader::Impl {
                                         std::uint64_t first, std::uint64_t count) const {
     auto lock = detail::hdf5_lock();
     const auto fields = field_list(table);
-    const Field* match = nullptr;
-    std::vector<std::string> names;
-    for (const auto& f : fields) {
-      names.push_back(f.spec.name);
-      if (f.spec.name == field) match = &f;
-    }
-    if (match == nullptr)
-      throw RecordError(context() + ": unknown field '" + field + "' in table '" + table +
-                        "' (fields: " + join(names) + ")");
+    const Field* match = &find_field(fields, table, field);
     if (match->spec.type != FieldType::String)
       throw RecordError(context() + ": field '" + table + "/" + field + "' is " +
                         std::string(to_string(match->spec.type)) + ", cannot read it as string");
