@@ -166,4 +166,26 @@ Background::~Background() {
   }
 // clang-format on
 
+int BackgroundLaunch::finish(double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (pid > 0 && std::chrono::steady_clock::now() < end) {
+    int st = 0;
+    if (waitpid(pid, &st, WNOHANG) == pid) {
+      pid = -1;
+      return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (pid > 0) kill(pid, SIGTERM);
+  wait(20.0);
+  return -1;
+}
+
+BackgroundLaunch::~BackgroundLaunch() {
+  if (pid > 0) {
+    kill(pid, SIGTERM);
+    wait(20.0);
+  }
+}
+
 }  // namespace drivebench::testing

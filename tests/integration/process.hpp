@@ -51,4 +51,13 @@ struct Background {
   ~Background();
 };
 
+/// A `drivebench launch` in the background: it gets SIGTERM, so that it stops
+/// its children, before Background's SIGKILL would leave them running.
+struct BackgroundLaunch : Background {
+  using Background::Background;
+  /// Exit code (-1: signalled); past `timeout_s` launch gets SIGTERM (stopping its children) first.
+  int finish(double timeout_s);
+  ~BackgroundLaunch();
+};
+
 }  // namespace drivebench::testing

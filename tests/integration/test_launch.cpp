@@ -27,33 +27,6 @@ std::size_t count_of(const std::string& text, const std::string& what) {
   return n;
 }
 
-/// A launch in the background; on the way out it gets SIGTERM first, so that it
-/// stops its children (a SIGKILLed launch would leave them running).
-struct BackgroundLaunch : Background {
-  using Background::Background;
-  /// Exit code (-1: signalled); past `timeout_s` launch gets SIGTERM (stopping its children) first.
-  int finish(double timeout_s) {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (pid > 0 && std::chrono::steady_clock::now() < end) {
-      int st = 0;
-      if (waitpid(pid, &st, WNOHANG) == pid) {
-        pid = -1;
-        return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    if (pid > 0) kill(pid, SIGTERM);
-    wait(20.0);
-    return -1;
-  }
-  ~BackgroundLaunch() {
-    if (pid > 0) {
-      kill(pid, SIGTERM);
-      wait(20.0);
-    }
-  }
-};
-
 std::string manifest(const std::string& dir, const std::string& name, const std::string& text) {
   const std::string path = dir + "/" + name + ".yaml";
   write_file(path, text);

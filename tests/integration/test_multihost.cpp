@@ -106,32 +106,6 @@ struct TwoHosts {
   }
 };
 
-/// A launch in the background that gets SIGTERM (stop your children) before
-/// the SIGKILL of Background, so nothing is left running in a namespace.
-struct BackgroundLaunch : Background {
-  using Background::Background;
-  /// Exit code (-1: signalled); past `timeout_s` launch gets SIGTERM (stopping its children) first.
-  int finish(double timeout_s) {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (pid > 0 && std::chrono::steady_clock::now() < end) {
-      int st = 0;
-      if (waitpid(pid, &st, WNOHANG) == pid) {
-        pid = -1;
-        return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    if (pid > 0) kill(pid, SIGTERM);
-    wait(20.0);
-    return -1;
-  }
-  ~BackgroundLaunch() {
-    if (pid > 0) {
-      kill(pid, SIGTERM);
-      wait(20.0);
-    }
-  }
-};
 
 /// deploy/two-hosts.yaml as shipped, with its scenario shortened to 0.5 s and
 /// its domain and paths made absolute: the manifest a bench would use.
