@@ -6,6 +6,7 @@ add_executable(record_tests
   export_csv_test.cpp
   h5_crash_test.cpp
   h5_errors_test.cpp
+  h5_memory_test.cpp
   h5py_interop_test.cpp
   h5_roundtrip_test.cpp
   string_fields_test.cpp)

@@ -147,6 +147,14 @@ H5Writer::H5Writer(const std::string& path,
   // SWMR in HDF5 1.10 needs the latest file format (superblock v3, new chunk indices).
   Handle fapl(check_id(H5Pcreate(H5P_FILE_ACCESS), ctx), H5Pclose);
   check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), ctx);
+  // Rows are only appended, so a dataset needs just the chunk being filled in its cache
+  // (a flush writes it partly filled). With HDF5's default 1 MB per dataset, a SWMR writer
+  // kept every finished chunk until that cache was full: the logger's resident memory grew
+  // by the size of the data it wrote, up to 1 MB times the number of fields (about 150).
+  // Set on the file, not per dataset: H5Fstart_swmr_write reopens the datasets with the
+  // file's defaults.
+  const std::size_t numeric_chunk_bytes = opts.chunk_rows * sizeof(Cell);
+  check(H5Pset_cache(fapl.get(), 0, 11, 2 * numeric_chunk_bytes, 1.0), ctx);
   impl_->file = Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), H5Fclose);
   if (!impl_->file) detail::throw_hdf5(ctx + ": cannot create file");
 
