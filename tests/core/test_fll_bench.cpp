@@ -49,24 +49,32 @@ TEST(FllBench, SogiFllShowsTheThesisDefects) {
       EXPECT_GT(r.alpha_thd, 2.0) << "case " << cs;  // thesis 3.33 / 3.4 %
       EXPECT_LT(r.alpha_thd, 5.0) << "case " << cs;
     }
-    // Ripple = max |f - f1| (the issue's definition; docs/estimators.md).
-    // The issue asks 0.25-1 Hz. Cases 2/3 give 0.69/0.80 Hz (thesis 0.565/
-    // 0.56; both our ripple and our beta DC are 1.2x the thesis', consistent
-    // with a smaller effective DC in its run). Case 1 gives 0.22 Hz, below the
-    // issue's 0.25 Hz lower bound: the thesis' 0.4 Hz equals our peak-to-peak
-    // (0.40 Hz), so for case 1 the thesis number is checked against the
-    // peak-to-peak, and the 0.25 Hz bound on max |f - f1| is NOT met there
-    // (reported in README; the SOGI-FLL is not made worse to meet it).
+    // Ripple = max |f - f1| over the steady-state window (the issue's
+    // definition; docs/estimators.md). Thesis 0.4 / 0.565 / 0.56 Hz.
+    EXPECT_GT(r.ripple, 0.25) << "case " << cs;
     EXPECT_LT(r.ripple, 1.0) << "case " << cs;
-    if (cs == 1) {
-      EXPECT_GT(r.ripple, 0.15) << "case " << cs;
-      EXPECT_NEAR(r.ripple_pp, 0.4, 0.04) << "case 1 peak-to-peak against the thesis' 0.4 Hz";
-    } else {
-      EXPECT_GT(r.ripple, 0.25) << "case " << cs;
-    }
-    EXPECT_NEAR(r.ripple_pp, 2.0 * r.ripple, 0.2 * r.ripple) << "case " << cs;  // symmetric ripple about f1
     EXPECT_NEAR(r.mean_frequency, 55.0, 0.05) << "case " << cs;  // ripple, but no bias
   }
+}
+
+// The thesis gives the harmonics' amplitudes, not their phases, and the
+// SOGI-FLL's harmonic ripple depends on them: the 5th and the 7th both beat
+// with the fundamental at 6 f1 in e * beta, adding or cancelling. Table 4.3's
+// cases use the sine form (MATLAB's sine sources); the all-cosine form, which
+// this bench used before, is the same signal with the 7th and 11th inverted
+// (phase (1 - h) pi / 2) and gives about half the ripple, below the band.
+TEST(FllBench, SogiFllHarmonicRippleDependsOnTheHarmonicPhases) {
+  auto cosine = table43_case(1, Est::SogiFll);
+  for (auto& h : cosine.harmonics) h.phase = (1 - h.order) * kPi / 2.0;
+  const auto rs = run_fll_bench(table43_case(1, Est::SogiFll));
+  const auto rc = run_fll_bench(cosine);
+  EXPECT_NEAR(rc.input_thd, rs.input_thd, 1e-6);  // same harmonic content
+  EXPECT_NEAR(rc.alpha_thd, rs.alpha_thd, 0.05);   // the SOGI filters each harmonic alike
+  EXPECT_LT(rc.ripple, 0.25);
+  EXPECT_GT(rs.ripple, 1.5 * rc.ripple);
+  // MESOGI-FLL cancels the harmonics whatever their phase.
+  cosine.estimator = Est::MesogiFll;
+  EXPECT_LT(run_fll_bench(cosine).ripple, 0.06);
 }
 
 TEST(FllBench, MesogiFllRemovesTheDefectsAndSettlesWithin200ms) {

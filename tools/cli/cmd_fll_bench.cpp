@@ -36,18 +36,33 @@ struct Options {
   std::vector<CLI::Option*> signal_options;
 };
 
-std::vector<std::pair<int, double>> parse_harmonics(const std::string& text) {
-  std::vector<std::pair<int, double>> out;
+/// ORDER:PU[:DEG] items; DEG is the phase against sin(ORDER theta) (0 by default).
+std::vector<drivebench::core::BenchHarmonic> parse_harmonics(const std::string& text) {
+  std::vector<drivebench::core::BenchHarmonic> out;
   std::size_t pos = 0;
   while (pos < text.size()) {
     const auto comma = text.find(',', pos);
     const std::string item = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
     const auto colon = item.find(':');
+    const auto colon2 = colon == std::string::npos ? std::string::npos : item.find(':', colon + 1);
     try {
       if (colon == std::string::npos) throw std::invalid_argument("no colon");
-      out.emplace_back(std::stoi(item.substr(0, colon)), std::stod(item.substr(colon + 1)));
+      std::size_t used = 0;
+      const std::string order = item.substr(0, colon);
+      const std::string pu = item.substr(colon + 1, colon2 == std::string::npos ? std::string::npos : colon2 - colon - 1);
+      drivebench::core::BenchHarmonic h;
+      h.order = std::stoi(order, &used);
+      if (used != order.size()) throw std::invalid_argument("order");
+      h.amplitude = std::stod(pu, &used);
+      if (used != pu.size()) throw std::invalid_argument("amplitude");
+      if (colon2 != std::string::npos) {
+        const std::string deg = item.substr(colon2 + 1);
+        h.phase = std::stod(deg, &used) * drivebench::core::kPi / 180.0;
+        if (used != deg.size()) throw std::invalid_argument("phase");
+      }
+      out.push_back(h);
     } catch (const std::exception&) {
-      throw drivebench::cli::CommandFailure(2, "--harmonics must be ORDER:PU[,ORDER:PU...] (got '" + text + "')");
+      throw drivebench::cli::CommandFailure(2, "--harmonics must be ORDER:PU[:DEG][,ORDER:PU[:DEG]...] (got '" + text + "')");
     }
     if (comma == std::string::npos) break;
     pos = comma + 1;
@@ -224,7 +239,7 @@ const bool registered = drivebench::cli::register_command(
            app.add_option("--f0", opts->f0, "frequency before the step, Hz (50)"),
            app.add_option("--f1", opts->f1, "frequency after the step, Hz (55)"),
            app.add_option("--t-step", opts->t_step, "time of the step, s (1); the run ends 1 s later"),
-           app.add_option("--harmonics", opts->harmonics, "ORDER:PU list, e.g. 5:0.2,7:0.15,11:0.1"),
+           app.add_option("--harmonics", opts->harmonics, "ORDER:PU[:DEG] list, e.g. 5:0.2,7:0.15,11:0.1 (DEG: phase against sin(ORDER theta), 0)"),
            app.add_option("--dc", opts->dc, "DC offset, p.u. (0)"),
            app.add_option("--noise", opts->noise, "white noise sigma, p.u. (0)"),
            app.add_option("--fs", opts->fs, "sampling rate, Hz (10000)"),

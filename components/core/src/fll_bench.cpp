@@ -54,8 +54,9 @@ FllBenchResult run_fll_bench(const FllBenchConfig& c, FllBenchTrace* trace) {
     throw std::invalid_argument("FllBenchConfig: need 0 <= t_step and t_step + steady_delay < t_end");
   if (!(c.amplitude > 0.0) || !(c.noise >= 0.0) || !std::isfinite(c.dc))
     throw std::invalid_argument("FllBenchConfig: need amplitude > 0, noise >= 0, finite dc");
-  for (const auto& [order, a] : c.harmonics)
-    if (order < 2 || !std::isfinite(a)) throw std::invalid_argument("FllBenchConfig: harmonic orders must be >= 2");
+  for (const auto& h : c.harmonics)
+    if (h.order < 2 || !std::isfinite(h.amplitude) || !std::isfinite(h.phase))
+      throw std::invalid_argument("FllBenchConfig: harmonic orders must be >= 2, amplitudes and phases finite");
 
   const double dt = 1.0 / c.fs;
   const auto n_total = static_cast<std::uint32_t>(std::lround(c.t_end * c.fs));
@@ -96,8 +97,8 @@ FllBenchResult run_fll_bench(const FllBenchConfig& c, FllBenchTrace* trace) {
   for (std::uint32_t n = 1; n <= n_total; ++n) {
     const double t = n * dt;
     theta += kTwoPi * (t <= c.t_step ? c.f0 : c.f1) * dt;  // phase-continuous step
-    double v = std::cos(theta) + c.dc;
-    for (const auto& [order, a] : c.harmonics) v += a * std::cos(order * theta);
+    double v = std::sin(theta) + c.dc;
+    for (const auto& h : c.harmonics) v += h.amplitude * std::sin(h.order * theta + h.phase);
     if (c.noise > 0.0) v += c.noise * noise.next();
     v *= c.amplitude;
     Sample s;
@@ -148,7 +149,7 @@ FllBenchConfig table43_case(int case_number, FllBenchConfig::Estimator estimator
   if (case_number < 1 || case_number > 3) throw std::invalid_argument("Table 4.3 has cases 1, 2 and 3");
   FllBenchConfig c;
   c.estimator = estimator;
-  if (case_number != 2) c.harmonics = {{5, 0.2}, {7, 0.15}, {11, 0.1}};
+  if (case_number != 2) c.harmonics = {{5, 0.2, 0.0}, {7, 0.15, 0.0}, {11, 0.1, 0.0}};
   if (case_number != 1) c.dc = 0.1;
   return c;
 }

@@ -7,12 +7,19 @@
 #include <array>
 #include <cstdint>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "drivebench/core/types.hpp"
 
 namespace drivebench::core {
+
+/// One harmonic of the bench input: amplitude * sin(order * theta + phase),
+/// beside the fundamental sin(theta).
+struct BenchHarmonic {
+  int order = 5;
+  double amplitude = 0.0;  ///< p.u. of the fundamental
+  double phase = 0.0;      ///< rad, against the sine form
+};
 
 struct FllBenchConfig {
   enum class Estimator : std::uint8_t { SogiFll = 0, MesogiFll = 1 };
@@ -23,7 +30,11 @@ struct FllBenchConfig {
   double t_end = 2.0;     ///< s
   double fs = 10000.0;    ///< sampling rate, Hz
   double amplitude = 1.0;  ///< fundamental peak (1 p.u.)
-  std::vector<std::pair<int, double>> harmonics;  ///< (order, amplitude in p.u. of the fundamental)
+  /// The input is amplitude * (sin(theta) + sum a_h sin(h theta + phase_h) + dc) + noise.
+  /// The sine form (all phases 0) is MATLAB/Simulink's sine-source form, the
+  /// thesis' tool; the harmonic phases decide the size of the SOGI-FLL's
+  /// harmonic frequency ripple (docs/estimators.md).
+  std::vector<BenchHarmonic> harmonics;
   double dc = 0.0;        ///< DC offset, p.u.
   double noise = 0.0;     ///< white Gaussian noise sigma, p.u. (deterministic generator, seed below)
   std::uint64_t seed = 1;
@@ -67,7 +78,9 @@ struct FllBenchTrace {
 /// fills `trace` when given.
 FllBenchResult run_fll_bench(const FllBenchConfig& config, FllBenchTrace* trace = nullptr);
 
-/// The three cases of Table 4.3 (1: harmonics 5/7/11 at 0.2/0.15/0.1, 2: DC 0.1, 3: both).
+/// The three cases of Table 4.3 (1: harmonics 5/7/11 at 0.2/0.15/0.1, 2: DC 0.1, 3: both),
+/// in the sine form: fundamental and harmonics all sin(h theta), the thesis' phases
+/// left unstated (docs/estimators.md explains the choice).
 FllBenchConfig table43_case(int case_number, FllBenchConfig::Estimator estimator);
 
 /// Thesis values of Table 4.3 for one case and estimator (percent, Hz).
