@@ -83,6 +83,60 @@ TEST(FllGate, SmallNoiseAloneStaysGated) {
   EXPECT_DOUBLE_EQ(o.frequency, 50.0);
 }
 
+namespace {
+/// Runs a SOGI-FLL from a clamp (f_init = f_min or f_max) on amp * cos(2 pi f_in t);
+/// returns the frequency at the end and the first time it came within 10 % of f_in.
+struct FromClamp {
+  double f_end = 0.0, t_within_10pct = -1.0;
+  FromClamp(SogiFllConfig c, bool from_min, double f_in, double amp, double seconds) {
+    c.f_init = from_min ? c.f_min : c.f_max;
+    SogiFll fll(c);
+    double theta = 0.0;
+    const int n_total = static_cast<int>(std::lround(seconds / kDt));
+    for (int n = 1; n <= n_total; ++n) {
+      theta += kTwoPi * f_in * kDt;
+      f_end = fll.step(amp * std::cos(theta), kDt).frequency;
+      if (t_within_10pct < 0.0 && std::abs(f_end - f_in) < 0.1 * f_in) t_within_10pct = n * kDt;
+    }
+  }
+};
+SogiFllConfig table42() {
+  SogiFllConfig c;
+  c.k = 0.8;
+  c.gamma = 50.0;
+  return c;
+}
+}  // namespace
+
+// An FLL at f_min (0.5 Hz) passes 0.4 % of a 50 Hz input: the output-amplitude
+// gate froze it there for good. The gate now looks at the input, and the
+// normalised gain's floor is relative to it, so it climbs back in a few
+// 1 / Gamma, for a large and for a small (2 x min_amplitude) input.
+TEST(FllGate, SogiFllRecoversFromFminTo50Hz) {
+  for (const SogiFllConfig& c : {SogiFllConfig{}, table42()})
+    for (double amp : {1.5, 0.1}) {
+      SCOPED_TRACE("k " + std::to_string(c.k) + ", amplitude " + std::to_string(amp));
+      const FromClamp r(c, true, 50.0, amp, 1.0);
+      EXPECT_GT(r.t_within_10pct, 0.0);
+      EXPECT_LT(r.t_within_10pct, 0.2);
+      EXPECT_NEAR(r.f_end, 50.0, 0.01);
+    }
+}
+
+// An FLL at f_max (200 Hz) sees a 5 Hz input through its 30 Hz DC estimate as
+// a slowly swinging DC, and the DC hold kept it from coming down (for good at
+// 0.1 A). A DC estimate that changes sign now opens the hold.
+TEST(FllGate, SogiFllRecoversFromFmaxTo5Hz) {
+  for (const SogiFllConfig& c : {SogiFllConfig{}, table42()})
+    for (double amp : {1.5, 0.1}) {
+      SCOPED_TRACE("k " + std::to_string(c.k) + ", amplitude " + std::to_string(amp));
+      const FromClamp r(c, false, 5.0, amp, 2.5);
+      EXPECT_GT(r.t_within_10pct, 0.0);
+      EXPECT_LT(r.t_within_10pct, 0.3);
+      EXPECT_NEAR(r.f_end, 5.0, 0.05);
+    }
+}
+
 // foc-speed-steps: FOC magnetises the motor with DC before it turns, with the
 // default SOGI-FLL estimator (k 0.4, Gamma 40) running alongside on the same
 // measurements. The fixed-slip estimate must track the 1200 rpm hold.

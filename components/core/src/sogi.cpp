@@ -44,7 +44,7 @@ std::vector<std::string> validate(const SogiFllConfig& c) {
 SogiFll::SogiFll(const SogiFllConfig& config) : config_(config), sogi_(config.k) {
   const auto errors = validate(config);
   if (!errors.empty()) throw std::invalid_argument("SogiFllConfig: " + errors.front());
-  floor_ = fll_normalisation_floor(config.min_amplitude);
+  floor_ = 1e-12;  // absolute guard only; the working floor is relative to the input (step())
   reset();
 }
 
@@ -54,6 +54,8 @@ void SogiFll::reset() {
   omega_ = kTwoPi * config_.f_init;
   rejected_ = 0;
   pending_dt_ = 0.0;
+  dc_sign_ = 0;
+  since_dc_flip_ = 1e300;  // no AC seen yet: a DC input holds at once
   last_ = {};
   last_.omega = omega_;
   last_.frequency = config_.f_init;
@@ -81,18 +83,42 @@ SogiFllOutput SogiFll::step(double v, double dt) {
   const double out_of_band = gate_.step(e, std::min(config_.gate_cutoff, 0.25 * omega_), config_.gate_cutoff, dt);
   const double beta_ac = ab[1] - sogi_.k() * gate_.dc();  // beta without the DC that a DC input leaves in it
   const double ac = std::sqrt(ab[0] * ab[0] + beta_ac * beta_ac + out_of_band);
-  // Hold while the SOGI output is too small. While the input is mostly DC
-  // (its DC estimate exceeds its AC content: DC magnetisation), hold the
-  // downward pull too: the DC term k d^2 of e*beta only ever pulls the
-  // frequency down, while a start from a low f_init (the input a few Hz, the
-  // SOGI still settling, which can look DC-dominated too) must be free to climb.
+  // Freeze while the input carries too little signal: its AC content plus
+  // its DC. The input's, not the SOGI output's: a SOGI far from the input
+  // frequency passes almost nothing (0.4 % of a 50 Hz input at f_min 0.5 Hz),
+  // and an output gate froze such an FLL for good, although e * beta still
+  // pulls it the right way. A DC input is no reason to freeze either: the DC
+  // hold below stops its pull.
+  // While the input is mostly DC (its DC estimate exceeds its AC content: DC
+  // magnetisation), hold the downward pull: the DC term k d^2 of e*beta only
+  // ever pulls the frequency down, while a start from a low f_init (the input
+  // a few Hz, the SOGI still settling, which can look DC-dominated too) must
+  // be free to climb.
   const double dc = gate_.dc();
-  const bool dc_dominated = dc * dc > ac * ac;
-  bool gated = amp < config_.min_amplitude;
+  // A DC estimate that changes sign is a slow AC input, not DC: a SOGI far
+  // above the input (an FLL at f_max, a 5 Hz input) sees it through the
+  // 30 Hz DC estimator as a slowly swinging DC, and the hold kept the FLL
+  // from coming down. Each sign change (hysteresis min_amplitude / 2) opens
+  // the hold for 1 / (2 f_min), half the period of the slowest input the FLL
+  // may track.
+  const double h = 0.5 * config_.min_amplitude;
+  const int sign = dc > h ? 1 : (dc < -h ? -1 : dc_sign_);
+  if (dc_sign_ != 0 && sign != dc_sign_) since_dc_flip_ = 0.0;
+  else since_dc_flip_ += dt;
+  dc_sign_ = sign;
+  const bool dc_dominated = dc * dc > ac * ac && since_dc_flip_ > 0.5 / config_.f_min;
+  bool gated = ac * ac + dc * dc < config_.min_amplitude * config_.min_amplitude;
   if (!gated) {
     // Normalised gain k w Gamma / |v_ab|^2 makes the linearised loop
-    // dw/dt = -Gamma (w - w_in), independent of the signal amplitude.
-    const double g = config_.k * omega_ * config_.gamma / std::max(amp2, floor_);
+    // dw/dt = -Gamma (w - w_in), independent of the signal amplitude. Far
+    // from the input frequency |v_ab| is small too (about k w / w_in of the
+    // input above it), and e * beta shrinks with it: the pull stays about
+    // Gamma w / 2 towards the input, so an FLL at a clamp comes back in a few
+    // 1 / Gamma. The floor on |v_ab| is therefore relative to the input's
+    // AC content (1e-3 of it), not to min_amplitude, which slowed that return
+    // 100-fold for a 0.1 A input.
+    const double norm = std::max({amp2, floor_, 1e-6 * (ac * ac + dc * dc)});
+    const double g = config_.k * omega_ * config_.gamma / norm;
     const double dw = -dt * g * e * ab[1];
     gated = dc_dominated && dw < 0.0;
     if (!gated) omega_ = std::clamp(omega_ + dw, kTwoPi * config_.f_min, kTwoPi * config_.f_max);

@@ -71,7 +71,7 @@ struct SogiFllConfig {
   double f_min = 0.5;         ///< Hz, lower clamp of the FLL
   double f_max = 200.0;       ///< Hz, upper clamp of the FLL
   double f_init = 50.0;       ///< Hz, start frequency after reset
-  double min_amplitude = 0.05;  ///< input units; below this output amplitude the FLL frequency is frozen
+  double min_amplitude = 0.05;  ///< input units; below this input level (AC content and DC) the FLL frequency is frozen
   /// rad/s, cut-off of the gate's DC and mean-square estimates (see SogiFll)
   double gate_cutoff = kTwoPi * 30.0;
 };
@@ -120,8 +120,9 @@ class FllGate {
 /// (its bandwidth Gamma is ~1/200 of the sampling rate, so Euler is exact
 /// enough and keeps the loop explicit).
 ///
-/// Amplitude gate: the FLL is frozen while the SOGI output amplitude is below
-/// min_amplitude, and its downward pull is held while the input is mostly DC:
+/// Amplitude gate: the FLL is frozen while the input's level, sqrt(ac^2 + d^2)
+/// with ac and d below, is under min_amplitude (no signal), and its downward
+/// pull is held while the input is mostly DC:
 ///   |d| > ac,  ac^2 = alpha^2 + (beta - k d)^2 + 2 LPF((e - d)^2),
 ///   d = LPF(e),  e = v - alpha
 /// (first-order LPFs: d at min(gate_cutoff, w / 4), the mean square at
@@ -130,14 +131,22 @@ class FllGate {
 /// SOGI does not pass. A DC input (the DC magnetisation of a FOC or DTC
 /// start) is caught within about 15 ms at 50 Hz, long before the SOGI has
 /// settled. Without it the DC term k d^2 of e*beta (always > 0) pulled the
-/// frequency from 50 Hz to f_min in 0.15 s, and once the motor turned the
-/// output-amplitude gate kept it there, since a 0.5 Hz SOGI passes almost
-/// nothing of a 40 Hz current (foc-speed-steps: 99.7 % estimator error).
-/// Only the downward pull is held: a start from a low f_init, where the input
-/// is a few Hz and the SOGI still settling, can look DC-dominated too, and must
-/// stay free to climb (vf-reduced-speed starts at 1 Hz). A 10 % offset on a
-/// sinusoid (Table 4.3) leaves the gate open, so the thesis' DC ripple of
-/// SOGI-FLL is unchanged, and alpha and beta are the plain SOGI's.
+/// frequency from 50 Hz to f_min in 0.15 s (foc-speed-steps: 99.7 % estimator
+/// error). Only the downward pull is held: a start from a low f_init, where
+/// the input is a few Hz and the SOGI still settling, can look DC-dominated
+/// too, and must stay free to climb (vf-reduced-speed starts at 1 Hz). A DC
+/// estimate that changes sign is slow AC, not DC: each sign change opens the
+/// hold for 1 / (2 f_min). A 10 % offset on a sinusoid (Table 4.3) leaves the
+/// hold open, so the thesis' DC ripple of SOGI-FLL is unchanged, and alpha and
+/// beta are the plain SOGI's.
+///
+/// Recovery from a clamp: far from the input frequency e*beta still pulls
+/// the right way, about Gamma w / 2 with the normalised gain, because |v_ab|
+/// and e*beta shrink together. Gating on the input (not on the SOGI output,
+/// which is 0.4 % of a 50 Hz input at 0.5 Hz), a floor on |v_ab|^2 relative to
+/// the input (1e-6 of its power), and the sign-change release of the DC hold
+/// bring an FLL at f_min back to 50 Hz, or one at f_max back to 5 Hz, within
+/// about 0.2 s (tests/core/test_fll_gate.cpp).
 class SogiFll {
  public:
   /// throws std::invalid_argument for an invalid config
@@ -155,7 +164,9 @@ class SogiFll {
   double omega_ = 0.0;
   double pending_dt_ = 0.0;  ///< time of skipped samples, added to the next good step
   FllGate gate_;
-  double floor_ = 1e-12;     ///< floor of |v_ab|^2 in the normalised gain
+  double floor_ = 1e-12;     ///< absolute floor of |v_ab|^2 in the normalised gain
+  int dc_sign_ = 0;          ///< sign of the DC estimate (0: not past the hysteresis yet)
+  double since_dc_flip_ = 0.0;  ///< s since the DC estimate last changed sign (slow AC, not DC)
   std::uint32_t rejected_ = 0;
   SogiFllOutput last_{};
 };
