@@ -109,16 +109,17 @@ SogiFllConfig table42() {
 }  // namespace
 
 // An FLL at f_min (0.5 Hz) passes 0.4 % of a 50 Hz input: the output-amplitude
-// gate froze it there for good. The gate now looks at the input, and the
-// normalised gain's floor is relative to it, so it climbs back in a few
-// 1 / Gamma, for a large and for a small (2 x min_amplitude) input.
+// gate froze it there for good. The output gate now opens once the input has
+// carried signal for a net 0.25 s, and the normalised gain's floor is relative
+// to the input, so it climbs back in a few 1 / Gamma after that, for a large
+// and for a small (2 x min_amplitude) input.
 TEST(FllGate, SogiFllRecoversFromFminTo50Hz) {
   for (const SogiFllConfig& c : {SogiFllConfig{}, table42()})
     for (double amp : {1.5, 0.1}) {
       SCOPED_TRACE("k " + std::to_string(c.k) + ", amplitude " + std::to_string(amp));
       const FromClamp r(c, true, 50.0, amp, 1.0);
       EXPECT_GT(r.t_within_10pct, 0.0);
-      EXPECT_LT(r.t_within_10pct, 0.2);
+      EXPECT_LT(r.t_within_10pct, 0.35);  // the gate opens after 0.25 s of input
       EXPECT_NEAR(r.f_end, 50.0, 0.01);
     }
 }

@@ -55,6 +55,7 @@ void SogiFll::reset() {
   rejected_ = 0;
   pending_dt_ = 0.0;
   dc_sign_ = 0;
+  input_time_ = 0.0;
   since_dc_flip_ = 1e300;  // no AC seen yet: a DC input holds at once
   last_ = {};
   last_.omega = omega_;
@@ -107,7 +108,14 @@ SogiFllOutput SogiFll::step(double v, double dt) {
   else since_dc_flip_ += dt;
   dc_sign_ = sign;
   const bool dc_dominated = dc * dc > ac * ac && since_dc_flip_ > 0.5 / config_.f_min;
-  bool gated = ac * ac + dc * dc < config_.min_amplitude * config_.min_amplitude;
+  // The SOGI output gate stays as before for a start (vf-reduced-speed's
+  // inrush: opening it on the input at once raised the start current from
+  // 3.3 to 4.05 A); only an input that has carried signal for a net 0.25 s while
+  // the output stays small (an FLL far off the input) opens it.
+  const bool input_present = ac * ac + dc * dc >= config_.min_amplitude * config_.min_amplitude;
+  // (counted down, not reset, in gaps: a slow input dips at each zero crossing)
+  input_time_ = std::clamp(input_time_ + (input_present ? dt : -dt), 0.0, 1.0);
+  bool gated = !input_present || (amp < config_.min_amplitude && input_time_ < 0.25);
   if (!gated) {
     // Normalised gain k w Gamma / |v_ab|^2 makes the linearised loop
     // dw/dt = -Gamma (w - w_in), independent of the signal amplitude. Far

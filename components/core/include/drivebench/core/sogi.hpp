@@ -165,6 +165,7 @@ class SogiFll {
   double pending_dt_ = 0.0;  ///< time of skipped samples, added to the next good step
   FllGate gate_;
   double floor_ = 1e-12;     ///< absolute floor of |v_ab|^2 in the normalised gain
+  double input_time_ = 0.0;  ///< net s the input has carried signal (>= min_amplitude), in [0, 1]
   int dc_sign_ = 0;          ///< sign of the DC estimate (0: not past the hysteresis yet)
   double since_dc_flip_ = 0.0;  ///< s since the DC estimate last changed sign (slow AC, not DC)
   std::uint32_t rejected_ = 0;
