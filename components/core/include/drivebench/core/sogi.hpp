@@ -121,7 +121,9 @@ class FllGate {
 /// enough and keeps the loop explicit).
 ///
 /// Amplitude gate: the FLL is frozen while the input's level, sqrt(ac^2 + d^2)
-/// with ac and d below, is under min_amplitude (no signal), and its downward
+/// with ac and d below, is under min_amplitude (no signal), or while the SOGI
+/// output is under it and the input has carried signal for less than a net
+/// 0.25 s (a start keeps the output gate; see step()), and its downward
 /// pull is held while the input is mostly DC:
 ///   |d| > ac,  ac^2 = alpha^2 + (beta - k d)^2 + 2 LPF((e - d)^2),
 ///   d = LPF(e),  e = v - alpha
@@ -142,11 +144,11 @@ class FllGate {
 ///
 /// Recovery from a clamp: far from the input frequency e*beta still pulls
 /// the right way, about Gamma w / 2 with the normalised gain, because |v_ab|
-/// and e*beta shrink together. Gating on the input (not on the SOGI output,
-/// which is 0.4 % of a 50 Hz input at 0.5 Hz), a floor on |v_ab|^2 relative to
+/// and e*beta shrink together. Opening the output gate (the SOGI output is
+/// 0.4 % of a 50 Hz input at 0.5 Hz) after 0.25 s of input, a floor on |v_ab|^2 relative to
 /// the input (1e-6 of its power), and the sign-change release of the DC hold
-/// bring an FLL at f_min back to 50 Hz, or one at f_max back to 5 Hz, within
-/// about 0.2 s (tests/core/test_fll_gate.cpp).
+/// bring an FLL at f_min back to 50 Hz within about 0.3 s, or one at f_max
+/// back to 5 Hz within 0.12-0.74 s (tests/core/test_fll_gate.cpp).
 class SogiFll {
  public:
   /// throws std::invalid_argument for an invalid config
