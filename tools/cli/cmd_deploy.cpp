@@ -73,7 +73,7 @@ void deploy_systemd(const DeployOptions& o) {
         << "StartLimitBurst=" << (p.max_restarts + 1) << "\n";
     u << "\n[Service]\n"
       << "Type=simple\n";
-    for (const auto& e : plan.env) u << "Environment=" << quote(e) << "\n";
+    for (const auto& e : process_env(plan, p)) u << "Environment=" << quote(e) << "\n";
     u << "WorkingDirectory=" << quote(dir.string()) << "\n"
       << "ExecStart=";
     for (std::size_t i = 0; i < p.argv.size(); ++i) u << (i ? " " : "") << quote(p.argv[i]);

@@ -36,10 +36,10 @@ struct Supervised {
   bool done = false;  ///< exited and not to be restarted
 };
 
-void start(Supervised& s, const fs::path& dir, const std::vector<std::string>& env) {
+void start(Supervised& s, const fs::path& dir, const HostPlan& plan) {
   const std::string log = (dir / (s.spec.name + (s.restarts == 0 ? std::string() : "." + std::to_string(s.restarts)) + ".log")).string();
   s.child = Child{s.spec.name, -1, 0, false, log};
-  s.child.pid = spawn(s.spec.argv, log, env);
+  s.child.pid = spawn(s.spec.argv, log, process_env(plan, s.spec));
   std::printf("launch: started %s (pid %d, log %s)\n", s.spec.name.c_str(), static_cast<int>(s.child.pid), log.c_str());
   std::fflush(stdout);
 }
@@ -60,13 +60,13 @@ void launch(const LaunchOptions& o) {
     if (!fs::exists(p.argv[0])) throw CommandFailure(1, "launch: " + p.name + ": program not found: " + p.argv[0]);
 
   dds::install_stop_handlers();
-  std::printf("launch: %s, host %s (%zu processes), domain %d, transport %s, discovery %s; logs in %s\n", d.name.c_str(), host.c_str(),
-              plan.processes.size(), d.domain, d.transport.c_str(),
+  std::printf("launch: %s, host %s (%zu processes), domain %d, transport %s, discovery %s, DDS Security %s; logs in %s\n", d.name.c_str(),
+              host.c_str(), plan.processes.size(), d.domain, d.transport.c_str(),
               d.discovery.kind == config::Discovery::Kind::Server ? (d.discovery.address + ":" + std::to_string(d.discovery.port)).c_str() : "simple",
-              dir.c_str());
+              d.security.enabled ? ("on (governance " + d.security.governance + ", " + d.security.dir + ")").c_str() : "off", dir.c_str());
   std::vector<Supervised> procs;
   for (const auto& p : plan.processes) procs.push_back(Supervised{p, {}, 0, false});
-  for (auto& s : procs) start(s, dir, plan.env);
+  for (auto& s : procs) start(s, dir, plan);
 
   auto components_done = [&] {
     for (const auto& s : procs)
@@ -91,7 +91,7 @@ void launch(const LaunchOptions& o) {
         ++s.restarts;
         std::printf("launch: restarting %s (%s, restart %d of %d)\n", s.spec.name.c_str(), config::to_string(s.spec.restart), s.restarts,
                     s.spec.max_restarts);
-        start(s, dir, plan.env);
+        start(s, dir, plan);
       } else {
         s.done = true;
         if (failed(s.child) && s.spec.restart != config::RestartPolicy::Never)

@@ -30,6 +30,12 @@ std::string choose_host(const config::Deployment& d, const std::string& requeste
   return requested;
 }
 
+std::vector<std::string> process_env(const HostPlan& plan, const PlannedProcess& p) {
+  std::vector<std::string> env = plan.env;
+  env.insert(env.end(), p.env.begin(), p.env.end());
+  return env;
+}
+
 HostPlan plan_host(const config::Deployment& d, const std::string& host, const fs::path& dir, const fs::path& bin) {
   const config::DeployedHost* h = d.host(host);
   HostPlan plan;
@@ -53,11 +59,21 @@ HostPlan plan_host(const config::Deployment& d, const std::string& host, const f
   plan.env = {"DRIVEBENCH_PEERS=" + peers, "DRIVEBENCH_DOMAIN=" + std::to_string(d.domain), "DRIVEBENCH_QOS_FILE=" + plan.profiles_file,
               std::string("DRIVEBENCH_QOS_PARTICIPANT=") + dds::kDeploymentParticipant};
   for (const auto& [k, v] : d.environment) plan.env.push_back(k + "=" + v);
+  // DDS Security: the manifest's word (or the scenario's, validated by load_deployment) for
+  // every process, so that neither the scenario nor the launching shell decides it differently.
+  if (d.security.enabled) {
+    plan.env.push_back("DRIVEBENCH_SECURITY_DIR=" + d.security.dir);
+    plan.env.push_back("DRIVEBENCH_SECURITY_GOVERNANCE=" + d.security.governance);
+  } else if (d.security_from_manifest) {
+    plan.env.push_back("DRIVEBENCH_SECURITY_DIR=off");
+  }
 
   if (d.discovery.kind == config::Discovery::Kind::Server && d.discovery.host == host)
-    plan.processes.push_back({"discovery-server", dds::discovery_server_argv(d.discovery), config::RestartPolicy::OnFailure, 3, true});
+    plan.processes.push_back({"discovery-server", dds::discovery_server_argv(d.discovery), config::RestartPolicy::OnFailure, 3, true, {}});
   for (const auto& c : h->components) {
-    PlannedProcess p{c.name, {}, c.restart, c.max_restarts, false};
+    PlannedProcess p{c.name, {}, c.restart, c.max_restarts, false, {}};
+    // Each component authenticates as its own identity (its certificate checked by load_deployment).
+    if (d.security.enabled && c.identity != "none") p.env.push_back("DRIVEBENCH_IDENTITY=" + c.identity);
     if (c.standard()) {
       p.argv = {(bin / ("drivebench-" + c.name)).string(), "--config", d.scenario};
       std::ostringstream t;  // the manifest's ready_timeout: discovery across hosts or through a server takes seconds

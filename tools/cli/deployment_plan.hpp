@@ -16,13 +16,14 @@ struct PlannedProcess {
   config::RestartPolicy restart = config::RestartPolicy::Never;
   int max_restarts = 0;
   bool discovery_server = false;     ///< infrastructure: stopped when the components are done
+  std::vector<std::string> env;      ///< "K=V" of this process only (after the host's): DRIVEBENCH_IDENTITY
 };
 
 struct HostPlan {
   std::string host;
   std::string profiles_file;         ///< generated profiles (DRIVEBENCH_QOS_FILE), absolute
   std::string run_file;              ///< the logger's --out (absolute; empty if no logger here)
-  std::vector<std::string> env;      ///< "K=V" for every process of the host
+  std::vector<std::string> env;      ///< "K=V" for every process of the host (DDS Security: DRIVEBENCH_SECURITY_DIR, _GOVERNANCE)
   std::vector<PlannedProcess> processes;  ///< start order: discovery server, components, plant last
 };
 
@@ -32,6 +33,8 @@ config::Deployment load_manifest(const std::string& path);
 std::string choose_host(const config::Deployment& d, const std::string& requested);
 /// The plan of `host`; writes the generated profiles file into `dir` (created).
 /// `bin` holds the drivebench-* binaries.
+/// The environment of one process: the host's, then its own.
+std::vector<std::string> process_env(const HostPlan& plan, const PlannedProcess& p);
 HostPlan plan_host(const config::Deployment& d, const std::string& host, const std::filesystem::path& dir, const std::filesystem::path& bin);
 
 }  // namespace drivebench::cli

@@ -54,7 +54,7 @@ DeployedComponent parse_component(const Node& parent, const std::string& name, c
   if (name.empty() || name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-_") != std::string::npos)
     parent.fail(name, "component names are lower-case letters, digits, '-' and '_'");
   if (value && !value.IsNull()) {
-    if (!value.IsMap()) parent.fail(name, "must be a mapping (restart, max_restarts, command, args) or empty");
+    if (!value.IsMap()) parent.fail(name, "must be a mapping (restart, max_restarts, command, args, identity) or empty");
     const Node n = parent.child(name);
     if (n.has("command")) {
       c.command = string_list(n, "command");
@@ -62,11 +62,18 @@ DeployedComponent parse_component(const Node& parent, const std::string& name, c
       if (!fs::path(c.command[0]).is_absolute()) n.fail("command", "the program must be an absolute path (it is started directly, not through a shell)");
     }
     if (n.has("args")) c.args = string_list(n, "args");
+    if (n.has("identity")) {
+      if (!n.has("command")) n.fail("identity", "only a component with a `command` names its identity (a drivebench component authenticates as '" + name + "')");
+      c.identity = n.required_string("identity");
+      if (c.identity.empty() || c.identity.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-_.") != std::string::npos)
+        n.fail("identity", "must be a plain identity name like plant (certificate <security.dir>/<identity>.cert.pem), or none");
+    }
     const auto r = n.choice("restart", "never", {"never", "on-failure", "always"});
     c.restart = r == "never" ? RestartPolicy::Never : r == "on-failure" ? RestartPolicy::OnFailure : RestartPolicy::Always;
     c.max_restarts = n.integer("max_restarts", c.max_restarts, 0, 1000);
     n.finish();
   }
+  if (c.identity.empty()) c.identity = name;
   if (!is_standard(name) && c.command.empty()) {
     std::string known;
     for (const auto& s : standard_components()) known += (known.empty() ? "" : ", ") + s;
@@ -113,8 +120,19 @@ Deployment load_deployment(const std::string& path) {
   d.domain = root.integer("domain", d.domain, 0, 232);
   d.mode = root.choice("mode", "", {"", "lockstep", "realtime"});
   d.ready_timeout = root.number("ready_timeout", d.ready_timeout, Range::positive());
-  d.security = root.boolean("security", false);
-  if (d.security) root.fail("security", "DDS Security is not started by launch yet (issue 8); set it to false");
+  // `security: false`, or the PKI of tools/security/make-pki.sh: {dir (relative to the manifest), governance}.
+  if (root.has("security")) {
+    d.security_from_manifest = true;
+    const YAML::Node sec = root.yaml()["security"];
+    if (sec.IsMap()) {
+      d.security = parse_security(root.child("security"), base);
+    } else if (bool on = true; sec.IsScalar() && YAML::convert<bool>::decode(sec, on) && !on) {
+      // off: the deployment's word wins over the scenario's (DRIVEBENCH_SECURITY_DIR=off)
+    } else {
+      root.fail("security", "must be false or a mapping {dir: DIR, governance: loop-open | loop-sign | encrypt-all} "
+                            "(DIR made by tools/security/make-pki.sh; got '" + (sec.IsScalar() ? sec.Scalar() : std::string("a list")) + "')");
+    }
+  }
 
   const Node hosts = root.child("hosts");
   if (hosts.yaml().size() == 0) root.fail("hosts", "must name at least one host");
@@ -190,17 +208,39 @@ Deployment load_deployment(const std::string& path) {
       const std::string k = kv.first.as<std::string>();
       if (k.empty() || k.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos)
         env->fail(k, "environment variable names are upper-case letters, digits and '_'");
-      if (k == "DRIVEBENCH_PEERS" || k == "DRIVEBENCH_DOMAIN" || k == "DRIVEBENCH_QOS_FILE" || k == "DRIVEBENCH_QOS_PARTICIPANT")
-        env->fail(k, "set by launch from the manifest (use the manifest's keys instead)");
+      if (k == "DRIVEBENCH_PEERS" || k == "DRIVEBENCH_DOMAIN" || k == "DRIVEBENCH_QOS_FILE" || k == "DRIVEBENCH_QOS_PARTICIPANT" ||
+          k == "DRIVEBENCH_SECURITY_DIR" || k == "DRIVEBENCH_SECURITY_GOVERNANCE" || k == "DRIVEBENCH_IDENTITY")
+        env->fail(k, "set by launch from the manifest (use the manifest's keys instead: domain, qos, security, a component's identity)");
       d.environment[k] = env->string(k, "");
     }
     env->finish();
   }
   root.finish();
+  ScenarioConfig scenario;
   try {
-    (void)load_scenario(d.scenario);
+    scenario = load_scenario(d.scenario);
   } catch (const ConfigError& e) {
     throw ConfigError(std::string(e.what()) + " (scenario named by " + d.file + ": scenario)");
+  }
+  if (!d.security_from_manifest) d.security = scenario.security;
+  if (d.security.enabled) {
+    const std::string where = d.security_from_manifest ? d.file + ": security" : d.scenario + ": security (no `security:` in " + d.file + ")";
+    // fast-discovery-server would have to authenticate too: it gets no identity from launch yet.
+    if (d.discovery.kind == Discovery::Kind::Server)
+      throw ConfigError(where + ": DDS Security with `discovery: {kind: server}` is not supported by launch yet "
+                        "(the discovery server has no identity); use simple discovery or security: false");
+    // Every component's certificate, key and permissions, before anything starts.
+    for (const auto& h : d.hosts)
+      for (const auto& c : h.components) {
+        if (c.identity == "none") continue;
+        try {
+          (void)security_files(d.security, c.identity);
+        } catch (const ConfigError& e) {
+          std::string why = e.what();
+          if (why.rfind("security: ", 0) == 0) why = why.substr(10);
+          throw ConfigError(d.file + ": hosts." + h.name + ".components." + c.name + ": " + why + " (DDS Security is on: " + where + ")");
+        }
+      }
   }
   return d;
 }

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "drivebench/config/config.hpp"
+
 namespace drivebench::config {
 
 enum class RestartPolicy { Never, OnFailure, Always };
@@ -16,6 +18,9 @@ struct DeployedComponent {
   std::vector<std::string> args;       ///< extra arguments after the standard ones
   RestartPolicy restart = RestartPolicy::Never;
   int max_restarts = 3;                ///< on-failure / always: restarts before giving up
+  /// DDS Security identity (a `command` component's `identity:`; a standard one's is its name);
+  /// "none": not a DDS participant (no certificate needed).
+  std::string identity;
   bool standard() const { return command.empty(); }
 };
 
@@ -45,7 +50,10 @@ struct Deployment {
   /// auto: Fast DDS's built-in transports, shared memory within a host and UDP between hosts.
   std::string transport = "shm";
   Discovery discovery;
-  bool security = false;               ///< DDS Security (not started by launch yet: refused when on)
+  /// DDS Security of every process: the manifest's `security:` (false, or {dir, governance})
+  /// when given, else the scenario's. With it on, each component authenticates as its identity.
+  SecurityConfig security;
+  bool security_from_manifest = false; ///< the manifest said on or off (its word wins over the scenario's)
   std::string qos_file;                ///< base profiles (absolute); default by transport
   std::string out;                     ///< logger's run file (absolute); empty: in the launch directory
   double ready_timeout = 30.0;         ///< s, --ready-timeout of every component
