@@ -121,16 +121,27 @@ void run(const RunOptions& options) {
     if (aborted) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  // Out of time with the plant still running: the components are stopped now. A stopped
+  // component exits 0 and the logger closes a valid but partial file, so this must be
+  // an error of its own: it is how secured bench loops recorded only 61-88 % of their
+  // steps and still "completed" (docs/security.md).
+  const bool over_budget = !aborted && !find(ender).exited;
   // Give the others time to finish on their own (the logger drains), then stop them.
   const double grace_end = elapsed() + 20.0;
   for (;;) {
     reap(children, false);
     bool all = true;
     for (auto& c : children) all = all && c.exited;
-    if (all || elapsed() > grace_end || aborted) break;
+    if (all || elapsed() > grace_end || aborted || over_budget) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   stop_all(children);
+  if (over_budget) {
+    char why[256];
+    std::snprintf(why, sizeof why, "run: the wall-clock budget of %.0f s passed before the %s finished", budget, ender.c_str());
+    throw CommandFailure(1, std::string(why) + " (" + std::to_string(children.size()) + " components stopped; " + out +
+                                " holds only part of the run; raise --timeout, default 60 s + 30 s per simulated s in lockstep)");
+  }
   bool ok = true;
   for (auto& c : children) {
     if (failed(c)) {
