@@ -23,6 +23,7 @@ add_executable(integration_tests
   test_webmon.cpp
   test_estimator_cli.cpp
   test_security.cpp
+  test_secured_launch.cpp
   test_reproduce.cpp
   test_run_file_events.cpp
   process.cpp
