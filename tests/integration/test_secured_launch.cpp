@@ -47,6 +47,8 @@ std::string secured_manifest(const std::string& dir, const std::string& domain, 
   m = replaced(m, "dir: ../pki ", "dir: " + security_dir + " ");
   m = replaced(m, "domain: 0\n", "domain: " + domain + "\nqos: " + source("config/qos/drivebench.xml") + "\n");
   m = replaced(m, "scenario: ../config/scenarios/vf-speed-steps.yaml", "scenario: " + scenario);
+  // Secured discovery took over 60 s once while the 2-core VM ran at load average 35-40.
+  m = replaced(m, "ready_timeout: 60 ", "ready_timeout: 180 ");
   const std::string path = dir + "/secured-bench.yaml";
   write_file(path, m);
   return path;
