@@ -1,13 +1,19 @@
-// drivebench bench: measures, in one run on this machine, the raw Fast DDS
-// ping-pong round trip with the loop QoS (the reference), the five-process
-// lockstep loop, real-time runs at 10 and 20 kHz (sample-to-command latency,
-// late commands) and the in-process sim, and prints the ratios.
-// --json writes the numbers; --compare OLD.json prints new/old per number.
+// drivebench bench: measures, in one run on this machine, (1) the raw Fast
+// DDS ping-pong round trip with the loop QoS (the reference), (2) the
+// five-process lockstep loop (steps/s and the latency of every hop), (3)
+// real-time runs at 10 and 20 kHz (sample-to-command latency, late commands),
+// (4) the in-process sim (the default scenario and the NEDC with sensorless
+// DTC), (5) plant, estimator and controller step costs (core_bench), (6) the
+// logger's recording throughput, and the lockstep protocol candidates
+// (reliable vs best effort + resend, wait vs WaitSet vs listener), and prints
+// the ratios. --json writes the numbers; --compare OLD.json prints new/old.
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -18,9 +24,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_hops.hpp"
+#include "bench_pingpong.hpp"
+#include "child_process.hpp"
 #include "command.hpp"
 #include "drivebench/dds/node_runtime.hpp"
+#include "drivebench/dds/recording.hpp"
+#include "drivebench/record/async_recorder.hpp"
 #include "drivebench/record/h5_reader.hpp"
+#include "simulation.hpp"
 
 namespace drivebench::cli {
 namespace {
@@ -28,110 +40,71 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
+/// The parts of a bench run (--only picks some).
+const std::vector<std::string> kParts{"pingpong", "loop", "realtime", "sim", "nedc", "steps", "logger", "protocol"};
+
 struct BenchOptions {
   std::string scenario = "config/scenarios/vf-speed-steps.yaml";
+  /// Part (4): the NEDC scenario, run with the sensorless DTC (estimator,
+  /// controller and feedback) of `sensorless_scenario`.
+  std::string nedc_scenario = "config/scenarios/dtc-nedc-encoder.yaml";
+  std::string sensorless_scenario = "config/scenarios/dtc-sensorless-steps.yaml";
+  double nedc_seconds = 0.0;  ///< simulated s of the NEDC; 0: the whole cycle (--quick: 10 s)
   int samples = 20000;
   int domain = 77;
   std::string profile = "lockstep";
   std::string json;
   std::string compare;
   std::string with;  ///< compare two files without measuring
+  std::string hops_from;  ///< print the per-hop latencies of this lockstep run file, measure nothing
+  std::vector<std::string> only;  ///< parts to run (empty: all)
   bool quick = false;
   /// DDS Security for every participant of the bench: "off" or a governance
   /// name (loop-open, loop-sign, encrypt-all) of the PKI in `security_dir`.
   std::string security = "off";
   std::string security_dir;  ///< empty: made for this run with tools/security/make-pki.sh
   bool ping_pong_only = false;  ///< only the raw round trip (tools/security/bench-security.sh interleaves modes with it)
+  bool pong = false;            ///< internal: be the pong process of a ping-pong
+  std::string receive = "wait"; ///< internal, with --pong: how the pong receives
+  bool part(const std::string& name) const { return only.empty() || std::find(only.begin(), only.end(), name) != only.end(); }
 };
 
-struct PingPong {
-  double p50_us = 0, p99_us = 0, max_us = 0, mean_us = 0;
-  int samples = 0;
-};
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
-}
-
-config::ScenarioConfig bench_scenario(const BenchOptions& o) {
+config::ScenarioConfig bench_scenario(const BenchOptions& o, const std::string& profile) {
   auto s = config::load_scenario(o.scenario);
-  config::set_mode(s, o.profile == "lockstep" ? config::TimingMode::Lockstep : config::TimingMode::Realtime);
+  config::set_mode(s, profile == "lockstep" ? config::TimingMode::Lockstep : config::TimingMode::Realtime);
   s.domain = o.domain;
   s.drive = "bench";
   return s;
 }
 
-// The pong side: echoes every Measurements sample as an InverterCommand of the same seq.
-int pong_main(const config::ScenarioConfig& s, int samples) {
-  auto popts = dds::participant_options(s, "pong");
-  popts.identity = "controller";  // the pong writes inverter commands
-  dds::Participant p(popts);
-  auto in = p.reader<msg::Measurements>(dds::topic_name<msg::Measurements>(s.drive), dds::TopicClass::Loop);
-  auto out = p.writer<msg::InverterCommand>(dds::topic_name<msg::InverterCommand>(s.drive), dds::TopicClass::Loop);
-  msg::Measurements m;
-  msg::InverterCommand c;
-  int n = 0;
-  const auto deadline = std::chrono::steady_clock::now() + 120s;
-  while (n < samples && std::chrono::steady_clock::now() < deadline) {
-    if (!in.wait(100ms)) continue;
-    while (in.take(m)) {
-      c.header(m.header());
-      out.write(c);
-      ++n;
-    }
-  }
-  out.wait_for_acknowledgments(2s);
-  return n == samples ? 0 : 1;
+std::string self() { return fs::read_symlink("/proc/self/exe").string(); }
+
+/// A ping-pong on the domain of `o` with `profile`'s loop QoS.
+PingPongResult measure_ping_pong(const BenchOptions& o, const std::string& profile, Receive receive, bool resend, int samples) {
+  PingPongSpec spec;
+  spec.scenario = bench_scenario(o, profile);
+  spec.samples = samples;
+  spec.receive = receive;
+  spec.resend = resend;
+  // The pong reads the same scenario; DDS Security (if on) comes from the environment.
+  spec.pong_argv = {self(), "bench", "--pong", "--receive", receive_name(receive), "--profile", profile, "--scenario", o.scenario,
+                    "--domain", std::to_string(o.domain)};
+  return ping_pong(spec);
 }
 
-PingPong ping_pong(const BenchOptions& o) {
-  const auto s = bench_scenario(o);
-  std::fflush(stdout);
-  const pid_t child = fork();
-  if (child == 0) _exit(pong_main(s, o.samples));
-  PingPong r;
-  {
-    auto popts = dds::participant_options(s, "ping");
-    popts.identity = "plant";  // the ping writes measurements
-    dds::Participant p(popts);
-    auto out = p.writer<msg::Measurements>(dds::topic_name<msg::Measurements>(s.drive), dds::TopicClass::Loop);
-    auto in = p.reader<msg::InverterCommand>(dds::topic_name<msg::InverterCommand>(s.drive), dds::TopicClass::Loop);
-    if (!dds::wait_matched({{[&] { return out.matched(); }, 1}, {[&] { return in.matched(); }, 1}}, 20s)) {
-      kill(child, SIGKILL);
-      waitpid(child, nullptr, 0);
-      throw CommandFailure(1, "bench: ping-pong peers did not match");
-    }
-    std::this_thread::sleep_for(200ms);  // let discovery settle on both sides
-    std::vector<double> rtt;
-    rtt.reserve(static_cast<std::size_t>(o.samples));
-    msg::Measurements m;
-    msg::InverterCommand c;
-    for (int k = 0; k < o.samples; ++k) {
-      m.header(dds::make_header(static_cast<std::uint64_t>(k), 0, 0.0));
-      const auto t0 = std::chrono::steady_clock::now();
-      out.write(m);
-      if (!in.take_seq(static_cast<std::uint64_t>(k), c, 5s)) break;
-      rtt.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
-    }
-    r.samples = static_cast<int>(rtt.size());
-    r.p50_us = percentile(rtt, 0.50);
-    r.p99_us = percentile(rtt, 0.99);
-    r.max_us = rtt.empty() ? 0 : *std::max_element(rtt.begin(), rtt.end());
-    for (double x : rtt) r.mean_us += x / static_cast<double>(rtt.size());
-  }
-  int st = 0;
-  waitpid(child, &st, 0);
-  return r;
+/// The one-minute load average (/proc/loadavg): every number of a bench run is quoted with it.
+double load_average() {
+  std::ifstream f("/proc/loadavg");
+  double l = 0.0;
+  f >> l;
+  return l;
 }
 
 struct LoopResult {
   double steps_per_second = 0;
   std::uint64_t steps = 0;
+  std::vector<HopStats> hops;
 };
-
-std::string self() { return fs::read_symlink("/proc/self/exe").string(); }
 
 int shell(const std::string& cmd, std::string* out) {
   FILE* p = popen((cmd + " 2>&1").c_str(), "r");
@@ -142,11 +115,36 @@ int shell(const std::string& cmd, std::string* out) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-LoopResult lockstep_loop(const BenchOptions& o, const std::string& dir, const std::string& extra) {
+/// A copy of the bench scenario in `dir` with `control_period` / `duration`
+/// replaced (0: kept); relative paths point back to the scenario's folder.
+std::string scenario_copy(const BenchOptions& o, const std::string& dir, const std::string& name, double period, double duration) {
+  std::ifstream in(o.scenario);
+  if (!in) throw CommandFailure(2, "bench: cannot read " + o.scenario);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  char line[64];
+  if (period > 0.0) {
+    std::snprintf(line, sizeof line, "control_period: %.9g", period);
+    text = std::regex_replace(text, std::regex(R"((^|\n)control_period:[^\n]*)"), std::string("$1") + line);
+  }
+  if (duration > 0.0) {
+    std::snprintf(line, sizeof line, "duration: %.9g", duration);
+    text = std::regex_replace(text, std::regex(R"((^|\n)duration:[^\n]*)"), std::string("$1") + line);
+  }
+  const std::string base = fs::absolute(o.scenario).parent_path().string();
+  text = std::regex_replace(text, std::regex(R"(: \.\./)"), ": " + base + "/../");
+  const std::string file = dir + "/" + name + ".yaml";
+  std::ofstream(file) << text;
+  return file;
+}
+
+/// The five-process lockstep loop (`run`, logger included) of `scenario`;
+/// steps/s from the measurement stamps, the hops from every topic's stamps.
+LoopResult lockstep_loop(const std::string& scenario, int domain, const std::string& dir, const std::string& extra) {
   std::string out;
   const std::string file = dir + "/loop.h5";
-  const int rc = shell("'" + self() + "' run --report-only --scenario '" + o.scenario + "' --out '" + file + "' --domain " +
-                           std::to_string(o.domain + 1) + " " + extra,
+  const int rc = shell("'" + self() + "' run --report-only --scenario '" + scenario + "' --out '" + file + "' --domain " + std::to_string(domain) + " " + extra,
                        &out);
   if (rc != 0) throw CommandFailure(1, "bench: lockstep run failed:\n" + out);
   record::H5Reader r(file);
@@ -154,7 +152,14 @@ LoopResult lockstep_loop(const BenchOptions& o, const std::string& dir, const st
   LoopResult l;
   l.steps = stamps.size();
   if (stamps.size() > 1) l.steps_per_second = static_cast<double>(stamps.size() - 1) / (static_cast<double>(stamps.back() - stamps.front()) * 1e-9);
+  l.hops = lockstep_hops(file);
   return l;
+}
+
+void print_hops(const std::vector<HopStats>& hops) {
+  std::printf("    %-28s %-42s %8s %9s %9s %9s\n", "hop", "spans", "samples", "p50 us", "p99 us", "max us");
+  for (const auto& h : hops)
+    std::printf("    %-28s %-42s %8zu %9.1f %9.1f %9.0f\n", h.name.c_str(), h.path.c_str(), h.samples, h.p50_us, h.p99_us, h.max_us);
 }
 
 double sim_speed(const BenchOptions& o, const std::string& dir, bool record) {
@@ -164,6 +169,191 @@ double sim_speed(const BenchOptions& o, const std::string& dir, bool record) {
   std::smatch m;
   if (!std::regex_search(out, m, std::regex(R"(\(([0-9.]+) steps/s)"))) throw CommandFailure(1, "bench: cannot read sim speed:\n" + out);
   return std::stod(m[1]);
+}
+
+struct NedcResult {
+  double sim_seconds = 0, wall_seconds = 0;
+  std::uint32_t decimation = 10;
+  double speed() const { return wall_seconds > 0 ? sim_seconds / wall_seconds : 0.0; }
+};
+
+/// Part (4): the NEDC with sensorless DTC in one process (`sim`'s code), the
+/// six loop topics recorded every `decimation` steps (1 kHz at 10 kHz control).
+NedcResult nedc_sim(const BenchOptions& o, const std::string& dir, double seconds) {
+  config::ScenarioConfig s, sensorless;
+  try {
+    s = config::load_scenario(o.nedc_scenario);
+    sensorless = config::load_scenario(o.sensorless_scenario);
+  } catch (const config::ConfigError& e) {
+    throw CommandFailure(2, std::string("bench: ") + e.what());
+  }
+  // The thesis' sensorless DTC (MESOGI-FLL feedback, its tuned speed PI) on the NEDC's plant, load and cycle.
+  s.estimator = sensorless.estimator;
+  s.controller = sensorless.controller;
+  s.feedback = sensorless.feedback;
+  s.fault_reaction = sensorless.fault_reaction;
+  if (seconds > 0.0) s.duration = std::min(s.duration, seconds);
+  NedcResult r;
+  for (int t = 0; t < static_cast<int>(dds::LoopTopic::Count); ++t)
+    s.record_decimation[dds::loop_topic_suffix(static_cast<dds::LoopTopic>(t))] = static_cast<int>(r.decimation);
+  const auto res = simulate(s, dir + "/nedc.h5");
+  r.sim_seconds = static_cast<double>(res.steps) * s.control_period;
+  r.wall_seconds = res.wall_seconds;
+  return r;
+}
+
+struct StepCost {
+  std::string key, what;
+  double ns = 0;  ///< CPU time per step
+};
+
+/// Part (5): the core benchmarks (tests/bench, the `core_bench` binary next to
+/// this one) for the plant, estimator and controller steps, CPU ns per step.
+std::vector<StepCost> step_costs(bool quick) {
+  const std::vector<std::pair<std::string, std::pair<std::string, std::string>>> wanted{
+      {"BM_PlantStepAveragedPowderBrake", {"plant_averaged", "plant step, averaged inverter, powder brake (4 RK4 sub-steps)"}},
+      {"BM_PlantStepCarrierPwmPowderBrake", {"plant_carrier_pwm", "plant step, carrier PWM inverter, powder brake"}},
+      {"BM_EstimatorSogiFll", {"estimator_sogi_fll", "estimator step, SOGI-FLL"}},
+      {"BM_EstimatorMesogiFll", {"estimator_mesogi_fll", "estimator step, MESOGI-FLL (flux, torque, slip)"}},
+      {"BM_VfStepAdaptive", {"controller_vf", "controller step, V/f (adaptive slip limit)"}},
+      {"BM_DtcStep", {"controller_dtc", "controller step, DTC"}},
+      {"BM_FocStep", {"controller_foc", "controller step, FOC"}},
+  };
+  const fs::path exe = bin_dir() / "core_bench";
+  if (!fs::exists(exe)) throw CommandFailure(1, "bench: " + exe.string() + " not found (build the core_bench target)");
+  std::string filter;
+  for (const auto& w : wanted) filter += (filter.empty() ? "" : "|") + w.first;
+  std::string out;
+  const int rc = shell("'" + exe.string() + "' --benchmark_format=json --benchmark_min_time=" + (quick ? "0.05" : "0.5") +
+                           " '--benchmark_filter=^(" + filter + ")$' 2>/dev/null",
+                       &out);
+  if (rc != 0) throw CommandFailure(1, "bench: core_bench failed:\n" + out);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(out.substr(out.find('{')));
+  } catch (const std::exception& e) {
+    throw CommandFailure(1, std::string("bench: cannot read core_bench's JSON: ") + e.what());
+  }
+  std::vector<StepCost> costs;
+  for (const auto& w : wanted) {
+    for (const auto& b : j["benchmarks"]) {
+      if (b.value("name", "") != w.first) continue;
+      const std::string unit = b.value("time_unit", "ns");
+      const double scale = unit == "us" ? 1e3 : unit == "ms" ? 1e6 : 1.0;
+      costs.push_back({w.second.first, w.second.second, b.value("cpu_time", 0.0) * scale});
+    }
+  }
+  return costs;
+}
+
+/// CPU time of this process so far (all threads), s.
+double cpu_seconds() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+struct LoggerResult {
+  double max_samples_per_s = 0, max_mb_per_s = 0;  ///< as fast as it goes (the producer waits when the queue is full)
+  /// The same per CPU second of this process (producer + writer thread):
+  /// what one free core sustains, less sensitive to a loaded machine than wall time.
+  double max_samples_per_cpu_s = 0;
+  double paced_rate_hz = 10000;                    ///< steps/s offered in the paced run (6 samples each)
+  std::uint64_t paced_samples = 0, paced_drops = 0;
+  double paced_mb_per_s = 0;
+};
+
+/// Part (6): the logger's recording path -- the run-file layout, the
+/// AsyncRecorder queue (its size in the logger) and HDF5 writing -- fed with
+/// the six loop topics in step order, without DDS (the DDS side is in the
+/// lockstep and real-time parts). First as fast as the writer drains it, then
+/// paced at 10 kHz control, where a full queue is a dropped sample as in the logger.
+LoggerResult logger_throughput(const config::ScenarioConfig& scenario, const std::string& dir, double seconds) {
+  using dds::LoopTopic;
+  LoggerResult r;
+  // Smooth signals with some ripple: compression sees something like a run.
+  auto fill = [](std::uint64_t k, auto&& m, auto&& set) {
+    auto h = dds::make_header(k, k, 1e-4 * static_cast<double>(k));
+    h.publish_time_ns(dds::monotonic_ns());
+    m.header(h);
+    set(m, 1e-4 * static_cast<double>(k));
+  };
+  msg::Measurements me;
+  msg::PlantTruth tr;
+  msg::Estimate es;
+  msg::InverterCommand ic;
+  msg::LoadCommand lc;
+  msg::Reference re;
+  std::vector<record::Cell> cells;
+  auto push_step = [&](record::AsyncRecorder& rec, std::uint64_t k, bool wait_when_full) {
+    std::uint64_t dropped = 0;
+    auto push = [&](LoopTopic t, const auto& m) {
+      dds::record_cells(m, cells);
+      while (!rec.push(static_cast<int>(t), cells)) {
+        if (!wait_when_full) {
+          ++dropped;
+          return;
+        }
+        std::this_thread::sleep_for(50us);
+      }
+    };
+    fill(k, me, [](auto& m, double t) {
+      m.i_abc({2 * std::sin(314 * t), 2 * std::sin(314 * t - 2.094), 2 * std::sin(314 * t + 2.094)});
+      m.v_abc({300 * std::sin(314 * t + 0.3), 300 * std::sin(314 * t - 1.8), 300 * std::sin(314 * t + 2.4)});
+      m.v_dc(560 + std::sin(6000 * t));
+      m.encoder_speed(140 + 0.01 * std::sin(50 * t));
+    });
+    push(LoopTopic::Measurements, me);
+    fill(k, tr, [](auto& m, double t) {
+      m.omega_m(140 + 0.01 * std::sin(50 * t));
+      m.te(1 + 0.1 * std::sin(628 * t));
+      m.psi_s({std::cos(314 * t), std::sin(314 * t)});
+    });
+    push(LoopTopic::PlantTruth, tr);
+    fill(k, es, [](auto& m, double t) {
+      m.frequency(50 + 0.01 * std::sin(3 * t));
+      m.omega_m(140 + 0.02 * std::sin(50 * t));
+      m.theta(std::fmod(314 * t, 6.283));
+    });
+    push(LoopTopic::Estimate, es);
+    fill(k, ic, [](auto& m, double t) { m.duty({0.5 + 0.4 * std::sin(314 * t), 0.5 + 0.4 * std::sin(314 * t - 2.094), 0.5}); });
+    push(LoopTopic::InverterCommand, ic);
+    fill(k, lc, [](auto& m, double) { m.torque(1.0); });
+    push(LoopTopic::LoadCommand, lc);
+    fill(k, re, [](auto& m, double) { m.speed(146.6); });
+    push(LoopTopic::Reference, re);
+    return dropped;
+  };
+  const std::size_t queue_rows = 1 << 16;  // as drivebench-logger
+  {
+    const std::string file = dir + "/logger-max.h5";
+    record::AsyncRecorder rec(dds::create_run_file(file, scenario, "drivebench bench", /*swmr=*/true), queue_rows);
+    const double cpu0 = cpu_seconds();
+    const auto t0 = std::chrono::steady_clock::now();
+    std::uint64_t k = 0;
+    while (std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(seconds)) push_step(rec, k++, true);
+    rec.stop();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.max_samples_per_s = 6.0 * static_cast<double>(k) / wall;
+    r.max_samples_per_cpu_s = 6.0 * static_cast<double>(k) / std::max(1e-9, cpu_seconds() - cpu0);
+    r.max_mb_per_s = static_cast<double>(fs::file_size(file)) / 1e6 / wall;
+  }
+  {
+    const std::string file = dir + "/logger-paced.h5";
+    record::AsyncRecorder rec(dds::create_run_file(file, scenario, "drivebench bench", /*swmr=*/true), queue_rows);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto period = std::chrono::duration<double>(1.0 / r.paced_rate_hz);
+    const auto steps = static_cast<std::uint64_t>(seconds * r.paced_rate_hz);
+    for (std::uint64_t k = 0; k < steps; ++k) {
+      std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(period * static_cast<double>(k)));
+      r.paced_drops += push_step(rec, k, false);
+    }
+    rec.stop();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.paced_samples = 6 * steps;
+    r.paced_mb_per_s = static_cast<double>(fs::file_size(file)) / 1e6 / wall;
+  }
+  return r;
 }
 
 struct RealtimeResult {
@@ -176,21 +366,7 @@ struct RealtimeResult {
 /// time: sample-to-command latency = publish time of inverter command k minus
 /// that of measurement k (both CLOCK_MONOTONIC on this host), from the logger's file.
 RealtimeResult realtime_run(const BenchOptions& o, const std::string& dir, double period, double duration) {
-  std::ifstream in(o.scenario);
-  if (!in) throw CommandFailure(2, "bench: cannot read " + o.scenario);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string text = ss.str();
-  char line[64];
-  std::snprintf(line, sizeof line, "control_period: %.9g", period);
-  text = std::regex_replace(text, std::regex(R"((^|\n)control_period:[^\n]*)"), std::string("$1") + line);
-  std::snprintf(line, sizeof line, "duration: %.9g", duration);
-  text = std::regex_replace(text, std::regex(R"((^|\n)duration:[^\n]*)"), std::string("$1") + line);
-  // The copy lives in `dir`: relative paths point back to the scenario's folder.
-  const std::string base = fs::absolute(o.scenario).parent_path().string();
-  text = std::regex_replace(text, std::regex(R"(: \.\./)"), ": " + base + "/../");
-  const std::string file = dir + "/rt.yaml", run = dir + "/rt.h5";
-  std::ofstream(file) << text;
+  const std::string file = scenario_copy(o, dir, "rt", period, duration), run = dir + "/rt.h5";
   std::string out;
   const int rc = shell("'" + self() + "' run --mode realtime --report-only --scenario '" + file + "' --out '" + run + "' --domain " +
                            std::to_string(o.domain + 2),
@@ -218,6 +394,16 @@ RealtimeResult realtime_run(const BenchOptions& o, const std::string& dir, doubl
   r.p999_us = percentile(lat, 0.999);
   r.max_us = lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end());
   return r;
+}
+
+nlohmann::json hops_json(const std::vector<HopStats>& hops) {
+  nlohmann::json j;
+  for (const auto& h : hops) j[h.name] = {{"samples", h.samples}, {"p50_us", h.p50_us}, {"p99_us", h.p99_us}, {"max_us", h.max_us}};
+  return j;
+}
+
+nlohmann::json ping_pong_json(const PingPongResult& r) {
+  return {{"samples", r.samples}, {"rtt_p50_us", r.p50_us}, {"rtt_p99_us", r.p99_us}, {"rtt_max_us", r.max_us}, {"rtt_mean_us", r.mean_us}};
 }
 
 /// Every numeric leaf of a JSON document by its dotted path.
@@ -256,6 +442,19 @@ void print_comparison(const nlohmann::json& old_j, const nlohmann::json& new_j, 
 }
 
 void run_bench(BenchOptions o) {
+  if (o.pong) {
+    // The pong child of a ping-pong: its exit code is its result.
+    const auto s = bench_scenario(o, o.profile);
+    throw CommandFailure(pong_main(s, parse_receive(o.receive)), "");
+  }
+  if (!o.hops_from.empty()) {
+    std::printf("per-hop latency of %s:\n", o.hops_from.c_str());
+    print_hops(lockstep_hops(o.hops_from));
+    return;
+  }
+  for (const auto& p : o.only)
+    if (std::find(kParts.begin(), kParts.end(), p) == kParts.end())
+      throw CommandFailure(2, "bench: --only: unknown part '" + p + "' (pingpong, loop, realtime, sim, nedc, steps, logger, protocol)");
   // A bad comparison file is refused before minutes of measurement.
   const nlohmann::json old = o.compare.empty() ? nlohmann::json() : read_json(o.compare);
   if (!o.with.empty()) {
@@ -282,56 +481,133 @@ void run_bench(BenchOptions o) {
       throw CommandFailure(2, std::string("bench: --security: ") + e.what());
     }
   }
+  const auto wall0 = std::chrono::steady_clock::now();
   char host[256] = {};
   gethostname(host, sizeof host - 1);
-  std::printf("drivebench bench on %s (%u cores), QoS profile '%s', DDS Security %s\n", host, std::thread::hardware_concurrency(),
-              o.profile.c_str(), o.security == "off" ? "off" : ("on, governance " + o.security).c_str());
-  const auto pp = ping_pong(o);
-  std::printf("  raw Fast DDS ping-pong (%d samples): RTT p50 %.1f us, p99 %.1f us, max %.0f us, mean %.1f us\n", pp.samples, pp.p50_us,
-              pp.p99_us, pp.max_us, pp.mean_us);
-  // One lockstep step is one round trip plant -> controller -> plant.
-  const double reference_rate = pp.mean_us > 0 ? 1e6 / pp.mean_us : 0.0;
-  std::printf("  reference step rate (1 round trip per step, from the mean RTT): %.0f steps/s\n", reference_rate);
-  if (o.ping_pong_only) {
-    fs::remove_all(dir);
-    return;
-  }
-  const auto loop = lockstep_loop(o, dir, "");
-  std::printf("  five-process lockstep loop (%llu steps): %.0f steps/s = %.2fx real time at 10 kHz, %.0f %% of the reference\n",
-              static_cast<unsigned long long>(loop.steps), loop.steps_per_second, loop.steps_per_second / 10000.0,
-              reference_rate > 0 ? 100.0 * loop.steps_per_second / reference_rate : 0.0);
-  const auto composed = lockstep_loop(o, dir, "--compose plant,estimator,controller,loadgen");
-  std::printf("  composed loop (plant+estimator+controller+loadgen in one process, logger apart): %.0f steps/s = %.2fx real time\n",
-              composed.steps_per_second, composed.steps_per_second / 10000.0);
-  const double sim_rec = sim_speed(o, dir, true);
-  const double sim_norec = sim_speed(o, dir, false);
-  std::printf("  in-process sim: %.0f steps/s with full-rate recording, %.0f steps/s without (%.1fx / %.1fx real time)\n", sim_rec, sim_norec,
-              sim_rec / 10000.0, sim_norec / 10000.0);
-  std::vector<RealtimeResult> rt;
-  for (double period : {1e-4, 5e-5}) {
-    const auto r = realtime_run(o, dir, period, o.quick ? 2.0 : 10.0);
-    std::printf("  real time %.0f kHz (%llu steps): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
-                r.rate_hz / 1000.0, static_cast<unsigned long long>(r.steps), r.p50_us, r.p99_us, r.p999_us, r.max_us,
-                r.steps > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.steps) : 0.0);
-    rt.push_back(r);
-  }
   nlohmann::json j;
   j["host"] = host;
   j["cores"] = std::thread::hardware_concurrency();
   j["profile"] = o.profile;
   j["quick"] = o.quick;
   j["security"] = o.security;
-  j["ping_pong"] = {{"samples", pp.samples}, {"rtt_p50_us", pp.p50_us}, {"rtt_p99_us", pp.p99_us}, {"rtt_max_us", pp.max_us}, {"rtt_mean_us", pp.mean_us}};
-  j["reference_steps_per_s"] = reference_rate;
-  j["lockstep_steps_per_s"] = loop.steps_per_second;
-  j["composed_steps_per_s"] = composed.steps_per_second;
-  j["sim_steps_per_s_recording"] = sim_rec;
-  j["sim_steps_per_s_no_recording"] = sim_norec;
-  for (const auto& r : rt) {
-    const std::string key = "realtime_" + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
-    j[key] = {{"steps", r.steps}, {"late_percent", r.steps > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.steps) : 0.0},
-              {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us}, {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us}};
+  j["load_average"]["start"] = load_average();
+  std::printf("drivebench bench on %s (%u cores, load average %.2f), QoS profile '%s', DDS Security %s%s\n", host, std::thread::hardware_concurrency(),
+              load_average(), o.profile.c_str(), o.security == "off" ? "off" : ("on, governance " + o.security).c_str(), o.quick ? ", quick" : "");
+
+  // (1) The reference: one round trip per lockstep step (plant -> controller -> plant).
+  double reference_rate = 0.0;
+  if (o.part("pingpong") || o.ping_pong_only) {
+    const auto pp = measure_ping_pong(o, o.profile, Receive::Wait, false, o.samples);
+    std::printf("  (1) raw Fast DDS ping-pong (%d samples): RTT p50 %.1f us, p99 %.1f us, max %.0f us, mean %.1f us\n", pp.samples, pp.p50_us,
+                pp.p99_us, pp.max_us, pp.mean_us);
+    reference_rate = pp.mean_us > 0 ? 1e6 / pp.mean_us : 0.0;
+    std::printf("      reference step rate (1 round trip per step, from the mean RTT): %.0f steps/s\n", reference_rate);
+    j["ping_pong"] = ping_pong_json(pp);
+    j["reference_steps_per_s"] = reference_rate;
   }
+  if (o.ping_pong_only) {
+    fs::remove_all(dir);
+    return;
+  }
+
+  // (2) The five-process lockstep loop, and the composed one.
+  if (o.part("loop")) {
+    const std::string scen = o.quick ? scenario_copy(o, dir, "loop", 0.0, 0.5) : o.scenario;
+    const auto loop = lockstep_loop(scen, o.domain + 1, dir, "");
+    std::printf("  (2) five-process lockstep loop (%llu steps): %.0f steps/s = %.2fx real time at 10 kHz", static_cast<unsigned long long>(loop.steps),
+                loop.steps_per_second, loop.steps_per_second / 10000.0);
+    if (reference_rate > 0) std::printf(", %.0f %% of the reference", 100.0 * loop.steps_per_second / reference_rate);
+    std::printf("\n      per hop (publish stamp of the sample written minus that of the sample it waited for):\n");
+    print_hops(loop.hops);
+    j["lockstep_steps_per_s"] = loop.steps_per_second;
+    j["lockstep_hops"] = hops_json(loop.hops);
+    const auto composed = lockstep_loop(scen, o.domain + 1, dir, "--compose plant,estimator,controller,loadgen");
+    std::printf("      composed loop (plant+estimator+controller+loadgen in one process, logger apart): %.0f steps/s = %.2fx real time\n",
+                composed.steps_per_second, composed.steps_per_second / 10000.0);
+    j["composed_steps_per_s"] = composed.steps_per_second;
+  }
+
+  // (3) Real time at 10 and 20 kHz.
+  if (o.part("realtime")) {
+    for (double period : {1e-4, 5e-5}) {
+      const auto r = realtime_run(o, dir, period, o.quick ? 2.0 : 10.0);
+      const double late = r.steps > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.steps) : 0.0;
+      std::printf("  (3) real time %.0f kHz (%llu steps): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
+                  r.rate_hz / 1000.0, static_cast<unsigned long long>(r.steps), r.p50_us, r.p99_us, r.p999_us, r.max_us, late);
+      const std::string key = "realtime_" + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
+      j[key] = {{"steps", r.steps}, {"late_percent", late}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
+                {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us}};
+    }
+  }
+
+  // (4) In-process sim: the default scenario, and the NEDC with sensorless DTC.
+  if (o.part("sim")) {
+    const double sim_rec = sim_speed(o, dir, true);
+    const double sim_norec = sim_speed(o, dir, false);
+    std::printf("  (4) in-process sim, %s: %.0f steps/s with full-rate recording, %.0f steps/s without (%.1fx / %.1fx real time)\n",
+                fs::path(o.scenario).stem().c_str(), sim_rec, sim_norec, sim_rec / 10000.0, sim_norec / 10000.0);
+    j["sim_steps_per_s_recording"] = sim_rec;
+    j["sim_steps_per_s_no_recording"] = sim_norec;
+  }
+  if (o.part("nedc")) {
+    const double seconds = o.nedc_seconds > 0 ? o.nedc_seconds : (o.quick ? 10.0 : 0.0);
+    const auto n = nedc_sim(o, dir, seconds);
+    const double projected = n.speed() > 0 ? 1180.0 / n.speed() : 0.0;
+    std::printf("  (4) in-process sim, NEDC with sensorless DTC (%.0f s of the cycle, recording every %u steps): %.1f s wall = %.1f simulated s per wall s"
+                " (whole NEDC: %.0f s wall; issue 9's target: 1180 s in under 12 s, 98 sim s/wall s)\n",
+                n.sim_seconds, n.decimation, n.wall_seconds, n.speed(), projected);
+    j["nedc_sensorless_dtc"] = {{"sim_seconds", n.sim_seconds}, {"wall_seconds", n.wall_seconds}, {"sim_seconds_per_wall_second", n.speed()},
+                                {"projected_wall_seconds_1180", projected}, {"record_decimation", n.decimation}};
+  }
+
+  // (5) Step costs of the core classes.
+  if (o.part("steps")) {
+    const auto costs = step_costs(o.quick);
+    std::printf("  (5) step costs (core_bench, CPU time per step):\n");
+    for (const auto& c : costs) {
+      std::printf("    %-58s %9.0f ns\n", c.what.c_str(), c.ns);
+      j["step_cost_ns"][c.key] = c.ns;
+    }
+  }
+
+  // (6) Logger throughput.
+  if (o.part("logger")) {
+    const auto l = logger_throughput(bench_scenario(o, "lockstep"), dir, o.quick ? 1.0 : 5.0);
+    const double drop_pct = l.paced_samples > 0 ? 100.0 * static_cast<double>(l.paced_drops) / static_cast<double>(l.paced_samples) : 0.0;
+    std::printf("  (6) logger recording path (6 loop topics, run-file layout, 64k-row queue, HDF5): at most %.0f samples/s, %.1f MB/s written"
+                " (= %.0f steps/s of all six topics; %.0f samples per CPU second); paced at %.0f kHz control: %llu samples, %llu dropped (%.2f %%), %.1f MB/s\n",
+                l.max_samples_per_s, l.max_mb_per_s, l.max_samples_per_s / 6.0, l.max_samples_per_cpu_s, l.paced_rate_hz / 1000.0,
+                static_cast<unsigned long long>(l.paced_samples),
+                static_cast<unsigned long long>(l.paced_drops), drop_pct, l.paced_mb_per_s);
+    j["logger"] = {{"max_samples_per_s", l.max_samples_per_s}, {"max_mb_per_s", l.max_mb_per_s}, {"max_samples_per_cpu_s", l.max_samples_per_cpu_s}, {"paced_10khz_samples", l.paced_samples},
+                   {"paced_10khz_drops", l.paced_drops}, {"paced_10khz_drop_percent", drop_pct}, {"paced_10khz_mb_per_s", l.paced_mb_per_s}};
+  }
+
+  // The lockstep protocol candidates on the ping-pong (docs/performance.md).
+  if (o.part("protocol")) {
+    const int n = o.quick ? 1000 : std::min(o.samples, 10000);
+    std::printf("  protocol candidates (ping-pong, %d round trips each; steps/s = 1 / mean RTT):\n", n);
+    std::printf("    %-36s %9s %9s %9s %9s %10s %8s\n", "protocol / receive", "p50 us", "p99 us", "max us", "mean us", "steps/s", "resends");
+    for (const bool resend : {false, true}) {
+      for (Receive rcv : {Receive::Wait, Receive::WaitSet, Receive::Listener}) {
+        const auto r = measure_ping_pong(o, resend ? "realtime" : "lockstep", rcv, resend, n);
+        const std::string key = std::string(resend ? "best_effort_resend_" : "reliable_") + receive_name(rcv);
+        const std::string label = std::string(resend ? "best effort + resend" : "reliable keep-all") + ", " + receive_name(rcv);
+        const double rate = r.mean_us > 0 ? 1e6 / r.mean_us : 0.0;
+        std::printf("    %-36s %9.1f %9.1f %9.0f %9.1f %10.0f %8llu\n", label.c_str(), r.p50_us, r.p99_us, r.max_us, r.mean_us, rate,
+                    static_cast<unsigned long long>(r.resends));
+        auto pj = ping_pong_json(r);
+        pj["steps_per_s"] = rate;
+        pj["resends"] = r.resends;
+        j["protocol"][key] = pj;
+      }
+    }
+  }
+
+  j["load_average"]["end"] = load_average();
+  j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  std::printf("  bench took %.0f s; load average %.2f at start, %.2f at the end\n", j["wall_seconds"].get<double>(), j["load_average"]["start"].get<double>(),
+              j["load_average"]["end"].get<double>());
   if (!o.json.empty()) {
     std::ofstream f(o.json);
     f << j.dump(2) << "\n";
@@ -347,17 +623,23 @@ const bool registered = register_command(
        auto o = std::make_shared<BenchOptions>();
        app.add_option("--scenario", o->scenario, "scenario for the loop and sim parts");
        app.add_option("--samples", o->samples, "ping-pong round trips");
-       app.add_option("--domain", o->domain, "DDS domain for the measurements");
+       app.add_option("--domain", o->domain, "DDS domain for the measurements (the bench uses it and the next two)");
        app.add_option("--json", o->json, "also write the numbers as JSON (keep one per commit under bench/)");
        app.add_option("--compare", o->compare, "print new/old ratios against an earlier --json file")->check(CLI::ExistingFile);
        app.add_option("--with", o->with, "with --compare: compare this earlier result instead of measuring now")->check(CLI::ExistingFile);
-       app.add_flag("--quick", o->quick, "fewer ping-pong samples, 2 s real-time runs");
+       app.add_option("--hops-from", o->hops_from, "print the per-hop latencies of a lockstep run file and exit")->check(CLI::ExistingFile);
+       app.add_option("--only", o->only, "run only these parts: pingpong, loop, realtime, sim, nedc, steps, logger, protocol")->delimiter(',');
+       app.add_option("--nedc-seconds", o->nedc_seconds, "simulated seconds of the NEDC part (default: the whole cycle; --quick: 10)");
+       app.add_flag("--quick", o->quick, "a reduced version of every part (under a minute)");
        app.add_option("--security", o->security, "DDS Security for every participant: off or a governance (docs/security.md)")
            ->check(CLI::IsMember({"off", "loop-open", "loop-sign", "encrypt-all"}));
        app.add_option("--profile", o->profile, "QoS of the ping-pong: lockstep (reliable, keep-all) or realtime (best effort, keep-last 1)")
            ->check(CLI::IsMember({"lockstep", "realtime"}));
        app.add_flag("--ping-pong-only", o->ping_pong_only, "measure only the raw ping-pong round trip");
        app.add_option("--security-dir", o->security_dir, "PKI made by tools/security/make-pki.sh (default: a fresh one for this run)");
+       // The pong process of a ping-pong (started by the bench itself).
+       app.add_flag("--pong", o->pong)->group("");
+       app.add_option("--receive", o->receive)->group("")->check(CLI::IsMember({"wait", "waitset", "listener"}));
        app.callback([o] { run_bench(*o); });
      }});
 
