@@ -171,10 +171,19 @@ double sim_speed(const BenchOptions& o, const std::string& dir, bool record) {
   return std::stod(m[1]);
 }
 
+/// CPU time of this process so far (all threads), s.
+double cpu_seconds() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 struct NedcResult {
   double sim_seconds = 0, wall_seconds = 0;
+  double cpu_seconds = 0;  ///< of this (single-threaded) run: the speed one free core gives
   std::uint32_t decimation = 10;
   double speed() const { return wall_seconds > 0 ? sim_seconds / wall_seconds : 0.0; }
+  double cpu_speed() const { return cpu_seconds > 0 ? sim_seconds / cpu_seconds : 0.0; }
 };
 
 /// Part (4): the NEDC with sensorless DTC in one process (`sim`'s code), the
@@ -196,7 +205,9 @@ NedcResult nedc_sim(const BenchOptions& o, const std::string& dir, double second
   NedcResult r;
   for (int t = 0; t < static_cast<int>(dds::LoopTopic::Count); ++t)
     s.record_decimation[dds::loop_topic_suffix(static_cast<dds::LoopTopic>(t))] = static_cast<int>(r.decimation);
+  const double cpu0 = cpu_seconds();
   const auto res = simulate(s, dir + "/nedc.h5");
+  r.cpu_seconds = cpu_seconds() - cpu0;
   r.sim_seconds = static_cast<double>(res.steps) * s.control_period;
   r.wall_seconds = res.wall_seconds;
   return r;
@@ -244,13 +255,6 @@ std::vector<StepCost> step_costs(bool quick) {
     }
   }
   return costs;
-}
-
-/// CPU time of this process so far (all threads), s.
-double cpu_seconds() {
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 }
 
 struct LoggerResult {
@@ -553,10 +557,11 @@ void run_bench(BenchOptions o) {
     const double seconds = o.nedc_seconds > 0 ? o.nedc_seconds : (o.quick ? 10.0 : 0.0);
     const auto n = nedc_sim(o, dir, seconds);
     const double projected = n.speed() > 0 ? 1180.0 / n.speed() : 0.0;
-    std::printf("  (4) in-process sim, NEDC with sensorless DTC (%.0f s of the cycle, recording every %u steps): %.1f s wall = %.1f simulated s per wall s"
-                " (whole NEDC: %.0f s wall; issue 9's target: 1180 s in under 12 s, 98 sim s/wall s)\n",
-                n.sim_seconds, n.decimation, n.wall_seconds, n.speed(), projected);
+    std::printf("  (4) in-process sim, NEDC with sensorless DTC (%.0f s of the cycle, recording every %u steps): %.1f s wall = %.1f simulated s per wall s,"
+                " %.1f per CPU s (whole NEDC: %.0f s wall; issue 9's target: 1180 s in under 12 s, 98 sim s/wall s)\n",
+                n.sim_seconds, n.decimation, n.wall_seconds, n.speed(), n.cpu_speed(), projected);
     j["nedc_sensorless_dtc"] = {{"sim_seconds", n.sim_seconds}, {"wall_seconds", n.wall_seconds}, {"sim_seconds_per_wall_second", n.speed()},
+                                {"cpu_seconds", n.cpu_seconds}, {"sim_seconds_per_cpu_second", n.cpu_speed()},
                                 {"projected_wall_seconds_1180", projected}, {"record_decimation", n.decimation}};
   }
 
