@@ -10,7 +10,10 @@ foreach(name IN LISTS IDL_FILES)
               ${GEN_DIR}/${name}TypeObject.h ${GEN_DIR}/${name}TypeObject.cxx)
   # fastddsgen also writes the code of every included IDL (Header.*): each run
   # generates into its own directory and copies out only its own files, so
-  # parallel runs never write the same file at once.
+  # parallel runs never write the same file at once. fastddsgen also preprocesses
+  # into java.io.tmpdir under a fixed name (/tmp/<name>.idl.cc), so two build
+  # trees building at once truncated each other's input and lost the types:
+  # each run preprocesses in its own directory too.
   set(own_dir ${CMAKE_BINARY_DIR}/generated/fastddsgen-${name})
   set(own_files ${own_dir}/${name}.h ${own_dir}/${name}.cxx
                 ${own_dir}/${name}PubSubTypes.h ${own_dir}/${name}PubSubTypes.cxx
@@ -18,7 +21,8 @@ foreach(name IN LISTS IDL_FILES)
   add_custom_command(
     OUTPUT ${outputs}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${own_dir}
-    COMMAND ${FASTDDSGEN} -replace -typeobject -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${own_dir}
+    COMMAND ${CMAKE_COMMAND} -E env JAVA_TOOL_OPTIONS=-Djava.io.tmpdir=${own_dir}
+            ${FASTDDSGEN} -replace -typeobject -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${own_dir}
             ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl > ${GEN_DIR}/${name}.log
     COMMAND ${CMAKE_COMMAND} -E copy ${own_files} ${GEN_DIR}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl ${CMAKE_CURRENT_SOURCE_DIR}/Header.idl
