@@ -71,7 +71,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
       cmd_w.write(off);
       status.event(msg::Severity::ERROR, 24, last,
                    "no measurement for " + std::to_string(s.fault_reaction.measurement_timeout_steps) + " control periods after step " +
-                       std::to_string(last) + ": inverter disable commanded, latched until controller.fault_reset");
+                       std::to_string(last) + ": inverter disable commanded, latched until a fault reset");
       status.publish(msg::ComponentState::FAULT, last, follow.processed(), 0, 1, "measurements missing after step " + std::to_string(last));
     });
     follow.lose_plant_after(args.peer_timeout_ms());
@@ -87,7 +87,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
       case E::PlantFaultCleared: status.event(msg::Severity::INFO, 21, k, "plant faults cleared: the strategy starts again from rest"); break;
       case E::EstimateLost:
         status.event(msg::Severity::ERROR, 22, k, "estimate missing for " + age + " steps (deadline " + std::to_string(s.fault_reaction.estimate_timeout_steps) +
-                                                      "): inverter disabled (on_missing_estimate: disable), latched until controller.fault_reset");
+                                                      "): inverter disabled (on_missing_estimate: disable), latched until a fault reset");
         break;
       case E::EstimateFallback:
         status.event(msg::Severity::WARNING, 23, k, "estimate missing for " + age + " steps (deadline " + std::to_string(s.fault_reaction.estimate_timeout_steps) +
@@ -132,7 +132,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
     // Keep-all readers must be drained even when unused, or they stop acknowledging.
     if (!use_estimate) est_r.take_latest(e);
     // Operator tuning applies between two steps (ControlDesk-style).
-    // controller.fault_reset = 1 clears the controller's latched faults.
+    // controller.fault_reset = 1 (first step of `drivebench fault reset`) clears the latched faults.
     params.poll(
         [&](const std::string& name, double value) {
           if (name != "fault_reset") return controller->set_parameter(name, value);
@@ -163,12 +163,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
     cmd_w.write(c);
     follow.done();
   }
-  if (follow.plant_lost()) {
-    status.event(msg::Severity::FATAL, 26, follow.last_seq(),
-                 "plant lost: no measurement for " + std::to_string(follow.silent_for()) + " s after step " + std::to_string(follow.last_seq()) +
-                     "; stopped commanding");
-    exit_code = kExitFault;
-  }
+  if (follow.plant_lost()) exit_code = follow.report_plant_lost("stopped commanding");
   follow.finish("controller", exit_code == kExitOk, [&] { cmd_w.wait_for_acknowledgments(5s); });
   return exit_code;
 }

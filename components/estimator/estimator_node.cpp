@@ -57,11 +57,9 @@ int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
     follow.done();
   }
   if (follow.plant_lost()) {
-    status.event(msg::Severity::FATAL, 26, follow.last_seq(),
-                 "plant lost: no measurement for " + std::to_string(follow.silent_for()) + " s after step " + std::to_string(follow.last_seq()) +
-                     "; stopped estimating");
+    const int code = follow.report_plant_lost("stopped estimating");
     follow.finish("estimator", false, [&] { est_w.wait_for_acknowledgments(1s); });
-    return kExitFault;
+    return code;
   }
   follow.finish("estimator", true, [&] { est_w.wait_for_acknowledgments(5s); });
   return kExitOk;

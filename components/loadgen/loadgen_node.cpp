@@ -1,6 +1,7 @@
 // drivebench-loadgen: the scenario player. For every measurement k it
 // publishes the load (brake) torque demand -- or, in dynamometer mode, the
-// shaft speed demand -- and the speed reference of step k.
+// shaft speed demand -- and the speed reference of step k. In real time a
+// plant silent for --peer-timeout ends it with exit code 5 (docs/faults.md).
 #include <spdlog/spdlog.h>
 
 #include "loadgen_node.hpp"
@@ -31,6 +32,9 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
 
   msg::Measurements m;
   MeasurementFollower follow(meas_r, peers, status, lockstep);
+  // Real time: a plant silent for --peer-timeout is lost; the load generator
+  // stops publishing, reports it and exits with code 5 (as controller and estimator).
+  if (!lockstep) follow.lose_plant_after(args.peer_timeout_ms());
   while (follow.next(m)) {
     const std::uint64_t k = m.header().seq();
     const auto out = player.step({m.header().sim_time(), m.encoder_speed()}, dt);
@@ -41,6 +45,14 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
     l.header().publish_time_ns(monotonic_ns());
     load_w.write(l);
     follow.done();
+  }
+  if (follow.plant_lost()) {
+    const int code = follow.report_plant_lost("stopped publishing load and reference");
+    follow.finish("loadgen", false, [&] {
+      load_w.wait_for_acknowledgments(1s);
+      ref_w.wait_for_acknowledgments(1s);
+    });
+    return code;
   }
   follow.finish("loadgen", true, [&] {
     load_w.wait_for_acknowledgments(5s);

@@ -70,7 +70,7 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
   app.add_option("--config", args.config_file, "scenario YAML file (config/scenarios/*.yaml)")->required();
   app.add_option("--mode", args.mode, "timing mode override")->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--ready-timeout", args.ready_timeout, "seconds to wait for the other components");
-  app.add_option("--peer-timeout", args.peer_timeout, "lockstep: seconds without a peer's sample before it counts as lost");
+  app.add_option("--peer-timeout", args.peer_timeout, "seconds without a peer's sample before it counts as lost (lockstep: any peer; real time: the plant)");
   if (extra_options) extra_options(app, args);
   try {
     app.parse(argc, argv);
@@ -284,6 +284,12 @@ void MeasurementFollower::done() {
   ++next_seq_;
   // The plant's FINISHED status is polled now and then, not every step.
   if ((processed_ & 0x3FF) == 0 && !final_seq_) final_seq_ = peers_.plant_finished();
+}
+
+int MeasurementFollower::report_plant_lost(const std::string& reaction) {
+  status_.event(msg::Severity::FATAL, 26, last_seq(),
+                "plant lost: no measurement for " + std::to_string(silent_for_) + " s after step " + std::to_string(last_seq()) + "; " + reaction);
+  return kExitFault;
 }
 
 void MeasurementFollower::finish(const std::string& node, bool ok, const std::function<void()>& flush) {

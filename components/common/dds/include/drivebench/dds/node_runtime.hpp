@@ -157,6 +157,10 @@ class MeasurementFollower {
   bool plant_lost() const { return lost_; }
   /// s since the last measurement when the plant was declared lost.
   double silent_for() const { return silent_for_; }
+  /// After next() ended with plant_lost(): publishes FATAL 26 "plant lost: no
+  /// measurement for S s after step K; <reaction>" and returns kExitFault, the
+  /// same for every component that follows the plant (docs/faults.md).
+  int report_plant_lost(const std::string& reaction);
 
  private:
   Reader<msg::Measurements>& reader_;
