@@ -262,6 +262,13 @@ class Server {
     return answer_json(false, "no answer from '" + node + "' on " + params_->request_topic() + " within " + json_number(o_.answer_timeout) + " s");
   }
 
+  // The same fault reset as `drivebench fault reset`: controller, then plant.
+  std::string handle_fault_reset() {
+    const auto r = dds::reset_faults(*params_, std::chrono::milliseconds(static_cast<long>(o_.answer_timeout * 1000)),
+                                     [this] { return stopping_.load() || dds::stop_requested(); });
+    return answer_json(r.accepted(), "fault reset: " + r.summary());
+  }
+
   static std::string var(const mg_request_info* ri, const char* name) {
     if (!ri->query_string) return {};
     char buf[256];
@@ -290,7 +297,7 @@ class Server {
     } else if (uri == "/api/param") {
       body = self->handle_param(var(ri, "node"), var(ri, "name"), number(var(ri, "value")));
     } else if (uri == "/api/fault_reset") {
-      body = self->handle_param("plant", "fault_reset", 1.0);
+      body = self->handle_fault_reset();
     } else {
       code = 404;
       body = answer_json(false, "unknown request " + uri);

@@ -1,5 +1,5 @@
-// drivebench param set NODE.NAME VALUE | param list NODE | fault reset:
-// operator commands over the parameter topic (ControlDesk-style tuning). Each
+// drivebench param set NODE.NAME VALUE | param list NODE | fault reset
+// (controller, then plant: dds::reset_faults): operator commands over the parameter topic (ControlDesk-style tuning). Each
 // request is answered by the node on parameter_acks: accepted (with the value
 // now in force) or refused with the reason.
 #include <chrono>
@@ -25,12 +25,9 @@ struct ParamOptions {
   std::string qos;
 };
 
-/// Sends one request and waits for its answer; returns the process exit code.
-int request(const ParamOptions& o, const std::string& node, const std::string& name, double value) {
-  dds::register_type_objects();
-  dds::Participant p(dds::tool_participant(o.drive + "/param", o.domain, dds::find_qos_file(o.qos), "operator"));
-  dds::ParameterClient client(p, o.drive);
-  const auto a = client.request(node, name, value, std::chrono::milliseconds(static_cast<long>(o.timeout * 1000)));
+/// Prints one answer; returns the process exit code (0 accepted, 2 refused, 4 no answer).
+int report(const ParamOptions& o, const dds::ParameterClient& client, const std::string& node, const std::string& name, double value,
+           const dds::ParameterAnswer& a) {
   using Outcome = dds::ParameterAnswer::Outcome;
   if (a.outcome == Outcome::Accepted && name == "*") {
     std::printf("%s: %s\n", node.c_str(), a.reason.c_str());
@@ -47,6 +44,19 @@ int request(const ParamOptions& o, const std::string& node, const std::string& n
   std::fprintf(stderr, "no answer from '%s' on %s within %.1f s (is it running on domain %d?)\n", node.c_str(),
                client.request_topic().c_str(), o.timeout, o.domain);
   return 4;
+}
+
+dds::Participant operator_participant(const ParamOptions& o) {
+  dds::register_type_objects();
+  return dds::Participant(dds::tool_participant(o.drive + "/param", o.domain, dds::find_qos_file(o.qos), "operator"));
+}
+std::chrono::milliseconds timeout_of(const ParamOptions& o) { return std::chrono::milliseconds(static_cast<long>(o.timeout * 1000)); }
+
+/// Sends one request and waits for its answer; returns the process exit code.
+int request(const ParamOptions& o, const std::string& node, const std::string& name, double value) {
+  auto p = operator_participant(o);
+  dds::ParameterClient client(p, o.drive);
+  return report(o, client, node, name, value, client.request(node, name, value, timeout_of(o)));
 }
 
 void common(CLI::App& app, ParamOptions& o) {
@@ -80,13 +90,17 @@ const bool registered_param = register_command({"param", "change or list runtime
   });
 }});
 
-const bool registered_fault = register_command({"fault", "fault reset: clear the plant's latched trip", [](CLI::App& app) {
+const bool registered_fault = register_command({"fault", "fault reset: clear the drive's latched faults (controller and plant)", [](CLI::App& app) {
   app.require_subcommand(1);
-  auto reset = app.add_subcommand("reset", "re-enable the inverter after a trip (the controller must command enable)");
+  auto reset = app.add_subcommand("reset", "clear the controller's latch, then the plant's trip; the inverter runs again when the controller commands enable");
   auto o = std::make_shared<ParamOptions>();
   common(*reset, *o);
   reset->callback([o] {
-    const int rc = request(*o, "plant", "fault_reset", 1.0);
+    auto p = operator_participant(*o);
+    dds::ParameterClient client(p, o->drive);
+    // One answer line per node; the first refusal or silence ends the reset (dds::reset_faults).
+    int rc = 0;
+    for (const auto& [node, a] : dds::reset_faults(client, timeout_of(*o)).answers) rc = report(*o, client, node, "fault_reset", 1.0, a);
     if (rc != 0) throw CommandFailure(rc, "");
   });
 }});

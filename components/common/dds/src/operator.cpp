@@ -64,4 +64,30 @@ ParameterAnswer ParameterClient::request(const std::string& node, const std::str
   return {};
 }
 
+bool FaultResetAnswer::accepted() const {
+  return !answers.empty() && std::all_of(answers.begin(), answers.end(), [](const NodeAnswer& a) { return a.answer.outcome == ParameterAnswer::Outcome::Accepted; });
+}
+
+std::string FaultResetAnswer::summary() const {
+  std::string out;
+  for (const auto& [node, a] : answers) {
+    out += (out.empty() ? "" : "; ") + node + ": ";
+    if (a.outcome == ParameterAnswer::Outcome::Accepted) out += "accepted";
+    else if (a.outcome == ParameterAnswer::Outcome::Refused) out += "refused: " + a.reason;
+    else out += "no answer (is it running?)";
+  }
+  return out;
+}
+
+FaultResetAnswer reset_faults(ParameterClient& client, std::chrono::milliseconds timeout_per_node, const std::function<bool()>& stop) {
+  FaultResetAnswer r;
+  // The controller first: with its latch cleared it holds the strategy at rest
+  // while the plant still reports its trip, and starts from rest once that clears.
+  for (const char* node : {"controller", "plant"}) {
+    r.answers.push_back({node, client.request(node, "fault_reset", 1.0, timeout_per_node, stop)});
+    if (r.answers.back().answer.outcome != ParameterAnswer::Outcome::Accepted) break;
+  }
+  return r;
+}
+
 }  // namespace drivebench::dds

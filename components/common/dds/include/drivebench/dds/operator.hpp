@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "drivebench/dds/participant.hpp"
 #include "drivebench/dds/topics.hpp"
@@ -58,5 +59,24 @@ class ParameterClient {
   Writer<msg::ParameterRequest> w_;
   Reader<msg::ParameterAck> r_;
 };
+
+/// One node's answer to one request of a fault reset.
+struct NodeAnswer {
+  std::string node;
+  ParameterAnswer answer;
+};
+
+/// Fault reset, the operator's one intent "clear every latched fault of the
+/// drive", for `drivebench fault reset` and the dashboard alike: parameter
+/// fault_reset = 1 to the controller (its latch -- estimate or measurement
+/// missing -- holds the inverter commanded off), then to the plant (its trip).
+/// A refusal or no answer stops there: the reset did not happen as a whole.
+struct FaultResetAnswer {
+  std::vector<NodeAnswer> answers;  ///< in request order; the last is the one that failed, if any
+  bool accepted() const;
+  /// "controller: accepted; plant: accepted", or the refusal / no answer with its reason.
+  std::string summary() const;
+};
+FaultResetAnswer reset_faults(ParameterClient& client, std::chrono::milliseconds timeout_per_node, const std::function<bool()>& stop = {});
 
 }  // namespace drivebench::dds
