@@ -48,6 +48,25 @@ TEST(FaultReaction, MissingEstimateDisablesAndLatchesUntilClear) {
   EXPECT_EQ(o.event, FaultReactionEvent::Reset);
 }
 
+TEST(FaultReaction, AResetWhileTheEstimateIsStillMissingIsReportedThenLatchesAgain) {
+  FaultReaction f(sensorless(FaultReactionConfig::OnMissingEstimate::Disable));
+  std::uint64_t k = 0;
+  FaultReactionOutput o;
+  for (; k < 30 && o.event != FaultReactionEvent::EstimateLost; ++k) o = f.step({k, 0, true, 0});
+  ASSERT_EQ(o.event, FaultReactionEvent::EstimateLost);
+  f.clear();
+  // Both events are published, one per step, and the inverter never runs in between.
+  o = f.step({k, 0, true, 0});
+  EXPECT_EQ(o.event, FaultReactionEvent::Reset);
+  EXPECT_FALSE(o.run);
+  o = f.step({k + 1, 0, true, 0});
+  EXPECT_EQ(o.event, FaultReactionEvent::EstimateLost);
+  EXPECT_FALSE(o.run);
+  o = f.step({k + 2, 0, true, 0});
+  EXPECT_EQ(o.event, FaultReactionEvent::None);
+  EXPECT_FALSE(o.run);
+}
+
 TEST(FaultReaction, MissingEstimateFallsBackToTheEncoder) {
   FaultReaction f(sensorless(FaultReactionConfig::OnMissingEstimate::Encoder));
   auto o = f.step({100, 0, false, 0});  // a restarted controller: counted from its first step

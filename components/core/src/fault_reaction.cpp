@@ -23,6 +23,7 @@ void FaultReaction::reset() {
   measurement_lost_ = false;
   measurement_reported_ = false;
   cleared_ = false;
+  pending_ = FaultReactionEvent::None;
 }
 
 void FaultReaction::clear() {
@@ -44,22 +45,28 @@ FaultReactionOutput FaultReaction::step(const FaultReactionInput& in) {
   const std::uint64_t since = in.have_estimate ? in.estimate_seq : first_seq_;
   out.estimate_age = in.seq > since ? in.seq - since : 0;
 
+  // One event per step: the latch takes effect at once, but an event that
+  // coincides with another is reported at the next step (a fault reset while
+  // the estimate is still missing: Reset now, EstimateLost at the next step).
+  out.event = pending_;
+  pending_ = FaultReactionEvent::None;
+  auto raise = [&](FaultReactionEvent e) { (out.event == FaultReactionEvent::None ? out.event : pending_) = e; };
   if (cleared_) {
     cleared_ = false;
-    out.event = FaultReactionEvent::Reset;
+    raise(FaultReactionEvent::Reset);
   }
   if (measurement_lost_ && !measurement_reported_) {
     measurement_reported_ = true;
-    out.event = FaultReactionEvent::MeasurementLost;
+    raise(FaultReactionEvent::MeasurementLost);
   }
   if (config_.estimator_feedback && !estimate_lost_ && !fallback_ &&
       out.estimate_age > static_cast<std::uint64_t>(config_.estimate_timeout_steps)) {
     if (config_.on_missing_estimate == FaultReactionConfig::OnMissingEstimate::Encoder) {
       fallback_ = true;
-      out.event = FaultReactionEvent::EstimateFallback;
+      raise(FaultReactionEvent::EstimateFallback);
     } else {
       estimate_lost_ = true;
-      out.event = FaultReactionEvent::EstimateLost;
+      raise(FaultReactionEvent::EstimateLost);
     }
   }
   const bool plant_fault = in.plant_faults != 0;

@@ -73,6 +73,7 @@ class FaultReaction {
   bool measurement_lost_ = false;
   bool measurement_reported_ = false;
   bool cleared_ = false;
+  FaultReactionEvent pending_ = FaultReactionEvent::None;  ///< raised in a step that already had an event
 };
 
 }  // namespace drivebench::core
