@@ -23,6 +23,41 @@
 
 namespace drivebench::testing {
 
+// How every fault test runs the loop. 1 kHz: on the shared 2-core VM a 10 kHz
+// real-time loop misses most periods. SCHED_FIFO with memory locked
+// (`realtime:`, the setting of a bench host): with the default scheduler the
+// parallel builds and the 10 kHz soak on this VM starve the loop's processes
+// (measured: 89 % late commands, runs of 2.9 s without a fresh command); with
+// it the longest run was 5-7 periods. 600 rpm: a stale command (the plant holds
+// the last duty) drives the current up with the square of the stator frequency,
+// so a few late periods at 1200 rpm reach the 12 A trip, at 600 rpm they do not.
+constexpr double kPeriod = 1e-3;
+constexpr double kRefRpm = 600.0;
+constexpr int kCommandTimeoutSteps = 10;  ///< plant.protection.command_timeout_steps in the fault tests (the default)
+
+/// The default scenario run as above for `duration` s (a bound: tests end the
+/// run early with plant.end_run), the plant's command timeout `timeout_steps`
+/// (0: off), plus `more` edits.
+inline std::string fault_scenario(const std::string& dir, const std::string& name, const std::string& duration, int timeout_steps,
+                                  std::vector<std::pair<std::string, std::string>> more = {}) {
+  std::vector<std::pair<std::string, std::string>> edits{
+      {"duration: 6.0", "duration: " + duration},
+      {"control_period: 1.0e-4", "control_period: 1.0e-3"},
+      {"substeps: 4", "substeps: 20"},
+      {"protection: {max_current: 12, max_speed_rpm: 3000}",
+       "protection: {max_current: 12, max_speed_rpm: 3000, command_timeout_steps: " + std::to_string(timeout_steps) + "}"},
+      {"{type: steps, points: [[0, 1200], [2, 1400], [4, 1000]]}", "{type: constant, value: 600}"},
+      {"\ncriteria:", "\nrealtime:\n  priority: 10\n  lock_memory: true\n\ncriteria:"}};
+  edits.insert(edits.end(), more.begin(), more.end());
+  return scenario_variant(dir, name, std::move(edits));
+}
+
+/// Ends a real-time run now (parameter plant.end_run): the tests run a long
+/// scenario as a bound and stop it once they have seen what they judge.
+inline void end_run(const std::string& domain) {
+  run_process({bin("drivebench"), "param", "set", "plant.end_run", "1", "--domain", domain, "--timeout", "30"});
+}
+
 /// Components of one drive on one domain, real-time mode, each in its own process.
 struct FaultBench {
   std::string dir, scenario, domain;

@@ -13,39 +13,43 @@ using namespace drivebench::testing;
 
 namespace {
 
-constexpr double kPeriod = 1e-3;  // 1 kHz: see test_faults_controller.cpp
-
 struct Outcome {
   std::string dir;
-  EchoedEvent event;
+  EchoedEvent event;                ///< the controller's first fault event (22 or 23)
+  std::vector<EchoedEvent> events;  ///< every event of the run
+  ProcessResult reset;              ///< `drivebench fault reset` after the event (disable only)
 };
 
-// Runs the default scenario sensorless at 1 kHz, kills the estimator once the
-// motor runs, lets the scenario end; returns the controller's fault event.
-Outcome run_and_kill_estimator(const std::string& name, const std::string& domain, const std::string& reaction) {
+// Runs the default scenario sensorless (feedback: estimator) at 1 kHz, kills
+// the estimator once the motor runs, waits for the controller's reaction and
+// 1.5 s of steps after it, then ends the run. With `reset`, a fault reset
+// follows the reaction while the estimate is still missing.
+Outcome run_and_kill_estimator(const std::string& name, const std::string& domain, const std::string& reaction, bool reset) {
   Outcome o;
   o.dir = temp_dir(name);
-  const std::string scenario =
-      scenario_variant(o.dir, name,
-                       {{"duration: 6.0", "duration: 6.0"},
-                        {"control_period: 1.0e-4", "control_period: 1.0e-3"},
-                        {"substeps: 4", "substeps: 20"},
-                        {"protection: {max_current: 12, max_speed_rpm: 3000}", "protection: {max_current: 12, max_speed_rpm: 3000, command_timeout_steps: 0}"},
-                        {"{type: steps, points: [[0, 1200], [2, 1400], [4, 1000]]}", "{type: constant, value: 1200}"},
-                        {"feedback: encoder", "feedback: estimator\n  on_missing_estimate: " + reaction + "\n  estimate_timeout_steps: 200"}});
+  const std::string scenario = fault_scenario(
+      o.dir, name, "60.0", 0,
+      {{"feedback: encoder", "feedback: estimator\n  on_missing_estimate: " + reaction + "\n  estimate_timeout_steps: 200"}});
   auto events = echo_events(o.dir, domain);
   FaultBench b(o.dir, scenario, domain);
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
-  EXPECT_TRUE(wait_for_step(domain, 1.5 / kPeriod)) << b.logs();
+  EXPECT_TRUE(wait_for_step(domain, 2.0 / kPeriod)) << b.logs();
   b.kill_hard("estimator");
   const std::string code = reaction == "disable" ? "22" : "23";
   EXPECT_TRUE(wait_for_text(*events, "node: controller\nseverity: \\w+\ncode: " + code + "\n")) << events->output() << b.logs();
+  if (reset) {
+    o.reset = run_process({bin("drivebench"), "fault", "reset", "--domain", domain, "--timeout", "30"});
+    EXPECT_TRUE(wait_for_text(*events, "node: controller\nseverity: INFO\ncode: 25\n")) << events->output() << b.logs();
+  }
+  const double now = echo_field(domain, "measurements", "seq");
+  EXPECT_TRUE(wait_for_step(domain, now + 1.5 / kPeriod)) << b.logs();
+  end_run(domain);
   EXPECT_EQ(b["plant"].wait(120), 0) << b.logs();
   for (const std::string n : {"controller", "loadgen", "logger"}) EXPECT_EQ(b[n].wait(60), 0) << n << "\n" << b.logs();
   kill(events->pid, SIGINT);
   events->wait(20);
-  const auto ev = parse_events(events->output());
-  if (const auto* e = find_event(ev, "controller", std::stoul(code))) o.event = *e;
+  o.events = parse_events(events->output());
+  if (const auto* e = find_event(o.events, "controller", std::stoul(code))) o.event = *e;
   return o;
 }
 
@@ -53,13 +57,23 @@ Outcome run_and_kill_estimator(const std::string& name, const std::string& domai
 
 // Domain 86.
 TEST(FaultsEstimator, MissingEstimateDisablesTheInverter) {
-  const auto o = run_and_kill_estimator("faults-estimator-disable", "86", "disable");
+  const auto o = run_and_kill_estimator("faults-estimator-disable", "86", "disable", true);
   ASSERT_FALSE(o.event.text.empty()) << "no controller event 22";
   EXPECT_EQ(o.event.severity, "ERROR");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(o.event.text, m, std::regex("estimate missing for (\\d+) steps \\(deadline 200\\)"))) << o.event.text;
   EXPECT_GT(std::stoul(m[1]), 200u);
   const std::uint64_t E = o.event.seq;
+  // `drivebench fault reset` reaches the controller's latch (event 25); the
+  // estimate is still missing, so the controller latches again (a second 22).
+  ASSERT_EQ(o.reset.exit_code, 0) << o.reset.output;
+  EXPECT_NE(o.reset.output.find("controller.fault_reset = 1: accepted"), std::string::npos) << o.reset.output;
+  const auto* cleared = find_event(o.events, "controller", 25);
+  ASSERT_NE(cleared, nullptr);
+  EXPECT_GT(cleared->seq, E);
+  std::size_t lost_again = 0;
+  for (const auto& e : o.events) lost_again += e.node == "controller" && e.code == 22 && e.seq >= cleared->seq;
+  EXPECT_EQ(lost_again, 1u) << "the reset clears the latch; the missing estimate is detected again at once";
 
   record::H5Reader r(o.dir + "/run.h5");
   Table cmd(r, "drive0/inverter_command", {}, {"enable"});
@@ -84,13 +98,13 @@ TEST(FaultsEstimator, MissingEstimateDisablesTheInverter) {
     ASSERT_EQ(meas.u64["faults"][i], 0u) << "step " << meas.seq[i];
   }
   if (auto it = truth.row.find(E); it != truth.row.end()) w_event = truth.f64["omega_m"][it->second];
-  EXPECT_GT(w_event, 0.5 * 1200 * M_PI / 30);
+  EXPECT_GT(w_event, 0.5 * kRefRpm * M_PI / 30);
   EXPECT_LT(w_end, 0.5 * w_event) << "the motor did not coast down";
 }
 
 // Domain 87.
 TEST(FaultsEstimator, MissingEstimateFallsBackToTheEncoder) {
-  const auto o = run_and_kill_estimator("faults-estimator-encoder", "87", "encoder");
+  const auto o = run_and_kill_estimator("faults-estimator-encoder", "87", "encoder", false);
   ASSERT_FALSE(o.event.text.empty()) << "no controller event 23";
   EXPECT_EQ(o.event.severity, "WARNING");
   EXPECT_NE(o.event.text.find("switched to the encoder"), std::string::npos) << o.event.text;
@@ -122,5 +136,5 @@ TEST(FaultsEstimator, MissingEstimateFallsBackToTheEncoder) {
   EXPECT_GT(after, static_cast<std::size_t>(1.0 / kPeriod));
   EXPECT_EQ(on_encoder, after) << "every command after the fallback uses the encoder speed of its own step";
   const double end_rpm = truth.f64["omega_m"].back() * 30 / M_PI;
-  EXPECT_NEAR(end_rpm, 1200.0, 60.0) << "on the encoder the motor keeps following the reference";
+  EXPECT_NEAR(end_rpm, kRefRpm, 0.05 * kRefRpm) << "on the encoder the motor keeps following the reference";
 }

@@ -12,37 +12,35 @@
 using namespace drivebench;
 using namespace drivebench::testing;
 
-namespace {
-constexpr double kPeriod = 1e-3;  // 1 kHz: see test_faults_controller.cpp
-}
-
 // Domain 90.
 TEST(FaultsGarbage, GarbageCommandsAreRejectedCountedAndTheMotorStaysSafe) {
   const std::string dir = temp_dir("faults-garbage");
   const std::string domain = "90";
-  // command_timeout_steps: 0 so that only the garbage can trip the plant here.
-  const std::string scenario = scenario_variant(
-      dir, "garbage",
-      {{"duration: 6.0", "duration: 8.0"},
-       {"control_period: 1.0e-4", "control_period: 1.0e-3"},
-       {"substeps: 4", "substeps: 20"},
-       {"protection: {max_current: 12, max_speed_rpm: 3000}", "protection: {max_current: 12, max_speed_rpm: 3000, command_timeout_steps: 0}"},
-       {"{type: steps, points: [[0, 1200], [2, 1400], [4, 1000]]}", "{type: constant, value: 1200}"}});
+  // command_timeout_steps: 0 so that only the garbage can trip the plant here;
+  // 90 s is a bound, the run is ended once the garbage was screened.
+  const std::string scenario = fault_scenario(dir, "garbage", "90.0", 0);
   auto events = echo_events(dir, domain);
   FaultBench b(dir, scenario, domain);
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
   ASSERT_TRUE(wait_for_step(domain, 1.5 / kPeriod)) << b.logs();
 
-  auto inject = [&](const std::string& kind) {
-    const auto r = run_process({bin("drivebench"), "inject", "command", kind, "--count", "20", "--domain", domain});
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-    ASSERT_TRUE(wait_for_text(*events, "text: rejected inverter command \\(" + kind + "\\)")) << events->output() << b.logs();
+  // Two kinds at a time (a tool's participant takes seconds to discover the
+  // bench here): first the seq kinds, which must not trip the plant, then the
+  // invalid contents, which must.
+  auto inject = [&](const std::string& a, const std::string& c) {
+    Background ia({bin("drivebench"), "inject", "command", a, "--count", "20", "--domain", domain, "--timeout", "60"}, dir + "/inject-" + a + ".log");
+    Background ic({bin("drivebench"), "inject", "command", c, "--count", "20", "--domain", domain, "--timeout", "60"}, dir + "/inject-" + c + ".log");
+    ASSERT_EQ(ia.wait(120), 0) << ia.output();
+    ASSERT_EQ(ic.wait(120), 0) << ic.output();
+    for (const auto& kind : {a, c})
+      ASSERT_TRUE(wait_for_text(*events, "text: rejected inverter command \\(" + kind + "\\)")) << events->output() << b.logs();
   };
-  inject("stale_seq");
-  inject("future_seq");
+  inject("stale_seq", "future_seq");
+  ASSERT_FALSE(HasFatalFailure());
   const double before_content = echo_field(domain, "measurements", "seq");
-  inject("invalid_switching_state");
-  inject("nan_duty");
+  inject("invalid_switching_state", "nan_duty");
+  ASSERT_FALSE(HasFatalFailure());
+  end_run(domain);
 
   ASSERT_EQ(b["plant"].wait(120), 0) << b.logs();
   for (const std::string n : {"controller", "estimator", "loadgen", "logger"}) EXPECT_EQ(b[n].wait(60), 0) << n << "\n" << b.logs();

@@ -2,8 +2,8 @@
 //  - Plant killed: the controller commands the inverter off once no measurement
 //    came for controller.measurement_timeout_steps periods (200: a loaded VM stalls
 //    processes for tens of ms), then, after
-//    --peer-timeout without one, it and the estimator report the plant lost and
-//    exit with code 5; the logger's file stays readable while it still runs
+//    --peer-timeout without one, it, the estimator and the load generator
+//    report the plant lost and exit with code 5; the logger's file stays readable while it still runs
 //    (SWMR) and after it is stopped.
 //  - Logger killed: the loop does not depend on it; the run completes without
 //    a trip and every other component exits 0.
@@ -14,35 +14,23 @@
 using namespace drivebench;
 using namespace drivebench::testing;
 
-namespace {
-constexpr double kPeriod = 1e-3;  // 1 kHz: see test_faults_controller.cpp
-
-std::string fault_scenario(const std::string& dir, const std::string& name, const std::string& duration, const std::string& controller_keys,
-                           const std::string& timeout_steps = "10") {
-  return scenario_variant(dir, name,
-                          {{"duration: 6.0", "duration: " + duration},
-                           {"protection: {max_current: 12, max_speed_rpm: 3000}",
-                            "protection: {max_current: 12, max_speed_rpm: 3000, command_timeout_steps: " + timeout_steps + "}"},
-                           {"control_period: 1.0e-4", "control_period: 1.0e-3"},
-                           {"substeps: 4", "substeps: 20"},
-                           {"max_current: 6", "max_current: 6" + controller_keys}});
-}
-}  // namespace
-
 // Domain 88.
-TEST(FaultsPlant, KilledPlantStopsControllerAndEstimatorAndTheFileStaysValid) {
+TEST(FaultsPlant, KilledPlantStopsControllerEstimatorAndLoadgenAndTheFileStaysValid) {
   const std::string dir = temp_dir("faults-plant");
   const std::string domain = "88";
   auto events = echo_events(dir, domain);
-  FaultBench b(dir, fault_scenario(dir, "plant-kill", "30.0", "\n  measurement_timeout_steps: 200"), domain);
+  FaultBench b(dir, fault_scenario(dir, "plant-kill", "30.0", kCommandTimeoutSteps, {{"max_current: 6", "max_current: 6\n  measurement_timeout_steps: 200"}}),
+               domain);
   b.extra_env = {"DRIVEBENCH_PEER_TIMEOUT=3"};
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
   ASSERT_TRUE(wait_for_step(domain, 1.5 / kPeriod)) << b.logs();
   b.kill_hard("plant");
 
-  EXPECT_EQ(b["controller"].wait(60), 5) << b.logs();
-  EXPECT_EQ(b["estimator"].wait(60), 5) << b.logs();
-  ASSERT_TRUE(wait_for_text(*events, "node: estimator\nseverity: FATAL\ncode: 26\n")) << events->output();
+  // Every component that follows the plant gives up the same way: exit code 5, FATAL 26.
+  for (const std::string n : {"controller", "estimator", "loadgen"}) {
+    EXPECT_EQ(b[n].wait(60), 5) << n << "\n" << b.logs();
+    EXPECT_TRUE(wait_for_text(*events, "node: " + n + "\nseverity: FATAL\ncode: 26\n")) << n << "\n" << events->output();
+  }
   // The logger still runs: its SWMR file is readable now...
   {
     record::H5Reader live(dir + "/run.h5");
@@ -51,8 +39,6 @@ TEST(FaultsPlant, KilledPlantStopsControllerAndEstimatorAndTheFileStaysValid) {
   // ...and once stopped, closed and complete up to the plant's last step.
   b.terminate("logger");
   EXPECT_EQ(b["logger"].wait(60), 0) << b.logs();
-  b.terminate("loadgen");
-  b["loadgen"].wait(60);
   kill(events->pid, SIGINT);
   events->wait(20);
 
@@ -64,6 +50,11 @@ TEST(FaultsPlant, KilledPlantStopsControllerAndEstimatorAndTheFileStaysValid) {
   EXPECT_NE(lost->text.find("no measurement for 200 control periods"), std::string::npos) << lost->text;
   EXPECT_NE(gone->text.find("plant lost"), std::string::npos) << gone->text;
   EXPECT_EQ(gone->severity, "FATAL");
+  for (const std::string n : {"estimator", "loadgen"}) {
+    const auto* e = find_event(ev, n, 26);
+    ASSERT_NE(e, nullptr) << n << "\n" << events->output();
+    EXPECT_NE(e->text.find("plant lost: no measurement for"), std::string::npos) << e->text;
+  }
 
   record::H5Reader r(dir + "/run.h5");
   Table meas(r, "drive0/measurements", {}, {});
@@ -72,10 +63,20 @@ TEST(FaultsPlant, KilledPlantStopsControllerAndEstimatorAndTheFileStaysValid) {
   ASSERT_FALSE(cmd.seq.empty());
   const std::uint64_t last_meas = *std::max_element(meas.seq.begin(), meas.seq.end());
   EXPECT_GE(last_meas, static_cast<std::uint64_t>(1.5 / kPeriod));
-  // The controller's last word: inverter off, for the step after the last it saw.
-  EXPECT_EQ(cmd.u64["enable"].back(), 0u);
-  EXPECT_EQ(cmd.seq.back(), lost->seq + 1);
+  // The controller's last word: inverter off, for the step after the last
+  // measurement it saw (lost->seq). The loop topics are best effort in real
+  // time, so the logger may miss that one sample; whatever it recorded after
+  // step lost->seq must be exactly that command.
   EXPECT_LE(lost->seq, last_meas);
+  std::size_t last_words = 0;
+  for (std::size_t i = 0; i < cmd.seq.size(); ++i) {
+    if (cmd.seq[i] <= lost->seq) continue;
+    ++last_words;
+    EXPECT_EQ(cmd.seq[i], lost->seq + 1) << "a command after the controller stopped commanding";
+    EXPECT_EQ(cmd.u64["enable"][i], 0u) << "the controller's last command must disable the inverter";
+  }
+  EXPECT_LE(last_words, 1u);
+  EXPECT_NE(lost->text.find("inverter disable commanded"), std::string::npos) << lost->text;
 }
 
 // Domain 89.
@@ -84,17 +85,21 @@ TEST(FaultsLogger, KilledLoggerLeavesTheLoopRunning) {
   const std::string domain = "89";
   // command_timeout_steps: 0: on the loaded 2-core VM a stall of 10 periods
   // trips the plant with or without a logger; over-current/over-speed still count.
-  FaultBench b(dir, fault_scenario(dir, "logger-kill", "5.0", "", "0"), domain);
+  // 60 s is a bound: the run is ended 1.5 s of steps after the kill.
+  FaultBench b(dir, fault_scenario(dir, "logger-kill", "60.0", 0), domain);
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
   ASSERT_TRUE(wait_for_step(domain, 1.0 / kPeriod)) << b.logs();
   b.kill_hard("logger");
+  const double killed_at = echo_field(domain, "measurements", "seq");
+  ASSERT_TRUE(wait_for_step(domain, killed_at + 1.5 / kPeriod)) << b.logs();
+  end_run(domain);
 
   ASSERT_EQ(b["plant"].wait(120), 0) << b.logs();
   for (const std::string n : {"controller", "estimator", "loadgen"}) EXPECT_EQ(b[n].wait(60), 0) << n << "\n" << b.logs();
   const std::string plant = b["plant"].output();
   std::smatch m;
   ASSERT_TRUE(std::regex_search(plant, m, std::regex("plant: steps=(\\d+) late_commands=(\\d+) max_late_run=(\\d+) faults=0x([0-9a-f]+)"))) << plant;
-  EXPECT_EQ(std::stoull(m[1]), static_cast<unsigned long long>(5.0 / kPeriod + 0.5)) << "the run completed";
+  EXPECT_GE(static_cast<double>(std::stoull(m[1])), killed_at + 1.5 / kPeriod) << "the loop ran on after the kill";
   EXPECT_EQ(m[4].str(), "0") << "no trip: " << plant;
   // The late-command count is printed for a qualitative comparison with a run
   // whose logger lives (README, Faults); no bound: it depends on the machine's load.
