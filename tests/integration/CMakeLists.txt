@@ -38,10 +38,10 @@ gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_
 # garbage commands): real processes in real time at 1 kHz, each on its own
 # domain (80-90), judged on the recorded motor state and the events
 # (docs/faults.md). A separate binary so that it needs only the loop's processes.
-# Not in ctest yet: not run since the rewrite (docs/faults.md, Status).
 add_executable(fault_tests test_faults_controller.cpp test_faults_estimator.cpp test_faults_plant_logger.cpp
                test_faults_garbage.cpp process.cpp)
 target_link_libraries(fault_tests PRIVATE drivebench_record drivebench_config GTest::gtest_main)
 target_compile_definitions(fault_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(fault_tests drivebench drivebench-plant drivebench-estimator drivebench-controller drivebench-loadgen drivebench-logger)
+gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 300)
