@@ -47,18 +47,31 @@ TEST(FaultsController, KilledControllerTripsThePlantAndOnlyAFaultResetResumes) {
   ASSERT_NE(trip_after_kill(), nullptr) << events->output() << b.logs();
   const EchoedEvent trip = *trip_after_kill();  // a later stall trip (after the reset) must not replace it
 
+  // Events 20/21 may already be there from a stall trip reset before the kill: wait for new ones.
+  auto count = [&](const std::string& pattern) {
+    const std::string out = events->output();
+    const std::regex re(pattern);
+    return std::distance(std::sregex_iterator(out.begin(), out.end(), re), std::sregex_iterator());
+  };
+  auto wait_for_more = [&](const std::string& pattern, long before) {
+    for (int i = 0; i < 2400 && count(pattern) <= before; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    return count(pattern) > before;
+  };
+  const std::string held = "code: 20\nseq: \\d+\ntext: plant reports faults", cleared = "code: 21\nseq: \\d+\ntext: plant faults cleared";
   // The restarted controller sees the latch and reports that it holds the inverter off.
+  const long held_before = count(held);
   b.start("controller");
-  ASSERT_TRUE(wait_for_text(*events, "code: 20\nseq: \\d+\ntext: plant reports faults")) << events->output() << b.logs();
+  ASSERT_TRUE(wait_for_more(held, held_before)) << events->output() << b.logs();
   const double before_reset = echo_field(domain, "measurements", "seq");
   ASSERT_TRUE(wait_for_step(domain, before_reset + 0.5 / kPeriod)) << b.logs();
+  const long cleared_before = count(cleared);
   const auto reset = run_process({bin("drivebench"), "fault", "reset", "--domain", domain, "--timeout", "30"});
   ASSERT_EQ(reset.exit_code, 0) << reset.output;
   // One intent, both latches: the controller acknowledges first, then the plant.
   EXPECT_NE(reset.output.find("controller.fault_reset = 1: accepted"), std::string::npos) << reset.output;
   EXPECT_NE(reset.output.find("plant.fault_reset = 1: accepted"), std::string::npos) << reset.output;
   EXPECT_LT(reset.output.find("controller.fault_reset"), reset.output.find("plant.fault_reset")) << reset.output;
-  ASSERT_TRUE(wait_for_text(*events, "code: 21\nseq: \\d+\ntext: plant faults cleared")) << events->output() << b.logs();
+  ASSERT_TRUE(wait_for_more(cleared, cleared_before)) << events->output() << b.logs();
   // 2 s of steps after the reset, then the run ends.
   const double after_reset = echo_field(domain, "measurements", "seq");
   ASSERT_TRUE(wait_for_step(domain, after_reset + 2.0 / kPeriod)) << b.logs();
