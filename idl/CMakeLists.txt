@@ -10,15 +10,18 @@ foreach(name IN LISTS IDL_FILES)
               ${GEN_DIR}/${name}TypeObject.h ${GEN_DIR}/${name}TypeObject.cxx)
   # fastddsgen also writes the code of every included IDL (Header.*): each run
   # generates into its own directory and copies out only its own files, so
-  # parallel runs never write the same file at once.
+  # parallel runs never write the same file at once. Its preprocessed IDL
+  # goes to -t (default /tmp/<name>.idl.cc, shared by every build on the
+  # machine: two builds at once generated empty types), so each run has its own.
   set(own_dir ${CMAKE_BINARY_DIR}/generated/fastddsgen-${name})
+  set(tmp_dir ${CMAKE_BINARY_DIR}/generated/fastddsgen-${name}-tmp)
   set(own_files ${own_dir}/${name}.h ${own_dir}/${name}.cxx
                 ${own_dir}/${name}PubSubTypes.h ${own_dir}/${name}PubSubTypes.cxx
                 ${own_dir}/${name}TypeObject.h ${own_dir}/${name}TypeObject.cxx)
   add_custom_command(
     OUTPUT ${outputs}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${own_dir}
-    COMMAND ${FASTDDSGEN} -replace -typeobject -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${own_dir}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${own_dir} ${tmp_dir}
+    COMMAND ${FASTDDSGEN} -t ${tmp_dir} -replace -typeobject -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${own_dir}
             ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl > ${GEN_DIR}/${name}.log
     COMMAND ${CMAKE_COMMAND} -E copy ${own_files} ${GEN_DIR}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl ${CMAKE_CURRENT_SOURCE_DIR}/Header.idl
