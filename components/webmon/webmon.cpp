@@ -2,7 +2,9 @@
 // pushes them as JSON over a WebSocket (/ws) to the page in web/ (uPlot
 // plots); operator requests from the page (/api/ref, /api/param,
 // /api/fault_reset) go out through the same code and topics as
-// `drivebench ref speed`, `param set` and `fault reset` (dds/operator.hpp).
+// `drivebench ref speed`, `param set` and `fault reset` (dds/operator.hpp):
+// parameter requests, answered by the component, so a lockstep bench is
+// driven from the page exactly like a real-time one.
 // It never reads the loop topics: see idl/Telemetry.idl.
 #include "webmon.hpp"
 
@@ -12,7 +14,6 @@
 #include <atomic>
 #include <charconv>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <deque>
@@ -20,8 +21,8 @@
 #include <map>
 #include <mutex>
 #include <set>
-#include <thread>
 
+#include "drivebench/core/types.hpp"
 #include "drivebench/dds/node_runtime.hpp"
 #include "drivebench/dds/operator.hpp"
 #include "drivebench/dds/topic_registry.hpp"
@@ -135,13 +136,10 @@ class Server {
  public:
   explicit Server(const WebmonOptions& o) : o_(o) {
     dds::register_type_objects();
-    auto popts = dds::tool_participant(o.drive + "/webmon", o.domain, dds::find_qos_file(o.qos), "webmon");
-    dds::use_operator_reference_qos(popts);
-    p_ = std::make_unique<dds::Participant>(popts);
+    p_ = std::make_unique<dds::Participant>(dds::tool_participant(o.drive + "/webmon", o.domain, dds::find_qos_file(o.qos), "webmon"));
     telemetry_ = p_->reader<msg::Telemetry>(dds::topic_name<msg::Telemetry>(o.drive), dds::TopicClass::Event);
     status_ = p_->reader<msg::Status>(dds::topic_name<msg::Status>(o.drive), dds::TopicClass::State);
     events_ = p_->reader<msg::Event>(dds::topic_name<msg::Event>(o.drive), dds::TopicClass::Event);
-    ref_ = std::make_unique<dds::ReferenceWriter>(*p_, o.drive);
     params_ = std::make_unique<dds::ParameterClient>(*p_, o.drive);
   }
 
@@ -165,11 +163,8 @@ class Server {
     mg_set_request_handler(ctx_, "/api/", &Server::api, this);
     std::printf("webmon: http://%s/ (drive %s, domain %d, page %s)\n", o_.listen.c_str(), o_.drive.c_str(), o_.domain, o_.web_dir.c_str());
     std::fflush(stdout);
-    std::thread ref_thread([this] { reference_loop(); });
     while (!dds::stop_requested()) poll_dds();
     stopping_ = true;
-    ref_cv_.notify_all();
-    ref_thread.join();
     mg_stop(ctx_);
     mg_exit_library();
     std::printf("webmon: stopped after %llu telemetry windows\n", static_cast<unsigned long long>(windows_));
@@ -210,48 +205,26 @@ class Server {
     }
   }
 
-  /// While the operator holds a reference, it is republished at 200 Hz (the
-  /// real-time controller takes the newest); a ramp moves it at the given rate.
-  void reference_loop() {
-    std::uint64_t k = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    std::unique_lock lock(ref_m_);
-    while (!stopping_) {
-      if (!ref_active_) {
-        ref_cv_.wait(lock, [this] { return ref_active_ || stopping_.load(); });
-        continue;
-      }
-      const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - ref_since_).count();
-      const double rpm = dds::ramp_speed(ref_from_rpm_, ref_rpm_, ref_ramp_, since);
-      ref_now_rpm_ = rpm;
-      ref_->write(core::rpm_to_rad_s(rpm), 0.0, 0.0, k++, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      ref_cv_.wait_for(lock, 5ms, [this] { return stopping_.load(); });
-    }
-  }
-
+  /// The speed set-point goes to the scenario player, which ramps it in
+  /// simulated time (dds::request_speed); the page shows the player's answer.
   std::string handle_ref(double rpm, double ramp) {
     if (!std::isfinite(rpm) || std::fabs(rpm) > 100000.0) return answer_json(false, "refused: speed must be a number of rpm");
-    if (!(ramp >= 0.0)) return answer_json(false, "refused: ramp must be >= 0 rpm/s");
-    if (ref_->matched() == 0)
-      return answer_json(false, "refused: no real-time reader of " + ref_->topic_name() +
-                                    " (lockstep readers never match; is a real-time bench without the scenario player running?)");
-    {
-      std::lock_guard lock(ref_m_);
-      ref_from_rpm_ = ref_active_ ? ref_now_rpm_ : 0.0;
-      ref_rpm_ = rpm;
-      ref_ramp_ = ramp;
-      ref_since_ = std::chrono::steady_clock::now();
-      ref_active_ = true;
-    }
-    ref_cv_.notify_all();
-    char b[200];
-    std::snprintf(b, sizeof b, "speed reference %.10g rpm%s: accepted, published on %s to %d reader(s)", rpm,
-                  ramp > 0 ? (" (ramp " + json_number(ramp) + " rpm/s)").c_str() : "", ref_->topic_name().c_str(), ref_->matched());
-    return answer_json(true, b, rpm);
+    if (!(ramp >= 0.0) || !std::isfinite(ramp)) return answer_json(false, "refused: ramp must be >= 0 rpm/s");
+    std::lock_guard lock(params_m_);
+    const auto a = dds::request_speed(*params_, core::rpm_to_rad_s(rpm), core::rpm_to_rad_s(ramp),
+                                      std::chrono::milliseconds(static_cast<long>(o_.answer_timeout * 1000)),
+                                      [this] { return stopping_.load() || dds::stop_requested(); });
+    using Outcome = dds::ParameterAnswer::Outcome;
+    const std::string what = "speed reference " + json_number(rpm) + " rpm" + (ramp > 0 ? " (ramp " + json_number(ramp) + " rpm/s)" : "");
+    if (a.outcome == Outcome::Accepted) return answer_json(true, what + ": accepted by the scenario player", rpm);
+    if (a.outcome == Outcome::Refused) return answer_json(false, what + ": refused: " + a.reason);
+    return answer_json(false, what + ": no answer from the scenario player ('" + std::string(dds::kReferenceNode) + "' on " + params_->request_topic() +
+                                  ") within " + json_number(o_.answer_timeout) + " s; does the bench run its loadgen?");
   }
 
   std::string handle_param(const std::string& node, const std::string& name, double value) {
     if (node.empty() || name.empty()) return answer_json(false, "refused: need node and name");
+    std::lock_guard lock(params_m_);
     const auto a = params_->request(node, name, value, std::chrono::milliseconds(static_cast<long>(o_.answer_timeout * 1000)),
                                     [this] { return stopping_.load() || dds::stop_requested(); });
     using Outcome = dds::ParameterAnswer::Outcome;
@@ -326,8 +299,9 @@ class Server {
   dds::Reader<msg::Telemetry> telemetry_;
   dds::Reader<msg::Status> status_;
   dds::Reader<msg::Event> events_;
-  std::unique_ptr<dds::ReferenceWriter> ref_;
   std::unique_ptr<dds::ParameterClient> params_;
+  /// One request at a time: the client takes every answer and keeps only its own (by id).
+  std::mutex params_m_;
   mg_context* ctx_ = nullptr;
   std::mutex clients_m_;
   std::set<mg_connection*> clients_;
@@ -336,11 +310,6 @@ class Server {
   std::deque<std::string> last_events_;
   std::uint64_t windows_ = 0;
   std::atomic<bool> stopping_{false};
-  std::mutex ref_m_;
-  std::condition_variable ref_cv_;
-  bool ref_active_ = false;
-  double ref_rpm_ = 0.0, ref_from_rpm_ = 0.0, ref_ramp_ = 0.0, ref_now_rpm_ = 0.0;
-  std::chrono::steady_clock::time_point ref_since_;
 };
 
 }  // namespace

@@ -14,7 +14,9 @@
 #include <sstream>
 #include <thread>
 
+#include "drivebench/core/types.hpp"
 #include "drivebench/record/h5_reader.hpp"
+#include "operator_reference.hpp"
 #include "process.hpp"
 
 extern char** environ;
@@ -103,25 +105,64 @@ TEST(TopicTools, EchoWithoutABenchTimesOutNamingTheTopic) {
   EXPECT_NE(r.output.find("drive0/measurements"), std::string::npos) << r.output;
 }
 
-// `ref` drives a real-time bench that runs without the scenario player: the
-// controller uses the operator's reference (recorded by the logger).
-TEST(RefTool, RealtimeControllerTakesTheOperatorReference) {
-  const std::string dir = temp_dir("ref-tool");
-  const std::string scenario = short_scenario(dir, "2.0");
-  Background ref({bin("drivebench"), "ref", "speed", "600", "--duration", "30", "--domain", "58", "--match-wait", "0"}, dir + "/ref.out");
-  const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--out", dir + "/run.h5", "--domain", "58",
-                                "--report-only", "--components", "plant,estimator,controller,logger"});
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  kill(ref.pid, SIGINT);  // ends its loop; it prints how much it published
-  EXPECT_EQ(ref.wait(20), 0) << ref.output();
-  EXPECT_NE(ref.output().find("ref: published"), std::string::npos) << ref.output();
+// `ref` is a request to the scenario player, answered like `param set`, and
+// reaches a lockstep bench as it reaches a real-time one.
+TEST(RefTool, LockstepRunTakesTheOperatorReferenceAtAStep) {
+  const std::string dir = temp_dir("ref-lockstep");
+  // A constant scenario reference; the run is long (a minute of simulated
+  // time), so it does not end before the operator speaks: the operator ends it (plant.end_run).
+  const std::string scenario =
+      scenario_variant(dir, "ref-lockstep", {{"duration: 6.0", "duration: 60.0"},
+                                             {"speed_rpm: {type: steps, points: [[0, 1200], [2, 1400], [4, 1000]]}", "speed_rpm: {type: constant, value: 1200}"}});
+  Background bench({bin("drivebench"), "run", "--scenario", scenario, "--out", dir + "/run.h5", "--domain", "126", "--report-only"}, dir + "/run.out");
+  // Once the loop runs (its first measurement is on the bus), so the reference changes mid-run.
+  const auto first = run_process({bin("drivebench"), "topic", "echo", "drive0/measurements", "--count", "1", "--domain", "126", "--timeout", "40"});
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const auto ref = run_process({bin("drivebench"), "ref", "speed", "600", "--ramp", "3000", "--domain", "126", "--timeout", "20"});
+  EXPECT_EQ(ref.exit_code, 0) << ref.output;
+  EXPECT_NE(ref.output.find("accepted by the scenario player"), std::string::npos) << ref.output;
+  // Beyond plant.protection.max_speed_rpm (3000): refused with the reason, nothing changes.
+  const auto over = run_process({bin("drivebench"), "ref", "speed", "5000", "--domain", "126", "--timeout", "20"});
+  EXPECT_EQ(over.exit_code, 2) << over.output;
+  EXPECT_NE(over.output.find("plant.protection.max_speed_rpm"), std::string::npos) << over.output;
+  const auto end = run_process({bin("drivebench"), "param", "set", "plant.end_run", "1", "--domain", "126", "--timeout", "20"});
+  EXPECT_EQ(end.exit_code, 0) << end.output;
+  ASSERT_EQ(bench.wait(60), 0) << read_file(dir + "/run.out");  // the logger found no gap
 
-  const double want = 600.0 * (2.0 * M_PI / 60.0);  // rad/s, as `ref` converts
+  record::H5Reader f(dir + "/run.h5");
+  const auto k0 = check_operator_takeover(f, core::rpm_to_rad_s(600.0), core::rpm_to_rad_s(3000.0) * 1e-4);
+  ASSERT_TRUE(k0.has_value());
+  EXPECT_GT(*k0, 0u);
+  const auto speed = f.read_f64("drive0/reference", "speed");
+  EXPECT_NEAR(speed.front(), core::rpm_to_rad_s(1200.0), 1e-9) << "the scenario's reference until the operator's";
+}
+
+TEST(RefTool, RealtimeRunTakesTheOperatorReference) {
+  const std::string dir = temp_dir("ref-realtime");
+  // The loaded 2-core machine runs late: a late command must not trip the plant.
+  const std::string scenario = scenario_variant(dir, "ref-realtime", {{"duration: 6.0", "duration: 2.0"},
+                                                                      {"protection: {max_current: 12, max_speed_rpm: 3000}",
+                                                                       "protection: {max_current: 12, max_speed_rpm: 3000, command_timeout_steps: 20000}"}});
+  // Sent as the bench starts: resent until the scenario player answers.
+  Background ref({bin("drivebench"), "ref", "speed", "600", "--ramp", "6000", "--domain", "127", "--timeout", "30"}, dir + "/ref.out");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--out", dir + "/run.h5", "--domain", "127",
+                                "--report-only"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(ref.wait(20), 0) << ref.output();
+  EXPECT_NE(ref.output().find("accepted by the scenario player"), std::string::npos) << ref.output();
+
+  const double want = core::rpm_to_rad_s(600.0);
   record::H5Reader f(dir + "/run.h5");
   const auto speed = f.read_f64("drive0/reference", "speed");
-  ASSERT_GT(speed.size(), 10u) << "the logger recorded the operator's reference";
-  for (double v : speed) ASSERT_EQ(v, want);
+  ASSERT_GT(speed.size(), 10u);
+  EXPECT_EQ(speed.back(), want) << "the player's last reference is the operator's";
   const auto used = f.read_f64("drive0/inverter_command", "speed_reference");
   ASSERT_FALSE(used.empty());
   EXPECT_EQ(used.back(), want) << "the controller's last step used the operator's reference";
+}
+
+TEST(RefTool, WithoutAScenarioPlayerNoAnswerIsAnError) {
+  const auto r = run_process({bin("drivebench"), "ref", "speed", "600", "--domain", "128", "--timeout", "1"});
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_NE(r.output.find("no answer from the scenario player"), std::string::npos) << r.output;
 }

@@ -10,26 +10,6 @@ namespace drivebench::dds {
 
 using namespace std::chrono_literals;
 
-void use_operator_reference_qos(ParticipantOptions& o) { o.qos.loop_writer = "loop.writer"; }
-
-ReferenceWriter::ReferenceWriter(Participant& p, const std::string& drive)
-    : w_(p.writer<msg::Reference>(dds::topic_name<msg::Reference>(drive), TopicClass::Loop)) {}
-
-void ReferenceWriter::write(double speed_rad_s, double torque, double flux, std::uint64_t k, double t) {
-  auto r = reference_to_msg(speed_rad_s, make_header(k, k, t));
-  r.torque(torque);
-  r.flux(flux);
-  r.header().publish_time_ns(monotonic_ns());
-  w_.write(r);
-}
-
-double ramp_speed(double from, double to, double ramp, double t) {
-  if (ramp <= 0.0) return to;
-  const double dir = to >= from ? 1.0 : -1.0;
-  const double v = from + dir * ramp * t;
-  return dir > 0 ? std::min(v, to) : std::max(v, to);
-}
-
 ParameterClient::ParameterClient(Participant& p, const std::string& drive)
     : w_(p.writer<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(drive), TopicClass::Event)),
       r_(p.reader<msg::ParameterAck>(topic_name<msg::ParameterAck>(drive), TopicClass::Event)) {}
@@ -62,6 +42,13 @@ ParameterAnswer ParameterClient::request(const std::string& node, const std::str
     }
   }
   return {};
+}
+
+ParameterAnswer request_speed(ParameterClient& c, double speed_rad_s, double ramp_rad_s2, std::chrono::milliseconds timeout,
+                              const std::function<bool()>& stop) {
+  const auto ramp = c.request(kReferenceNode, kSpeedRampParameter, ramp_rad_s2, timeout, stop);
+  if (ramp.outcome != ParameterAnswer::Outcome::Accepted) return ramp;
+  return c.request(kReferenceNode, kSpeedReferenceParameter, speed_rad_s, timeout, stop);
 }
 
 }  // namespace drivebench::dds

@@ -13,27 +13,6 @@
 
 namespace drivebench::dds {
 
-/// Operator references go out with the real-time loop profile (best effort,
-/// keep-last 1): they never block and never match the reliable lockstep
-/// readers. Call on the options before creating the participant.
-void use_operator_reference_qos(ParticipantOptions& o);
-
-/// Writes operator speed references on `<drive>/reference`.
-class ReferenceWriter {
- public:
-  ReferenceWriter(Participant& p, const std::string& drive);
-  /// One sample: seq `k` counts this writer's samples, `t` (s) is its wall time since start.
-  void write(double speed_rad_s, double torque, double flux, std::uint64_t k, double t);
-  int matched() const { return w_.matched(); }
-  const std::string& topic_name() const { return w_.topic_name(); }
-
- private:
-  Writer<msg::Reference> w_;
-};
-
-/// Speed (rpm) after `t` s of a ramp from `from` to `to` at `ramp` rpm/s (0: step).
-double ramp_speed(double from, double to, double ramp, double t);
-
 /// The answer to a parameter request.
 struct ParameterAnswer {
   enum class Outcome { Accepted, Refused, NoAnswer };
@@ -58,5 +37,20 @@ class ParameterClient {
   Writer<msg::ParameterRequest> w_;
   Reader<msg::ParameterAck> r_;
 };
+
+/// Operator speed references (`drivebench ref speed`, the dashboard) are
+/// parameter requests to the scenario player, in lockstep and in real time
+/// alike: the player (drivebench-loadgen) is the one writer of the loop topic
+/// <drive>/reference, so a lockstep run keeps one reference per step (read by
+/// seq, recorded without gaps) and the step at which the operator's set-point
+/// took over is in the run file. The player ramps in simulated time.
+inline constexpr const char* kReferenceNode = "loadgen";
+inline constexpr const char* kSpeedReferenceParameter = "speed_reference";  ///< mech rad/s
+inline constexpr const char* kSpeedRampParameter = "speed_ramp";            ///< mech rad/s^2, 0: a step
+
+/// Sends the ramp rate, then the set-point; returns the set-point's answer
+/// (or the ramp's refusal, or NoAnswer when no scenario player answered).
+ParameterAnswer request_speed(ParameterClient& c, double speed_rad_s, double ramp_rad_s2, std::chrono::milliseconds timeout,
+                              const std::function<bool()>& stop = {});
 
 }  // namespace drivebench::dds
