@@ -1,19 +1,24 @@
 // The browser dashboard (issue 7, live monitoring): drivebench-webmon refuses
 // bad options by name, and a real headless Chromium (Debian's, driven by
-// playwright-core from web/node_modules) sees the telemetry of a real-time
-// bench move, plotted exactly as published on <drive>/telemetry, and moves the
-// plant with the page's speed reference.
+// playwright-core from web/node_modules) sees the telemetry of a lockstep
+// bench move, plotted exactly as published on <drive>/telemetry, and drives
+// the plant with the page's speed reference (judged from the run file).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <thread>
 
+#include "drivebench/core/types.hpp"
+#include "drivebench/record/h5_reader.hpp"
+#include "operator_reference.hpp"
 #include "process.hpp"
 
 using namespace drivebench::testing;
@@ -90,22 +95,24 @@ TEST(Webmon, TelemetryOptionsAreRangeChecked) {
   EXPECT_NE(s.output.find("--sample-hz"), std::string::npos) << s.output;
 }
 
-TEST(Webmon, BrowserSeesTheTelemetryAndMovesThePlant) {
+TEST(Webmon, BrowserDrivesALockstepRun) {
   // Not skipped when the browser is missing: `tools/drivebench setup` installs it.
   ASSERT_TRUE(fs::exists("/usr/bin/chromium")) << "Debian chromium missing: run tools/drivebench setup";
   ASSERT_TRUE(fs::exists(source("web/node_modules/playwright-core/package.json")) && fs::exists(source("web/node_modules/uplot/dist")))
       << "web/node_modules missing: run tools/drivebench setup (npm ci in web/)";
   const std::string dir = temp_dir("webmon");
-  const std::string domain = "66";
-  // Real time (the page's reference must reach the controller; lockstep
-  // readers never match an operator's best-effort writer) without the
-  // scenario player, so the page owns the reference. The browser shares the
-  // two cores with the 10 kHz loop: a late command must not trip the plant.
-  const std::string scenario = scenario_variant(dir, "webmon", {{"duration: 6.0", "duration: 35.0"},
-                                                                 {"protection: {max_current: 12, max_speed_rpm: 3000}",
-                                                                  "protection: {max_current: 12, max_speed_rpm: 3000, command_timeout_steps: 20000}"}});
-  Background bench({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--components",
-                    "plant,estimator,controller,logger,telemetry", "--out", dir + "/run.h5", "--domain", domain, "--report-only"},
+  const std::string domain = "125";
+  // A lockstep run of the full bench (the scenario player takes the page's
+  // reference), long enough never to end by itself however fast the loop
+  // runs (2 minutes of simulated time): the test ends it with plant.end_run
+  // once the page is done.
+  const double start_rpm = 600.0, target_rpm = 900.0, ramp_rpm_s = 3000.0;
+  const std::string scenario = scenario_variant(
+      dir, "webmon",
+      {{"duration: 6.0", "duration: 120.0"},
+       {"speed_rpm: {type: steps, points: [[0, 1200], [2, 1400], [4, 1000]]}", "speed_rpm: {type: constant, value: " + std::to_string(start_rpm) + "}"}});
+  Background bench({bin("drivebench"), "run", "--scenario", scenario, "--components", "plant,estimator,controller,loadgen,logger,telemetry", "--out",
+                    dir + "/run.h5", "--domain", domain, "--report-only"},
                    dir + "/bench.log");
   const std::string port = std::to_string(20000 + getpid() % 20000);
   const std::string url = "http://127.0.0.1:" + port + "/";
@@ -113,13 +120,14 @@ TEST(Webmon, BrowserSeesTheTelemetryAndMovesThePlant) {
                      source("config/qos/drivebench.xml")},
                     dir + "/webmon.log");
   ASSERT_TRUE(wait_for_text(webmon, "webmon: http://", 30)) << webmon.output();
-  // Everything the bus carries on the telemetry topic meanwhile (the retained windows first).
-  Background echo({bin("drivebench"), "topic", "echo", "drive0/telemetry", "--domain", domain, "--count", "400", "--timeout", "40", "--qos",
+  // Everything the bus carries on the telemetry topic meanwhile (until SIGINT below).
+  Background echo({bin("drivebench"), "topic", "echo", "drive0/telemetry", "--domain", domain, "--timeout", "60", "--qos",
                    source("config/qos/drivebench.xml")},
                   dir + "/echo.log");
 
   const std::string shot = dir + "/webmon.png";
-  const auto browser = run_process({"node", source("web/test/webmon_browser.js"), url, shot, "900"});
+  const auto browser =
+      run_process({"node", source("web/test/webmon_browser.js"), url, shot, std::to_string(target_rpm), std::to_string(ramp_rpm_s)});
   std::printf("webmon screenshot: %s\n", shot.c_str());
   EXPECT_EQ(browser.exit_code, 0) << browser.output << "\nwebmon:\n" << webmon.output() << "\nbench:\n" << read_file(dir + "/bench.log");
   for (const char* c : {"CHECK plots move: ok", "CHECK plot holds the telemetry: ok", "CHECK speed reference accepted: ok",
@@ -128,8 +136,16 @@ TEST(Webmon, BrowserSeesTheTelemetryAndMovesThePlant) {
     EXPECT_NE(browser.output.find(c), std::string::npos) << c << "\n" << browser.output;
   EXPECT_TRUE(fs::exists(shot) && fs::file_size(shot) > 10000) << shot;
 
+  // The operator ends the lockstep run; it closes as complete as a full one (no gap on any loop topic).
+  const auto end = run_process({bin("drivebench"), "param", "set", "plant.end_run", "1", "--domain", domain, "--timeout", "20"});
+  EXPECT_EQ(end.exit_code, 0) << end.output;
+  EXPECT_EQ(bench.wait(60), 0) << read_file(dir + "/bench.log");
+  kill(echo.pid, SIGINT);
+  echo.wait(15);
+  kill(webmon.pid, SIGINT);
+  EXPECT_EQ(webmon.wait(15), 0) << webmon.output();
+
   // The page got exactly what the topic carries: the same windows hold the same doubles.
-  echo.wait(45);
   const auto bus = echoed_windows(echo.output());
   const auto page = page_windows(browser.output);
   std::size_t common = 0;
@@ -141,7 +157,30 @@ TEST(Webmon, BrowserSeesTheTelemetryAndMovesThePlant) {
   }
   EXPECT_GE(common, 20u) << "page windows " << page.size() << ", echoed " << bus.size() << "\n" << echo.output().substr(0, 2000);
 
-  kill(webmon.pid, SIGINT);
-  EXPECT_EQ(webmon.wait(15), 0) << webmon.output();
-  EXPECT_EQ(bench.wait(120), 0) << read_file(dir + "/bench.log");
+  // The plant followed the page, judged in simulated time from the run file:
+  // the scenario player took the page's set-point over at a step k0 and ramped
+  // it at the page's rate, the controller used it from k0 + 1, and the
+  // measured (encoder) speed entered the 2 % band and was in it when the run ended.
+  record::H5Reader f(dir + "/run.h5");
+  const double dt = 1e-4, target = core::rpm_to_rad_s(target_rpm);
+  const auto k0 = check_operator_takeover(f, target, core::rpm_to_rad_s(ramp_rpm_s) * dt);
+  ASSERT_TRUE(k0.has_value());
+  const auto ref = f.read_f64("drive0/reference", "speed");
+  EXPECT_NEAR(ref[*k0 - 1], core::rpm_to_rad_s(start_rpm), 1e-9) << "before the page, the scenario's reference";
+  const auto meas_seq = f.read_u64("drive0/measurements", "seq");
+  const auto measured = f.read_f64("drive0/measurements", "encoder_speed");
+  ASSERT_EQ(meas_seq.size(), measured.size());
+  ASSERT_GT(measured.size(), *k0 + 1);
+  const double band = 0.02 * target;
+  std::optional<std::size_t> entered;
+  for (std::size_t i = *k0; i < measured.size(); ++i) {
+    if (std::fabs(measured[i] - target) < band) {
+      if (!entered) entered = i;
+    } else {
+      entered.reset();
+    }
+  }
+  ASSERT_TRUE(entered.has_value()) << "measured speed at the end " << core::rad_s_to_rpm(measured.back()) << " rpm, target " << target_rpm;
+  std::printf("page reference taken over at step %zu (t = %.4f s), measured speed in the 2 %% band from t = %.4f s to the end (t = %.4f s)\n", *k0,
+              static_cast<double>(*k0) * dt, static_cast<double>(meas_seq[*entered]) * dt, static_cast<double>(meas_seq.back()) * dt);
 }

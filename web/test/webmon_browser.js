@@ -1,8 +1,9 @@
 // Browser test of drivebench-webmon (run by tests/integration/test_webmon.cpp):
 // headless Debian Chromium driven by playwright-core.
-//   node web/test/webmon_browser.js URL SCREENSHOT.png TARGET_RPM
+//   node web/test/webmon_browser.js URL SCREENSHOT.png TARGET_RPM RAMP_RPM_S
 // Opens the page, checks that the plots move and hold the telemetry received,
-// sets the speed reference from the page and waits until the plant follows,
+// sets the speed reference from the page (the scenario player ramps it in
+// simulated time) and waits until the measured speed settles at it,
 // changes a parameter (accepted, then refused with the reason), resets faults,
 // saves a screenshot. Prints one "WINDOW <index> <speed_true_mean>" line per
 // telemetry window the page received (the C++ test compares them with
@@ -10,8 +11,9 @@
 "use strict";
 const { chromium } = require("playwright-core");
 
-const [url, screenshot, targetArg] = process.argv.slice(2);
+const [url, screenshot, targetArg, rampArg] = process.argv.slice(2);
 const target = Number(targetArg || "900");
+const ramp = Number(rampArg || "0");
 const RPM = 60 / (2 * Math.PI);
 const WAIT = 30000;  // ms: an upper bound for a loaded 2-core machine, not a timing requirement
 
@@ -58,23 +60,24 @@ async function answerOf(page, id) {
     }, RPM);
     check("plot holds the telemetry", plotted.bad === 0 && plotted.compared >= 3, JSON.stringify(plotted));
 
-    // Speed reference from the page (ramped, so the start draws no trip current); the plant follows:
-    // the controller's reference in force reaches the target and the true speed closes at least
-    // half of its distance to it. (On a loaded 2-core machine the 10 kHz real-time loop runs late,
-    // so the speed is not required to settle in the 2 % band.)
-    const v0 = await page.evaluate((rpm) => { const d = window.drivebench.telemetry; return d[d.length - 1].speed_true_mean * rpm; }, RPM);
+    // Speed reference from the page; the plant follows: the controller's reference in force reaches
+    // the target and the measured (encoder) and true speeds settle within 2 % of it. A lockstep run
+    // is never late, so this holds however slowly the loaded machine runs it; WAIT only bounds it.
+    const v0 = await page.evaluate((rpm) => { const d = window.drivebench.telemetry; return d[d.length - 1].speed_measured_mean * rpm; }, RPM);
     await page.fill("#ref-rpm", String(target));
-    await page.fill("#ref-ramp", "600");
+    await page.fill("#ref-ramp", String(ramp));
     await page.click("#ref-send");
     const ref = await answerOf(page, "ref-answer");
     check("speed reference accepted", ref.ok && ref.text.includes("accepted"), ref.text);
-    await page.waitForFunction(([want, rpm, from]) => {
+    await page.waitForFunction(([want, rpm]) => {
       const t = window.drivebench.telemetry[window.drivebench.telemetry.length - 1];
-      return Math.abs(t.speed_reference_mean * rpm - want) < 0.5 && Math.abs(t.speed_true_mean * rpm - want) < 0.5 * Math.abs(from - want);
-    }, [target, RPM, v0], { timeout: WAIT });
+      const band = 0.02 * Math.abs(want);
+      return Math.abs(t.speed_reference_mean * rpm - want) < 0.01 && Math.abs(t.speed_measured_mean * rpm - want) < band &&
+             Math.abs(t.speed_true_mean * rpm - want) < band;
+    }, [target, RPM], { timeout: WAIT });
     const last = await page.evaluate(() => window.drivebench.telemetry[window.drivebench.telemetry.length - 1]);
     check("plant follows the reference", true, `from ${v0.toFixed(1)} rpm: reference in force ${(last.speed_reference_mean * RPM).toFixed(2)} rpm, ` +
-          `true speed ${(last.speed_true_mean * RPM).toFixed(2)} rpm, measured ${(last.speed_measured_mean * RPM).toFixed(2)} rpm`);
+          `measured ${(last.speed_measured_mean * RPM).toFixed(2)} rpm, true ${(last.speed_true_mean * RPM).toFixed(2)} rpm at sim time ${last.sim_time.toFixed(3)} s`);
 
     // A parameter change, accepted; an invalid one, refused with the reason.
     await page.fill("#param-target", "controller.kp");
