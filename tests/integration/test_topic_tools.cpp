@@ -118,16 +118,16 @@ TEST(RefTool, LockstepRunTakesTheOperatorReferenceAtAStep) {
   // Once the loop runs (its first measurement is on the bus), so the reference changes mid-run.
   const auto first = run_process({bin("drivebench"), "topic", "echo", "drive0/measurements", "--count", "1", "--domain", "126", "--timeout", "40"});
   ASSERT_EQ(first.exit_code, 0) << first.output;
-  const auto ref = run_process({bin("drivebench"), "ref", "speed", "600", "--ramp", "3000", "--domain", "126", "--timeout", "20"});
+  const auto ref = run_process({bin("drivebench"), "ref", "speed", "600", "--ramp", "3000", "--domain", "126", "--timeout", "60"});
   EXPECT_EQ(ref.exit_code, 0) << ref.output;
   EXPECT_NE(ref.output.find("accepted by the scenario player"), std::string::npos) << ref.output;
   // Beyond plant.protection.max_speed_rpm (3000): refused with the reason, nothing changes.
-  const auto over = run_process({bin("drivebench"), "ref", "speed", "5000", "--domain", "126", "--timeout", "20"});
+  const auto over = run_process({bin("drivebench"), "ref", "speed", "5000", "--domain", "126", "--timeout", "60"});
   EXPECT_EQ(over.exit_code, 2) << over.output;
   EXPECT_NE(over.output.find("plant.protection.max_speed_rpm"), std::string::npos) << over.output;
-  const auto end = run_process({bin("drivebench"), "param", "set", "plant.end_run", "1", "--domain", "126", "--timeout", "20"});
+  const auto end = run_process({bin("drivebench"), "param", "set", "plant.end_run", "1", "--domain", "126", "--timeout", "60"});
   EXPECT_EQ(end.exit_code, 0) << end.output;
-  ASSERT_EQ(bench.wait(60), 0) << read_file(dir + "/run.out");  // the logger found no gap
+  ASSERT_EQ(bench.wait(120), 0) << read_file(dir + "/run.out");  // the logger found no gap
 
   record::H5Reader f(dir + "/run.h5");
   const auto k0 = check_operator_takeover(f, core::rpm_to_rad_s(600.0), core::rpm_to_rad_s(3000.0) * 1e-4);
@@ -144,11 +144,11 @@ TEST(RefTool, RealtimeRunTakesTheOperatorReference) {
                                                                       {"protection: {max_current: 12, max_speed_rpm: 3000}",
                                                                        "protection: {max_current: 12, max_speed_rpm: 3000, command_timeout_steps: 20000}"}});
   // Sent as the bench starts: resent until the scenario player answers.
-  Background ref({bin("drivebench"), "ref", "speed", "600", "--ramp", "6000", "--domain", "127", "--timeout", "30"}, dir + "/ref.out");
+  Background ref({bin("drivebench"), "ref", "speed", "600", "--ramp", "6000", "--domain", "127", "--timeout", "60"}, dir + "/ref.out");
   const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--out", dir + "/run.h5", "--domain", "127",
                                 "--report-only"});
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_EQ(ref.wait(20), 0) << ref.output();
+  EXPECT_EQ(ref.wait(60), 0) << ref.output();
   EXPECT_NE(ref.output().find("accepted by the scenario player"), std::string::npos) << ref.output();
 
   const double want = core::rpm_to_rad_s(600.0);

@@ -117,7 +117,7 @@ TEST(Webmon, BrowserDrivesALockstepRun) {
   const std::string port = std::to_string(20000 + getpid() % 20000);
   const std::string url = "http://127.0.0.1:" + port + "/";
   Background webmon({bin("drivebench-webmon"), "--listen", "127.0.0.1:" + port, "--domain", domain, "--web-dir", source("web"), "--qos",
-                     source("config/qos/drivebench.xml")},
+                     source("config/qos/drivebench.xml"), "--answer-timeout", "30"},
                     dir + "/webmon.log");
   ASSERT_TRUE(wait_for_text(webmon, "webmon: http://", 30)) << webmon.output();
   // Everything the bus carries on the telemetry topic meanwhile (until SIGINT below).
@@ -137,9 +137,10 @@ TEST(Webmon, BrowserDrivesALockstepRun) {
   EXPECT_TRUE(fs::exists(shot) && fs::file_size(shot) > 10000) << shot;
 
   // The operator ends the lockstep run; it closes as complete as a full one (no gap on any loop topic).
-  const auto end = run_process({bin("drivebench"), "param", "set", "plant.end_run", "1", "--domain", domain, "--timeout", "20"});
+  // (A new participant took up to 20 s to be heard on the loaded 2-core VM: the timeouts only bound it.)
+  const auto end = run_process({bin("drivebench"), "param", "set", "plant.end_run", "1", "--domain", domain, "--timeout", "60"});
   EXPECT_EQ(end.exit_code, 0) << end.output;
-  EXPECT_EQ(bench.wait(60), 0) << read_file(dir + "/bench.log");
+  EXPECT_EQ(bench.wait(120), 0) << read_file(dir + "/bench.log");
   kill(echo.pid, SIGINT);
   echo.wait(15);
   kill(webmon.pid, SIGINT);

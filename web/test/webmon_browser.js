@@ -15,7 +15,7 @@ const [url, screenshot, targetArg, rampArg] = process.argv.slice(2);
 const target = Number(targetArg || "900");
 const ramp = Number(rampArg || "0");
 const RPM = 60 / (2 * Math.PI);
-const WAIT = 30000;  // ms: an upper bound for a loaded 2-core machine, not a timing requirement
+const WAIT = 60000;  // ms: an upper bound for a loaded 2-core machine, not a timing requirement
 
 function check(name, ok, detail) {
   console.log(`CHECK ${name}: ${ok ? "ok" : "FAIL"} ${detail || ""}`);
@@ -69,11 +69,14 @@ async function answerOf(page, id) {
     await page.click("#ref-send");
     const ref = await answerOf(page, "ref-answer");
     check("speed reference accepted", ref.ok && ref.text.includes("accepted"), ref.text);
+    // Settled, not passing through: every window of the last 0.1 s of simulated time is in the band.
     await page.waitForFunction(([want, rpm]) => {
-      const t = window.drivebench.telemetry[window.drivebench.telemetry.length - 1];
-      const band = 0.02 * Math.abs(want);
-      return Math.abs(t.speed_reference_mean * rpm - want) < 0.01 && Math.abs(t.speed_measured_mean * rpm - want) < band &&
-             Math.abs(t.speed_true_mean * rpm - want) < band;
+      const d = window.drivebench.telemetry, last = d[d.length - 1], band = 0.02 * Math.abs(want);
+      if (Math.abs(last.speed_reference_mean * rpm - want) >= 0.01) return false;
+      let i = d.length - 1;
+      for (; i >= 0 && d[i].sim_time >= last.sim_time - 0.1; i--)
+        if (Math.abs(d[i].speed_measured_mean * rpm - want) >= band || Math.abs(d[i].speed_true_mean * rpm - want) >= band) return false;
+      return i >= 0 && d.length - 1 - i >= 3;  // the windows reach back 0.1 s
     }, [target, RPM], { timeout: WAIT });
     const last = await page.evaluate(() => window.drivebench.telemetry[window.drivebench.telemetry.length - 1]);
     check("plant follows the reference", true, `from ${v0.toFixed(1)} rpm: reference in force ${(last.speed_reference_mean * RPM).toFixed(2)} rpm, ` +
