@@ -118,7 +118,8 @@ TEST(RefTool, LockstepRunTakesTheOperatorReferenceAtAStep) {
   // Once the loop runs (its first measurement is on the bus), so the reference changes mid-run.
   const auto first = run_process({bin("drivebench"), "topic", "echo", "drive0/measurements", "--count", "1", "--domain", "126", "--timeout", "40"});
   ASSERT_EQ(first.exit_code, 0) << first.output;
-  const auto ref = run_process({bin("drivebench"), "ref", "speed", "600", "--ramp", "3000", "--domain", "126", "--timeout", "60"});
+  // A step (the ramp is the browser test's): the operator may end the run at once, however slowly it ran.
+  const auto ref = run_process({bin("drivebench"), "ref", "speed", "900", "--domain", "126", "--timeout", "60"});
   EXPECT_EQ(ref.exit_code, 0) << ref.output;
   EXPECT_NE(ref.output.find("accepted by the scenario player"), std::string::npos) << ref.output;
   // Beyond plant.protection.max_speed_rpm (3000): refused with the reason, nothing changes.
@@ -130,7 +131,7 @@ TEST(RefTool, LockstepRunTakesTheOperatorReferenceAtAStep) {
   ASSERT_EQ(bench.wait(120), 0) << read_file(dir + "/run.out");  // the logger found no gap
 
   record::H5Reader f(dir + "/run.h5");
-  const auto k0 = check_operator_takeover(f, core::rpm_to_rad_s(600.0), core::rpm_to_rad_s(3000.0) * 1e-4);
+  const auto k0 = check_operator_takeover(f, core::rpm_to_rad_s(900.0));
   ASSERT_TRUE(k0.has_value());
   EXPECT_GT(*k0, 0u);
   const auto speed = f.read_f64("drive0/reference", "speed");

@@ -21,6 +21,7 @@
 #include "operator_reference.hpp"
 #include "process.hpp"
 
+using namespace drivebench;
 using namespace drivebench::testing;
 namespace fs = std::filesystem;
 
