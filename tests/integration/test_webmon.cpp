@@ -105,8 +105,8 @@ TEST(Webmon, BrowserDrivesALockstepRun) {
   const std::string domain = "125";
   // A lockstep run of the full bench (the scenario player takes the page's
   // reference), long enough never to end by itself however fast the loop
-  // runs (2 minutes of simulated time): the test ends it with plant.end_run
-  // once the page is done.
+  // runs (2 minutes of simulated time): the page ends it with plant.end_run
+  // once it is done.
   const double start_rpm = 600.0, target_rpm = 900.0, ramp_rpm_s = 3000.0;
   const std::string scenario = scenario_variant(
       dir, "webmon",
@@ -133,14 +133,11 @@ TEST(Webmon, BrowserDrivesALockstepRun) {
   EXPECT_EQ(browser.exit_code, 0) << browser.output << "\nwebmon:\n" << webmon.output() << "\nbench:\n" << read_file(dir + "/bench.log");
   for (const char* c : {"CHECK plots move: ok", "CHECK plot holds the telemetry: ok", "CHECK speed reference accepted: ok",
                         "CHECK plant follows the reference: ok", "CHECK parameter accepted: ok", "CHECK bad parameter refused with the reason: ok",
-                        "CHECK fault reset answered: ok", "CHECK component health shown: ok"})
+                        "CHECK fault reset answered: ok", "CHECK component health shown: ok", "CHECK run ended from the page: ok"})
     EXPECT_NE(browser.output.find(c), std::string::npos) << c << "\n" << browser.output;
   EXPECT_TRUE(fs::exists(shot) && fs::file_size(shot) > 10000) << shot;
 
-  // The operator ends the lockstep run; it closes as complete as a full one (no gap on any loop topic).
-  // (A new participant took up to 20 s to be heard on the loaded 2-core VM: the timeouts only bound it.)
-  const auto end = run_process({bin("drivebench"), "param", "set", "plant.end_run", "1", "--domain", domain, "--timeout", "60"});
-  EXPECT_EQ(end.exit_code, 0) << end.output;
+  // The page ended the lockstep run; it closes as complete as a full one (no gap on any loop topic).
   EXPECT_EQ(bench.wait(120), 0) << read_file(dir + "/bench.log");
   kill(echo.pid, SIGINT);
   echo.wait(15);

@@ -5,7 +5,7 @@
 // sets the speed reference from the page (the scenario player ramps it in
 // simulated time) and waits until the measured speed settles at it,
 // changes a parameter (accepted, then refused with the reason), resets faults,
-// saves a screenshot. Prints one "WINDOW <index> <speed_true_mean>" line per
+// saves a screenshot and ends the run (plant.end_run). Prints one "WINDOW <index> <speed_true_mean>" line per
 // telemetry window the page received (the C++ test compares them with
 // `drivebench topic echo <drive>/telemetry`) and exits non-zero on a failed check.
 "use strict";
@@ -105,6 +105,15 @@ async function answerOf(page, id) {
     console.log("SCREENSHOT " + screenshot);
     const windows = await page.evaluate(() => window.drivebench.telemetry.map((t) => [t.window, t.speed_true_mean]));
     for (const [w, v] of windows) console.log(`WINDOW ${w} ${v}`);
+
+    // The operator ends the run from the page (plant.end_run), through the webmon's participant: a
+    // new DDS participant at this point (a CLI) sometimes crashed the bench on the loaded 2-core VM
+    // (Fast DDS shared-memory "Interprocess mutex timeout" while allocating its port).
+    await page.fill("#param-target", "plant.end_run");
+    await page.fill("#param-value", "1");
+    await page.click("#param-send");
+    const end = await answerOf(page, "param-answer");
+    check("run ended from the page", end.ok && end.text.includes("accepted"), end.text);
   } catch (e) {
     if (page) await page.screenshot({ path: screenshot, fullPage: true }).catch(() => {});
     console.log("ERROR " + e.message);
