@@ -2,7 +2,6 @@
 // publishes the load (brake) torque demand -- or, in dynamometer mode, the
 // shaft speed demand -- and the speed reference of step k. In real time a
 // plant silent for --peer-timeout ends it with exit code 5 (docs/faults.md).
-// shaft speed demand -- and the speed reference of step k.
 // Operator speed references (`drivebench ref speed`, the dashboard) arrive as
 // parameter requests loadgen.speed_reference / speed_ramp and take the speed
 // reference over from the next step, in lockstep and real time alike
