@@ -25,6 +25,8 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
   const double dt = s.control_period;
   const bool lockstep = s.mode == config::TimingMode::Lockstep;
   const bool use_estimate = s.feedback == config::Feedback::Estimator;  // configured; the fault reaction may fall back
+  // Run-time switch (parameter controller.feedback, scenario controller.feedback_switch), bumpless.
+  core::FeedbackSwitch feedback_switch(config::feedback_switch_config(s));
   Participant p(participant_options(s, "controller"));
   StatusReporter status(p, s, "controller");
   PeerWatch peers(p, s);
@@ -44,6 +46,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
     spdlog::error("feedback is 'estimator' but no estimator runs in this deployment");
     return kExitConfig;
   }
+  const bool estimator_present = node_present("estimator");
   status.publish(msg::ComponentState::READY);
 
   msg::Measurements m;
@@ -103,7 +106,9 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
   while (follow.next(m)) {
     const std::uint64_t k = m.header().seq();
     if (lockstep) {
-      if (k > 0 && use_estimate) {
+      // Whenever an estimator runs (not only on estimator feedback), so that a
+      // run-time switch to it finds estimate k-1 on every step.
+      if (k > 0 && estimator_present) {
         if (!est_r.take_seq(k - 1, e, args.peer_timeout_ms())) {
           status.event(msg::Severity::FATAL, 10, k, "lockstep: estimate of step " + std::to_string(k - 1) + " missing");
           exit_code = kExitTimeout;
@@ -129,12 +134,34 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
       }
       if (ref_r.take_latest(r)) speed_reference = r.speed();
     }
-    // Keep-all readers must be drained even when unused, or they stop acknowledging.
-    if (!use_estimate) est_r.take_latest(e);
+    const auto meas = from_msg(m);
+    const core::FeedbackSources sources{meas.encoder_speed, estimate.omega_m, estimator_present, have_estimate, estimate.valid,
+                                        have_estimate && k > estimate_seq ? k - estimate_seq : 0};
+    auto apply_feedback_change = [&](const core::FeedbackSwitchResult& change) {
+      if (change.changed) {
+        reaction.select_feedback(feedback_switch.active() == core::SpeedFeedback::Estimator);
+        status.event(msg::Severity::INFO, 30, k, change.message);
+      } else if (!change.answer.accepted) {
+        status.event(msg::Severity::WARNING, 31, k, change.message);
+      }
+      return change.answer;
+    };
+    if (auto change = feedback_switch.step(m.header().sim_time(), sources, *controller)) apply_feedback_change(*change);
     // Operator tuning applies between two steps (ControlDesk-style).
     // controller.fault_reset = 1 clears the controller's latched faults.
     params.poll(
         [&](const std::string& name, double value) {
+          if (name == "feedback") {
+            // feedback = 0 (encoder) or 1 (estimator); `drivebench param set controller.feedback estimator`.
+            if (value != 0.0 && value != 1.0) {
+              core::ParameterResult bad;
+              bad.reason = "feedback takes 0 (encoder) or 1 (estimator)";
+              bad.value = static_cast<double>(feedback_switch.active());
+              return bad;
+            }
+            return apply_feedback_change(feedback_switch.request(value == 1.0 ? core::SpeedFeedback::Estimator : core::SpeedFeedback::Encoder,
+                                                                 sources, *controller));
+          }
           if (name != "fault_reset") return controller->set_parameter(name, value);
           core::ParameterResult reset;
           if (value != 1.0) {
@@ -149,14 +176,15 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
         [&] {
           auto list = controller->parameters();
           list.emplace_back("fault_reset", 0.0);
+          list.emplace_back("feedback", static_cast<double>(feedback_switch.active()));
           return list;
         });
     const auto fr = reaction.step({k, m.faults(), have_estimate, estimate_seq});
     report(fr, k);
-    const auto meas = from_msg(m);
     const double feedback = fr.use_estimate ? estimate.omega_m : meas.encoder_speed;
     auto in = controller_input(meas, speed_reference, feedback);
     in.run = fr.run;
+    in.feedback_estimated = fr.use_estimate;
     const auto out = controller->step(in, dt);
     auto c = to_msg(out, in, make_header(k, k, m.header().sim_time()));
     c.header().publish_time_ns(monotonic_ns());

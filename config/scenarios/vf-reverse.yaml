@@ -15,6 +15,13 @@ plant:
   encoder: {pulses_per_rev: 4096, speed_window: 0.002}
   load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
   protection: {max_current: 12, max_speed_rpm: 3000}
+  # Realistic sensors (issue 6), as in the DTC scenarios: 12-bit ADCs, white
+  # noise, and a current offset of 0.5 % of the rated current peak (0.01 A)
+  # per phase, signs alternating so that Clarke does not cancel it.
+  sensors:
+    current: {offset: [0.01, -0.01, 0.01], noise_rms: 0.02, adc_bits: 12, adc_range: 20}
+    voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 800}
+    dc_voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 1000}
 
 estimator: {type: sogi_fll, phase: a, k: 0.4, gamma: 40, fixed_slip: 0.02, direction: signals}
 

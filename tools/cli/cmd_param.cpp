@@ -4,9 +4,11 @@
 // now in force) or refused with the reason.
 #include <chrono>
 #include <cstdio>
+#include <string>
 #include <thread>
 
 #include "command.hpp"
+#include "drivebench/core/feedback_switch.hpp"
 #include "drivebench/dds/node_runtime.hpp"
 #include "drivebench/dds/operator.hpp"
 #include "drivebench/dds/topic_registry.hpp"
@@ -18,7 +20,7 @@ using namespace std::chrono_literals;
 
 struct ParamOptions {
   std::string target;   ///< NODE.NAME (set) or NODE (list)
-  double value = 0.0;
+  std::string value;    ///< a number, or a word where the parameter names its values (controller.feedback)
   double timeout = 5.0; ///< s to wait for the answer
   int domain = dds::default_domain();
   std::string drive = "drive0";
@@ -36,17 +38,44 @@ int request(const ParamOptions& o, const std::string& node, const std::string& n
     std::printf("%s: %s\n", node.c_str(), a.reason.c_str());
     return 0;
   }
+  const bool feedback = node == "controller" && name == "feedback";
+  auto shown = [&](double v) {
+    char buf[64];
+    if (feedback && (v == 0.0 || v == 1.0))
+      std::snprintf(buf, sizeof buf, "%s", core::feedback_name(static_cast<core::SpeedFeedback>(static_cast<int>(v))));
+    else
+      std::snprintf(buf, sizeof buf, "%.10g", v);
+    return std::string(buf);
+  };
   if (a.outcome == Outcome::Accepted) {
-    std::printf("%s.%s = %.10g: accepted\n", node.c_str(), name.c_str(), a.value);
+    std::printf("%s.%s = %s: accepted\n", node.c_str(), name.c_str(), shown(a.value).c_str());
     return 0;
   }
   if (a.outcome == Outcome::Refused) {
-    std::fprintf(stderr, "%s.%s = %.10g: refused: %s (value in force: %.10g)\n", node.c_str(), name.c_str(), value, a.reason.c_str(), a.value);
+    std::fprintf(stderr, "%s.%s = %s: refused: %s (value in force: %s)\n", node.c_str(), name.c_str(), shown(value).c_str(), a.reason.c_str(),
+                 shown(a.value).c_str());
     return 2;
   }
   std::fprintf(stderr, "no answer from '%s' on %s within %.1f s (is it running on domain %d?)\n", node.c_str(),
                client.request_topic().c_str(), o.timeout, o.domain);
   return 4;
+}
+
+/// The number sent for `word`: controller.feedback takes encoder (0) | estimator (1), the rest numbers.
+double parameter_value(const std::string& node, const std::string& name, const std::string& word) {
+  if (node == "controller" && name == "feedback") {
+    if (const auto f = core::parse_speed_feedback(word)) return static_cast<double>(*f);
+    throw CommandFailure(2, "param set: controller.feedback takes encoder or estimator (got '" + word + "')");
+  }
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(word, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != word.size()) throw CommandFailure(2, "param set: value '" + word + "' is not a number");
+  return v;
 }
 
 void common(CLI::App& app, ParamOptions& o) {
@@ -61,13 +90,14 @@ const bool registered_param = register_command({"param", "change or list runtime
   auto set = app.add_subcommand("set", "param set NODE.NAME VALUE (e.g. controller.kp 2.0)");
   auto o = std::make_shared<ParamOptions>();
   set->add_option("target", o->target, "NODE.NAME")->required();
-  set->add_option("value", o->value, "new value (SI units)")->required();
+  set->add_option("value", o->value, "new value (SI units; controller.feedback: encoder | estimator)")->required();
   common(*set, *o);
   set->callback([o] {
     const auto dot = o->target.find('.');
     if (dot == std::string::npos || dot == 0 || dot + 1 == o->target.size())
       throw CommandFailure(2, "param set: '" + o->target + "' is not NODE.NAME (e.g. controller.kp)");
-    const int rc = request(*o, o->target.substr(0, dot), o->target.substr(dot + 1), o->value);
+    const std::string node = o->target.substr(0, dot), name = o->target.substr(dot + 1);
+    const int rc = request(*o, node, name, parameter_value(node, name, o->value));
     if (rc != 0) throw CommandFailure(rc, "");
   });
   auto list = app.add_subcommand("list", "param list NODE: the tunables of a running component and their values");

@@ -22,7 +22,8 @@ SimulationResult simulate(const config::ScenarioConfig& scenario, const std::str
   core::FaultReaction reaction(s.fault_reaction);  // as in drivebench-controller: a plant fault holds the strategy at rest
   core::ScenarioPlayer player(s.player);
   const double dt = s.control_period;
-  const bool use_estimate = s.feedback == config::Feedback::Estimator;
+  // Run-time feedback changes scheduled by the scenario (controller.feedback_switch), as in drivebench-controller.
+  core::FeedbackSwitch feedback_switch(config::feedback_switch_config(s));
   const bool estimator_needs_reference = s.estimator.direction == core::EstimatorConfig::Direction::FromReference;
 
   std::optional<record::H5Writer> file;
@@ -62,9 +63,13 @@ SimulationResult simulate(const config::ScenarioConfig& scenario, const std::str
     auto ref = dds::reference_to_msg(scen.speed_reference, h);
     auto load = dds::load_to_msg(scen.load_torque, h, scen.load_speed);
     // Controller process: measurement k, estimate and reference of step k-1.
-    const double feedback = use_estimate ? estimate_prev.omega_m : meas.encoder_speed;
-    auto in = dds::controller_input(meas, reference_prev, feedback);
-    in.run = reaction.step({k, m.faults(), k > 0, k > 0 ? k - 1 : 0}).run;
+    core::FeedbackSources sources{meas.encoder_speed, estimate_prev.omega_m, true, k > 0, estimate_prev.valid, k > 0 ? 1u : 0u};
+    if (auto change = feedback_switch.step(t, sources, *controller); change && change->changed)
+      reaction.select_feedback(feedback_switch.active() == core::SpeedFeedback::Estimator);
+    const auto fr = reaction.step({k, m.faults(), k > 0, k > 0 ? k - 1 : 0});
+    auto in = dds::controller_input(meas, reference_prev, fr.use_estimate ? estimate_prev.omega_m : meas.encoder_speed);
+    in.run = fr.run;
+    in.feedback_estimated = fr.use_estimate;
     auto cmd = dds::to_msg(controller->step(in, dt), in, h);
     // Plant process.
     core::PlantInput pin;

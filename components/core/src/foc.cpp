@@ -188,3 +188,12 @@ ParameterResult FocController::set_parameter(const std::string& name, double val
 }
 
 }  // namespace drivebench::core
+
+namespace drivebench::core {
+
+// Bumpless feedback transfer (feedback_switch.hpp): te* = kp (ref - fb) + I stays put.
+void FocController::transfer_feedback(double from, double to) {
+  speed_pi_.reset(speed_pi_.integral() + speed_pi_.config().kp * (to - from));
+}
+
+}  // namespace drivebench::core

@@ -29,6 +29,8 @@ VfController::VfController(const ControllerConfig& config, const MotorParameters
   check_finite_nonneg("max_slip_pulsation", cfg_.max_slip_pulsation);
   check_finite_nonneg("boost_voltage", cfg_.boost_voltage);
   check_finite_nonneg("max_voltage", cfg_.max_voltage);
+  check_finite_nonneg("max_frequency_slew", cfg_.max_frequency_slew);
+  check_finite_nonneg("ride_through_pulsation", cfg_.ride_through_pulsation);
   if (!(config.max_current > 0.0) || !std::isfinite(config.max_current))
     throw std::invalid_argument("ControllerConfig.max_current must be finite and > 0");
   max_slip_ = cfg_.max_slip_pulsation > 0.0 ? cfg_.max_slip_pulsation : default_max_slip_pulsation(motor);
@@ -49,6 +51,7 @@ void VfController::reset() {
   pi_.set_limits(-max_slip_, max_slip_);
   pi_.reset();
   theta_ = 0.0;
+  omega_s_prev_ = 0.0;
 }
 
 double VfController::predicted_current(double omega_s, double omega_sl, double v) const {
@@ -101,8 +104,28 @@ ControllerOutput VfController::step(const ControllerInput& in, double dt) {
     const double omega_r = p * in.speed_feedback;
     pi_.set_limits(-slip_limit(omega_r, -1.0, v_dc), slip_limit(omega_r, 1.0, v_dc));
   }
-  const double omega_sl = pi_.step(in.speed_reference - in.speed_feedback, dt);
-  const double omega_s = p * in.speed_feedback + omega_sl;
+  const double error = in.speed_reference - in.speed_feedback;
+  double omega_sl = pi_.step(error, dt);
+  double omega_s = p * in.speed_feedback + omega_sl;
+  if (in.feedback_estimated && cfg_.max_frequency_slew > 0.0) {
+    const double step_max = cfg_.max_frequency_slew * dt;
+    const double w_ref = p * in.speed_reference;
+    const double w_ride = cfg_.ride_through_pulsation;
+    double applied = std::clamp(omega_s, omega_s_prev_ - step_max, omega_s_prev_ + step_max);
+    // Ride-through: near zero frequency the estimate is not used; the ramp
+    // heads for the reference's side (through zero when reversing).
+    if (w_ride > 0.0 && std::abs(omega_s_prev_) < w_ride && std::abs(w_ref) > w_ride)
+      applied = omega_s_prev_ + std::copysign(step_max, w_ref);
+    if (applied != omega_s) {
+      // Keep the PI consistent with what is applied: its output is the slip
+      // relative to the feedback, so back-calculate the integral (no windup,
+      // no jump when the loop takes over again).
+      omega_sl = applied - p * in.speed_feedback;
+      pi_.reset(omega_sl - pi_.config().kp * error);
+      omega_s = applied;
+    }
+  }
+  omega_s_prev_ = omega_s;
 
   const PwmMode mode = cfg_.space_vector ? PwmMode::SpaceVector : PwmMode::Sine;
   VfLaw law{cfg_.boost_voltage, volts_per_rad_,
@@ -144,6 +167,15 @@ ParameterResult VfController::set_parameter(const std::string& name, double valu
   for (const auto& [n, v] : parameters())
     if (n == name) r.value = v;
   return r;
+}
+
+}  // namespace drivebench::core
+
+namespace drivebench::core {
+
+void VfController::transfer_feedback(double from, double to) {
+  // omega_s = p fb + kp (ref - fb) + I: keeping it means I += (kp - p)(to - from).
+  pi_.reset(pi_.integral() + (pi_.config().kp - motor_.pole_pairs) * (to - from));
 }
 
 }  // namespace drivebench::core

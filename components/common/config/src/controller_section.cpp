@@ -17,6 +17,9 @@ core::ControllerConfig parse_controller(const Node& n, Feedback& feedback) {
     c.vf.space_vector = vf->boolean("space_vector", c.vf.space_vector);
     c.vf.adaptive_slip_limit = vf->boolean("adaptive_slip_limit", c.vf.adaptive_slip_limit);
     c.vf.current_limit = vf->number("current_limit", c.vf.current_limit, Range::non_negative());
+    // Hz/s and Hz at the edge (drive-engineer units), SI inside.
+    c.vf.max_frequency_slew = core::kTwoPi * vf->number("frequency_slew_hz_per_s", c.vf.max_frequency_slew / core::kTwoPi, Range::non_negative());
+    c.vf.ride_through_pulsation = core::kTwoPi * vf->number("ride_through_hz", c.vf.ride_through_pulsation / core::kTwoPi, Range::non_negative());
     vf->finish();
   }
   if (auto dtc = n.optional_child("dtc")) {
@@ -60,6 +63,14 @@ core::FaultReactionConfig parse_fault_reaction(const Node& n, Feedback feedback)
                               : core::FaultReactionConfig::OnMissingEstimate::Disable;
   f.estimate_timeout_steps = n.integer("estimate_timeout_steps", f.estimate_timeout_steps, 1, 100000000);
   f.measurement_timeout_steps = n.integer("measurement_timeout_steps", f.measurement_timeout_steps, 1, 100000000);
+  return f;
+}
+
+core::FeedbackSwitchConfig feedback_switch_config(const ScenarioConfig& s) {
+  core::FeedbackSwitchConfig f;
+  f.initial = s.feedback == Feedback::Estimator ? core::SpeedFeedback::Estimator : core::SpeedFeedback::Encoder;
+  f.schedule = s.feedback_schedule;
+  f.max_estimate_age = static_cast<std::uint64_t>(s.fault_reaction.estimate_timeout_steps);
   return f;
 }
 

@@ -146,6 +146,28 @@ std::vector<std::pair<double, double>> Node::pairs(const std::string& key) const
   return out;
 }
 
+std::vector<std::pair<double, std::string>> Node::timed_choices(const std::string& key, const std::vector<std::string>& allowed) const {
+  YAML::Node n = value(key);
+  if (!n || n.IsNull()) return {};
+  if (!n.IsSequence()) fail(key, "must be a list of [time, word] pairs");
+  std::string words;
+  for (const auto& a : allowed) words += (words.empty() ? "" : ", ") + a;
+  std::vector<std::pair<double, std::string>> out;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const std::string item = key + "[" + std::to_string(i) + "]";
+    if (!n[i].IsSequence() || n[i].size() != 2 || !n[i][1].IsScalar()) fail(item, "must be a [time, word] pair (words: " + words + ")");
+    const double t = as_number(n[i][0], item);
+    if (t < 0.0) fail(item, "time must be >= 0");
+    const std::string w = n[i][1].Scalar();
+    bool known = false;
+    for (const auto& a : allowed) known = known || a == w;
+    if (!known) fail(item, "'" + w + "' is not one of " + words);
+    if (!out.empty() && !(t > out.back().first)) fail(item, "times must be strictly increasing");
+    out.emplace_back(t, w);
+  }
+  return out;
+}
+
 std::vector<int> Node::int_list(const std::string& key, const std::vector<int>& fallback) const {
   YAML::Node n = value(key);
   if (!n || n.IsNull()) return fallback;

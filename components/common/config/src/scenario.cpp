@@ -136,6 +136,8 @@ ScenarioConfig load_scenario(const std::string& path) {
   if (auto c = root.optional_child("controller")) {
     s.controller = parse_controller(*c, s.feedback);
     s.fault_reaction = parse_fault_reaction(*c, s.feedback);
+    for (const auto& [t, word] : c->timed_choices("feedback_switch", {"encoder", "estimator"}))
+      s.feedback_schedule.push_back({t, *core::parse_speed_feedback(word)});
     if (c->has("motor")) {
       const std::string file = resolve_path(base, c->required_string("motor"));
       try {

@@ -20,6 +20,9 @@ struct ControllerInput {
   Abc v_abc = Abc::Zero();       ///< V
   double v_dc = 560.0;           ///< V
   bool run = true;               ///< false: inverter disabled, internal state held at rest
+  /// The feedback is an estimate (sensorless), not the encoder: V/f then ramps
+  /// its stator frequency and rides through zero frequency open-loop (VfConfig).
+  bool feedback_estimated = false;
 };
 
 struct ControllerOutput {
@@ -55,6 +58,22 @@ struct VfConfig {
   /// equivalent circuit at the commanded V/f point stays <= current_limit.
   bool adaptive_slip_limit = true;
   double current_limit = 0.0;    ///< A peak, >= 0; 0 = 1.5 x rated current peak (~3.0 A), never above max_current
+  // Sensorless only (ControllerInput::feedback_estimated). A stator-frequency
+  // estimate (SOGI-FLL) follows the controller's own command, so a sensorless
+  // V/f speed loop closes mostly through the estimator: nothing stops it from
+  // moving the frequency faster than the rotor can follow, and near zero
+  // frequency the estimate (unsigned FLL + phase-sequence sign, FLL held at DC)
+  // is meaningless, so its sign flips there jump the frequency by 2 p |estimate|.
+  /// Stator-frequency slew limit, electrical rad/s^2, >= 0 (0 = none). The PI
+  /// integral is back-calculated to the slip actually applied (no windup).
+  /// Default 2 pi 100 Hz/s: ~310 rad/s^2 mechanical, 0.7 N m on the thesis rotor.
+  double max_frequency_slew = 2.0 * 3.14159265358979323846 * 100.0;
+  /// Below this |omega_s| (electrical rad/s, >= 0; 0 = off) the estimate is not
+  /// used while the reference lies beyond it: the frequency ramps through zero
+  /// at max_frequency_slew towards the reference's side (open-loop ride-through,
+  /// as industrial sensorless V/f drives reverse), then the loop takes over
+  /// bumplessly. Default 2 pi 5 Hz (150 rpm on the 4-pole thesis motor).
+  double ride_through_pulsation = 2.0 * 3.14159265358979323846 * 5.0;
 };
 
 /// Direct torque control (thesis chapter 4). Gains tuned on the thesis motor
@@ -139,6 +158,12 @@ class DriveController {
   virtual ~DriveController() = default;
   virtual void reset() = 0;
   virtual ControllerOutput step(const ControllerInput& in, double dt) = 0;
+  /// Bumpless transfer (FeedbackSwitch): between two steps the speed feedback
+  /// changes source, from a signal last at `from` to one at `to` (mech rad/s).
+  /// The strategy presets its speed-loop integrator so that its command (V/f:
+  /// stator pulsation; DTC, FOC: torque reference) is what it would have been
+  /// with the old feedback; the loop then removes the difference at its own pace.
+  virtual void transfer_feedback(double from, double to) = 0;
   /// Changes a tunable parameter between steps (names per strategy: see
   /// `parameter_names()`); out-of-range or unknown names are refused with a reason.
   virtual ParameterResult set_parameter(const std::string& name, double value);

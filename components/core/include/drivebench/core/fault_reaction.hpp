@@ -59,6 +59,13 @@ class FaultReaction {
   /// Fault reset (parameter controller.fault_reset): clears the latched
   /// faults; the next step re-detects whatever is still missing.
   void clear();
+  /// Run-time feedback switch (FeedbackSwitch): the estimate is watched, and
+  /// fallen back from, only while it is the selected feedback. Selecting a
+  /// source ends an encoder fallback (the switch checked the estimate first).
+  void select_feedback(bool estimator) {
+    config_.estimator_feedback = estimator;
+    fallback_ = false;
+  }
   bool latched() const { return estimate_lost_ || measurement_lost_; }
   bool on_encoder_fallback() const { return fallback_; }
   const FaultReactionConfig& config() const { return config_; }

@@ -50,6 +50,7 @@ class FocController final : public DriveController {
   FocController(const ControllerConfig& config, const MotorParameters& motor);  ///< throws std::invalid_argument
   void reset() override;
   ControllerOutput step(const ControllerInput& in, double dt) override;
+  void transfer_feedback(double from, double to) override;
   ParameterResult set_parameter(const std::string& name, double value) override;
   std::vector<std::pair<std::string, double>> parameters() const override;
 

@@ -31,6 +31,7 @@ class VfController final : public DriveController {
   VfController(const ControllerConfig& config, const MotorParameters& motor);  ///< throws std::invalid_argument
   void reset() override;
   ControllerOutput step(const ControllerInput& in, double dt) override;
+  void transfer_feedback(double from, double to) override;
   ParameterResult set_parameter(const std::string& name, double value) override;
   std::vector<std::pair<std::string, double>> parameters() const override;
 
@@ -54,6 +55,7 @@ class VfController final : public DriveController {
   double current_limit_;
   PiController pi_;
   double theta_ = 0.0;
+  double omega_s_prev_ = 0.0;  ///< stator pulsation commanded at the previous step
 };
 
 }  // namespace drivebench::core

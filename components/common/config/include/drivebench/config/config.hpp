@@ -10,6 +10,7 @@
 #include "drivebench/core/csv_table.hpp"
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/fault_reaction.hpp"
+#include "drivebench/core/feedback_switch.hpp"
 #include "drivebench/core/motor_identification.hpp"
 #include "drivebench/core/motor_parameters.hpp"
 #include "drivebench/core/plant.hpp"
@@ -124,6 +125,9 @@ struct ScenarioConfig {
   core::EstimatorConfig estimator;
   core::ControllerConfig controller;
   Feedback feedback = Feedback::Encoder;
+  /// `controller: feedback_switch: [[t, encoder|estimator], ...]`: run-time changes of the
+  /// speed feedback at scenario time t (sim and lockstep/real-time runs alike).
+  std::vector<core::FeedbackChange> feedback_schedule;
   /// controller: on_missing_estimate, estimate_timeout_steps, measurement_timeout_steps.
   core::FaultReactionConfig fault_reaction;
   core::ScenarioPlayerConfig player;
@@ -157,6 +161,9 @@ core::EstimatorConfig parse_estimator(const Node& n);
 core::ControllerConfig parse_controller(const Node& n, Feedback& feedback);
 /// The fault-reaction keys of the controller: section (after parse_controller set `feedback`).
 core::FaultReactionConfig parse_fault_reaction(const Node& controller, Feedback feedback);
+/// The controller's feedback switch: the configured feedback, the scenario's schedule, and the
+/// fault reaction's estimate deadline as the oldest estimate it may switch to.
+core::FeedbackSwitchConfig feedback_switch_config(const ScenarioConfig& s);
 core::ProfileSpec parse_profile(const Node& n, double unit_scale);
 
 /// A CSV file read for a scenario key, with the text line of each data row.

@@ -48,6 +48,8 @@ class Node {
   std::string choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& allowed) const;
   /// A list of [t, value] pairs.
   std::vector<std::pair<double, double>> pairs(const std::string& key) const;
+  /// An optional list of [time, word] pairs, each word one of `allowed`, times strictly increasing.
+  std::vector<std::pair<double, std::string>> timed_choices(const std::string& key, const std::vector<std::string>& allowed) const;
   std::vector<int> int_list(const std::string& key, const std::vector<int>& fallback) const;
   /// A non-empty list of numbers, each within `range`.
   std::vector<double> number_list(const std::string& key, const std::vector<double>& fallback, Range range = {}) const;
