@@ -9,6 +9,14 @@
 # 50 Hz default the sensorless drive applies 50 Hz at standstill at t = 0 and
 # the start inrush alone reaches 9.3 A.
 # sim time: ~3 s wall for the 16 s (drivebench sim, Release, 2-core dev box; 12 s when the box was loaded)
+# Measured on the 2-core dev VM with realistic sensors (below), max / mean error:
+#   before (commit 8b56a89): FAIL, 400 rpm 2.09 / 1.81 %, 300 rpm 7.04 / 2.96 %, peak 3.35 A
+#   after (V/f slew limit and ride-through, which act only while the speed feedback is
+#     estimated): FAIL, 400 rpm 2.18 / 1.84 %, 300 rpm 4.74 / 3.01 %, peak 2.81 A.
+#   Cause: the fixed-slip law. At 1 N m the slip pulsation stays ~3.3 rad/s while s = 0.02
+#   assumes 0.02 omega_s (1.7 rad/s at 400 rpm), so the estimate reads high by the mean error
+#   (estimator error 1.82 % at 400 rpm, 2.76 % at 300 rpm). The fix belongs in the estimator's
+#   slip law (slip from the equivalent circuit at the measured current), not yet done.
 name: vf-reduced-speed
 description: V/f reduced speed 1000 -> 300 rpm in 100 rpm steps (thesis Fig 3.14), sensorless SOGI-FLL, peak current < 3.5 A
 duration: 16.0

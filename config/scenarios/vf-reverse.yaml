@@ -3,6 +3,16 @@
 # direction taken from the signals (phase sequence), fixed slip 0.02.
 # A 0.5 N m powder-brake load opposes the rotation in both directions.
 # sim time: ~2 s wall for the 6 s (drivebench sim, Release, 2-core dev box, 2.7x real time)
+# Measured on the 2-core dev VM (load ~30) with realistic sensors (below):
+#   before (commit 8b56a89): FAIL, -1000 rpm window max 93.1 % (3.73 % with ideal sensors), peak
+#     9.26 A: the estimate's sign flips near zero frequency jumped the stator frequency by
+#     2 p |estimate| and the rotor lost it for ~1 s.
+#   after (V/f frequency slew 100 Hz/s, ride-through of +-5 Hz until the estimate agrees with
+#     the applied frequency for 50 ms): speed PASS, 1000 rpm max 1.17 %, -1000 rpm max 1.19 %
+#     (mean 0.91 %), peak 3.0 A. The SOGI-FLL stays at f_min after the zero crossing (the known
+#     stuck-at-f_min bug, est's fix) so the drive holds -1000 rpm open-loop for ~1 s and the
+#     estimator error over the window is 60 % (reproduce's estimator_error_percent fails).
+#   (Measured with the sim loop on core, a scratch driver: the CLI had not finished rebuilding.)
 name: vf-reverse
 description: V/f reversal 1000 -> -1000 rpm at 3 s (thesis Fig 3.7), sensorless SOGI-FLL, 0.5 N m brake
 duration: 6.0

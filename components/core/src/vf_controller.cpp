@@ -52,6 +52,7 @@ void VfController::reset() {
   pi_.reset();
   theta_ = 0.0;
   omega_s_prev_ = 0.0;
+  locked_for_ = 0.0;
 }
 
 double VfController::predicted_current(double omega_s, double omega_sl, double v) const {
@@ -113,10 +114,27 @@ ControllerOutput VfController::step(const ControllerInput& in, double dt) {
     const double w_ride = cfg_.ride_through_pulsation;
     double applied = std::clamp(omega_s, omega_s_prev_ - step_max, omega_s_prev_ + step_max);
     // Ride-through: near zero frequency the estimate is not used; the ramp
-    // heads for the reference's side (through zero when reversing).
-    if (w_ride > 0.0 && std::abs(omega_s_prev_) < w_ride && std::abs(w_ref) > w_ride)
-      applied = omega_s_prev_ + std::copysign(step_max, w_ref);
-    if (applied != omega_s) {
+    // heads for the reference's side (through zero when reversing), and goes
+    // on open-loop until the estimate has agreed with the frequency applied
+    // (same sign, within -20 % / +25 %: an FLL left at f_min or at its start
+    // value after the zero crossing has not locked yet), never past the
+    // reference's frequency.
+    const double w_fb = p * in.speed_feedback;
+    const bool locked = w_fb * omega_s_prev_ > 0.0 && std::abs(w_fb) >= 0.8 * std::abs(omega_s_prev_) &&
+                        std::abs(w_fb) <= 1.25 * std::abs(omega_s_prev_);
+    locked_for_ = locked ? locked_for_ + dt : 0.0;
+    // 50 ms of agreement: an FLL that just left f_min sweeps through the
+    // window in a few ms and overshoots; the loop must not follow that sweep.
+    const bool ride = w_ride > 0.0 && std::abs(w_ref) > w_ride && (std::abs(omega_s_prev_) < w_ride || locked_for_ < 0.05);
+    if (ride) {
+      const bool beyond = omega_s_prev_ * w_ref > 0.0 && std::abs(omega_s_prev_) >= std::abs(w_ref);
+      applied = beyond ? omega_s_prev_ : omega_s_prev_ + std::copysign(step_max, w_ref);
+      // The slip relative to an unusable estimate means nothing: hand back
+      // with a neutral integral (the slew limit smooths the take-over).
+      omega_sl = applied - w_fb;
+      pi_.reset(0.0);
+      omega_s = applied;
+    } else if (applied != omega_s) {
       // Keep the PI consistent with what is applied: its output is the slip
       // relative to the feedback, so back-calculate the integral (no windup,
       // no jump when the loop takes over again).
