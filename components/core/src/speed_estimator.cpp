@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "drivebench/core/dc_rejection.hpp"
 #include "drivebench/core/flux_estimator.hpp"
 #include "drivebench/core/mesogi_fll.hpp"
 #include "drivebench/core/mras.hpp"
@@ -32,6 +33,7 @@ void validate_common(const EstimatorConfig& c, const MotorParameters& motor) {
   require(std::isfinite(c.direction_tau) && c.direction_tau > 0.0, "direction_tau must be > 0");
   require(std::isfinite(c.speed_blend_tau) && c.speed_blend_tau >= 0.0, "speed_blend_tau must be >= 0");
   require(std::isfinite(c.fast_speed_tau) && c.fast_speed_tau >= 0.0, "fast_speed_tau must be >= 0");
+  require(std::isfinite(c.offset_rejection) && c.offset_rejection >= 0.0, "offset_rejection must be >= 0");
 }
 
 SogiFllConfig sogi_fll_config(const EstimatorConfig& c) {
@@ -182,13 +184,17 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
         fll_(mesogi_fll_config(config)),
         flux_(motor, config.flux_k, config.omega_f),
         slip_(motor),
-        fast_(motor, config.fast_speed_tau) {
+        fast_(motor, config.fast_speed_tau),
+        i_offset_(offset_config(config)),
+        v_offset_(offset_config(config)) {
     reset();
   }
   void reset() override {
     fll_.reset();
     flux_.reset();
     fast_.reset();
+    i_offset_.reset();
+    v_offset_.reset();
     bias_ = far_time_ = 0.0;
     te_f_ = psi_f_ = 0.0;
     reset_base();
@@ -201,8 +207,14 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
     }
     const MesogiFllOutput f = fll_.step(in.i_abc[config_.phase], dt);
     const int dir = direction_.step(in, f.beta, f.amplitude, dt);
-    const AlphaBeta i_s = clarke(in.i_abc);
-    const StatorFluxOutput fl = flux_.step(clarke(in.v_abc), i_s, f.omega, dt);
+    AlphaBeta i_s = clarke(in.i_abc);
+    AlphaBeta v_s = clarke(in.v_abc);
+    if (config_.offset_rejection > 0.0) {
+      const bool locked = !f.gated;  // a wrong tuning would leak the fundamental into the offset
+      i_s = i_offset_.step({i_s, f.omega, locked}, dt).ac;
+      v_s = v_offset_.step({v_s, f.omega, locked}, dt).ac;
+    }
+    const StatorFluxOutput fl = flux_.step(v_s, i_s, f.omega, dt);
     const double te = filter(te_f_, fl.te, dt);
     const double psi = filter(psi_f_, fl.magnitude, dt);
     const double omega_s = dir * f.omega;
@@ -211,7 +223,7 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
     out_.omega_s = omega_s;
     out_.slip = s.slip;
     out_.omega_m = s.omega_m;
-    if (config_.speed_blend_tau > 0.0) out_.omega_m = blend(clarke(in.v_abc), i_s, f.omega, s.omega_m, dt);
+    if (config_.speed_blend_tau > 0.0) out_.omega_m = blend(v_s, i_s, f.omega, s.omega_m, dt);
     out_.i_filtered = {f.alpha, f.beta};
     out_.dc_offset = f.dc;
     out_.psi_s = fl.psi_s;
@@ -240,10 +252,17 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
     return fast + bias_;
   }
 
+  static DcRejectionConfig offset_config(const EstimatorConfig& c) {
+    DcRejectionConfig d;
+    if (c.offset_rejection > 0.0) d.omega_f_max = c.offset_rejection;
+    return d;
+  }
+
   MesogiFll fll_;
   StatorFluxEstimator flux_;
   SlipEstimator slip_;
   RotorFluxSpeed fast_;
+  DcRejection i_offset_, v_offset_;
   double bias_ = 0.0, far_time_ = 0.0;
   double te_f_ = 0.0, psi_f_ = 0.0;
 };
