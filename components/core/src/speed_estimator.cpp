@@ -185,8 +185,7 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
         flux_(motor, config.flux_k, config.omega_f),
         slip_(motor),
         fast_(motor, config.fast_speed_tau),
-        i_offset_(offset_config(config)),
-        v_offset_(offset_config(config)) {
+        i_offset_(offset_config(config)) {
     reset();
   }
   void reset() override {
@@ -194,8 +193,8 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
     flux_.reset();
     fast_.reset();
     i_offset_.reset();
-    v_offset_.reset();
     bias_ = far_time_ = 0.0;
+    locked_ = false;
     te_f_ = psi_f_ = 0.0;
     reset_base();
     out_.slip = 0.0;
@@ -208,11 +207,13 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
     const MesogiFllOutput f = fll_.step(in.i_abc[config_.phase], dt);
     const int dir = direction_.step(in, f.beta, f.amplitude, dt);
     AlphaBeta i_s = clarke(in.i_abc);
-    AlphaBeta v_s = clarke(in.v_abc);
+    const AlphaBeta v_s = clarke(in.v_abc);
     if (config_.offset_rejection > 0.0) {
-      const bool locked = !f.gated;  // a wrong tuning would leak the fundamental into the offset
+      // Learn only while the FLL agrees with the flux rotation (previous
+      // sample's fast-path check): an FLL still at f_init while the motor is
+      // magnetised at rest would take the DC magnetising current for an offset.
+      const bool locked = !f.gated && (config_.speed_blend_tau <= 0.0 || locked_);
       i_s = i_offset_.step({i_s, f.omega, locked}, dt).ac;
-      v_s = v_offset_.step({v_s, f.omega, locked}, dt).ac;
     }
     const StatorFluxOutput fl = flux_.step(v_s, i_s, f.omega, dt);
     const double te = filter(te_f_, fl.te, dt);
@@ -240,9 +241,11 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
   /// the low-passed offset of the thesis estimate from it, FLL re-seeding.
   double blend(const AlphaBeta& v_s, const AlphaBeta& i_s, double fll_omega, double thesis, double dt) {
     const double fast = fast_.step(v_s, i_s, dt);
+    locked_ = false;
     if (!fast_.valid()) return thesis;
     const double w = std::abs(fast_.omega_psi());  // the rotor flux turns at w_s
     const bool far = std::abs(fll_omega - w) > 0.25 * w + kTwoPi * 2.0;
+    locked_ = std::abs(fll_omega - w) < 0.05 * w;
     far_time_ = far ? far_time_ + dt : 0.0;
     if (far_time_ > 0.02) {
       fll_.set_omega(w);
@@ -262,8 +265,9 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
   StatorFluxEstimator flux_;
   SlipEstimator slip_;
   RotorFluxSpeed fast_;
-  DcRejection i_offset_, v_offset_;
+  DcRejection i_offset_;
   double bias_ = 0.0, far_time_ = 0.0;
+  bool locked_ = false;  ///< FLL within 5 % of the flux rotation at the last sample (offset learning)
   double te_f_ = 0.0, psi_f_ = 0.0;
 };
 

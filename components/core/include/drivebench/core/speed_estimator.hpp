@@ -61,7 +61,7 @@ struct EstimatorConfig {
   // rest, lost lock through zero speed).
   double speed_blend_tau = 0.0;    ///< s, >= 0; 0 = thesis estimate only
   double fast_speed_tau = 0.002;   ///< s, >= 0, low-pass of the fast rotor-flux speed
-  // Kind::MesogiFll only: DC rejection of the measured i_s and v_s before the
+  // Kind::MesogiFll only: DC rejection of the measured i_s before the
   // flux, torque and fast-path speed (dc_rejection.hpp), tuned to the FLL
   // pulsation and learnt only while the FLL is locked. The value is the cap of
   // the offset estimator's cut-off, rad/s (it is also at most |w_s| / 10);
