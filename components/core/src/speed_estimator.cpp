@@ -194,7 +194,7 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
     fast_.reset();
     i_offset_.reset();
     bias_ = far_time_ = 0.0;
-    locked_ = false;
+    lock_time_ = w_lock_ = 0.0;
     te_f_ = psi_f_ = 0.0;
     reset_base();
     out_.slip = 0.0;
@@ -212,7 +212,10 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
       // Learn only while the FLL agrees with the flux rotation (previous
       // sample's fast-path check): an FLL still at f_init while the motor is
       // magnetised at rest would take the DC magnetising current for an offset.
-      const bool locked = !f.gated && (config_.speed_blend_tau <= 0.0 || locked_);
+      // After the start the current also carries a real, decaying DC part (the
+      // magnetising current of the fixed-axis start turning into a rotating
+      // one), so learning waits for 0.5 s of continuous lock.
+      const bool locked = !f.gated && (config_.speed_blend_tau <= 0.0 || lock_time_ > 0.5);
       i_s = i_offset_.step({i_s, f.omega, locked}, dt).ac;
     }
     const StatorFluxOutput fl = flux_.step(v_s, i_s, f.omega, dt);
@@ -241,11 +244,17 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
   /// the low-passed offset of the thesis estimate from it, FLL re-seeding.
   double blend(const AlphaBeta& v_s, const AlphaBeta& i_s, double fll_omega, double thesis, double dt) {
     const double fast = fast_.step(v_s, i_s, dt);
-    locked_ = false;
-    if (!fast_.valid()) return thesis;
+    if (!fast_.valid()) {
+      lock_time_ = 0.0;
+      return thesis;
+    }
     const double w = std::abs(fast_.omega_psi());  // the rotor flux turns at w_s
     const bool far = std::abs(fll_omega - w) > 0.25 * w + kTwoPi * 2.0;
-    locked_ = std::abs(fll_omega - w) < 0.05 * w;
+    // DTC moves the flux in jerks (zero vectors stop it): the lock check
+    // compares the FLL with the flux rotation averaged over 0.1 s (which also
+    // averages out the wobble an offset causes: its angle error is bounded).
+    w_lock_ += (1.0 - std::exp(-dt / 0.1)) * (w - w_lock_);
+    lock_time_ = std::abs(fll_omega - w_lock_) < 0.05 * w_lock_ ? lock_time_ + dt : 0.0;
     far_time_ = far ? far_time_ + dt : 0.0;
     if (far_time_ > 0.02) {
       fll_.set_omega(w);
@@ -267,7 +276,8 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
   RotorFluxSpeed fast_;
   DcRejection i_offset_;
   double bias_ = 0.0, far_time_ = 0.0;
-  bool locked_ = false;  ///< FLL within 5 % of the flux rotation at the last sample (offset learning)
+  double w_lock_ = 0.0;     ///< rad/s, flux rotation averaged for the lock check
+  double lock_time_ = 0.0;  ///< s the FLL has been within 5 % of the flux rotation (offset learning)
   double te_f_ = 0.0, psi_f_ = 0.0;
 };
 

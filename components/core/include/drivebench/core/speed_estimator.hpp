@@ -63,7 +63,9 @@ struct EstimatorConfig {
   double fast_speed_tau = 0.002;   ///< s, >= 0, low-pass of the fast rotor-flux speed
   // Kind::MesogiFll only: DC rejection of the measured i_s before the
   // flux, torque and fast-path speed (dc_rejection.hpp), tuned to the FLL
-  // pulsation and learnt only while the FLL is locked. The value is the cap of
+  // pulsation and learnt only after 0.5 s of FLL lock on the flux rotation
+  // (open loop it removes a 0.1 A offset's fast-path ripple; in closed-loop
+  // DTC it does not help yet: docs/estimators.md). The value is the cap of
   // the offset estimator's cut-off, rad/s (it is also at most |w_s| / 10);
   // 0 = off (the thesis path: the ESOGI flux is DC-immune, but the torque and
   // the fast path are not).
