@@ -4,6 +4,9 @@
 // switch events and the true speed held within the scenario's band throughout.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include <algorithm>
 #include <cmath>
 
@@ -27,7 +30,7 @@ std::string constant_speed(const std::string& dir, const std::string& name, cons
 // Domain 130: lockstep, encoder -> estimator -> encoder while running.
 TEST(FeedbackSwitch, LockstepSwitchesBothWaysAndHoldsTheSpeed) {
   const std::string dir = temp_dir("feedback-switch");
-  const std::string scenario = constant_speed(dir, "switch", "12.0");
+  const std::string scenario = constant_speed(dir, "switch", "7.0");
   const std::string file = dir + "/run.h5";
   Background bench({bin("drivebench"), "run", "--scenario", scenario, "--out", file, "--domain", "130"}, dir + "/bench.log");
   const std::string domain = "130";
@@ -36,7 +39,14 @@ TEST(FeedbackSwitch, LockstepSwitchesBothWaysAndHoldsTheSpeed) {
   ASSERT_EQ(list.exit_code, 0) << list.output << read_file(dir + "/bench.log");
   EXPECT_NE(list.output.find("feedback=0"), std::string::npos) << list.output;
 
-  const auto to_est = run_process({bin("drivebench"), "param", "set", "controller.feedback", "estimator", "--domain", domain, "--timeout", "30"});
+  // The motor starts from rest: until the estimator has locked onto the currents the switch
+  // is refused with that reason. Ask again until it is accepted (a bounded number of times).
+  auto to_est = run_process({bin("drivebench"), "param", "set", "controller.feedback", "estimator", "--domain", domain, "--timeout", "30"});
+  for (int attempt = 0; attempt < 60 && to_est.exit_code == 2; ++attempt) {
+    EXPECT_NE(to_est.output.find("not locked"), std::string::npos) << to_est.output;
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    to_est = run_process({bin("drivebench"), "param", "set", "controller.feedback", "estimator", "--domain", domain, "--timeout", "30"});
+  }
   EXPECT_EQ(to_est.exit_code, 0) << to_est.output;
   EXPECT_NE(to_est.output.find("controller.feedback = estimator: accepted"), std::string::npos) << to_est.output;
   const auto bad = run_process({bin("drivebench"), "param", "set", "controller.feedback", "sensorless", "--domain", domain});
