@@ -188,4 +188,14 @@ BackgroundLaunch::~BackgroundLaunch() {
   }
 }
 
+const std::string& pki() {
+  static const std::string dir = [] {
+    const std::string d = temp_dir("pki");
+    const auto r = run_process({source("tools/security/make-pki.sh"), d});
+    if (r.exit_code != 0) throw std::runtime_error("make-pki.sh failed: " + r.output);
+    return d;
+  }();
+  return dir;
+}
+
 }  // namespace drivebench::testing

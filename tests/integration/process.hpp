@@ -20,6 +20,9 @@ std::string source(const std::string& rel);   ///< path in the source tree
 std::string temp_dir(const std::string& name);  ///< fresh directory under the test's temp root
 void write_file(const std::string& path, const std::string& text);
 std::string read_file(const std::string& path);
+/// One DDS Security PKI (tools/security/make-pki.sh) per test process, made on first use
+/// (openssl takes a few seconds); returns its directory.
+const std::string& pki();
 
 /// Asserts (gtest) that two run files hold the same loop tables: `steps` rows
 /// each, seq exactly 0..steps-1 in the first, and every field but

@@ -24,17 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// One PKI for the file (openssl takes a few seconds).
-const std::string& pki() {
-  static const std::string dir = [] {
-    const std::string d = temp_dir("launch-pki");
-    const auto r = run_process({source("tools/security/make-pki.sh"), d});
-    if (r.exit_code != 0) throw std::runtime_error("make-pki.sh failed: " + r.output);
-    return d;
-  }();
-  return dir;
-}
-
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
   const auto p = text.find(from);
   if (p == std::string::npos) throw std::runtime_error("'" + from + "' not in the text");

@@ -21,17 +21,6 @@ namespace {
 
 constexpr int kSteps = 3000;  // 0.3 s at 10 kHz
 
-/// One PKI for the whole suite (making it costs a few seconds of openssl).
-const std::string& pki() {
-  static const std::string dir = [] {
-    const std::string d = temp_dir("pki");
-    const auto r = run_process({source("tools/security/make-pki.sh"), d});
-    if (r.exit_code != 0) throw std::runtime_error("make-pki.sh failed: " + r.output);
-    return d;
-  }();
-  return dir;
-}
-
 std::string secured_scenario(const std::string& name, const std::string& governance) {
   const std::string path = scenario_variant(temp_dir("scenario-" + name), name, {{"duration: 6.0", "duration: 0.3"}});
   write_file(path, read_file(path) + "\nsecurity:\n  enabled: true\n  dir: " + pki() + "\n  governance: " + governance + "\n");
