@@ -54,7 +54,9 @@ async function answerOf(page, id) {
       let bad = 0;
       for (let i = 1; i <= Math.min(n, k); i++) {
         const t = db.telemetry[k - i];
-        if (p.data[0][n - i] !== t.sim_time || p.data[4][n - i] !== t.speed_true_mean * rpm) bad++;
+        // A window without a plant sample has no true speed (NaN on the bus, null in JSON): a gap in the plot.
+        const want = t.speed_true_mean === null ? null : t.speed_true_mean * rpm;
+        if (p.data[0][n - i] !== t.sim_time || p.data[4][n - i] !== want) bad++;
       }
       return { bad, compared: Math.min(n, k) };
     }, RPM);
