@@ -27,7 +27,7 @@ CommissioningOutcome run_commissioning(const config::ScenarioConfig& s, const co
   auto end_w = p.writer<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(s.drive), TopicClass::Event);
   status.publish(msg::ComponentState::STARTING);
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
-  if (!wait_matched({writer_match(cmd_w), writer_match(load_w), reader_match(meas_r)}, timeout)) {
+  if (!wait_matched({writer_match(cmd_w, peers), writer_match(load_w, peers), reader_match(meas_r)}, timeout)) {
     spdlog::error("no plant matched on domain {} (drive '{}') within {} s", s.domain, s.drive, args.ready_timeout);
     status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "plant not found");
     out.exit_code = kExitTimeout;

@@ -37,7 +37,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
   ParameterServer params(p, s, "controller");
   status.publish(msg::ComponentState::STARTING);
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
-  if (!wait_matched({writer_match(cmd_w), reader_match(meas_r), reader_match(est_r), reader_match(ref_r)},
+  if (!wait_matched({writer_match(cmd_w, peers), reader_match(meas_r), reader_match(est_r), reader_match(ref_r)},
                     timeout)) {
     spdlog::error("topics not matched within {} s", args.ready_timeout);
     return kExitTimeout;

@@ -26,7 +26,7 @@ int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
   auto est_w = p.writer<msg::Estimate>(topic_name<msg::Estimate>(s.drive), TopicClass::Loop);
   status.publish(msg::ComponentState::STARTING);
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
-  if (!wait_matched({writer_match(est_w), reader_match(meas_r), reader_match(ref_r)}, timeout)) {
+  if (!wait_matched({writer_match(est_w, peers), reader_match(meas_r), reader_match(ref_r)}, timeout)) {
     spdlog::error("topics not matched within {} s", args.ready_timeout);
     return kExitTimeout;
   }

@@ -35,7 +35,7 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
   ParameterServer params(p, s, "loadgen");
   status.publish(msg::ComponentState::STARTING);
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
-  if (!wait_matched({writer_match(load_w), writer_match(ref_w), reader_match(meas_r)}, timeout)) {
+  if (!wait_matched({writer_match(load_w, peers), writer_match(ref_w, peers), reader_match(meas_r)}, timeout)) {
     spdlog::error("topics not matched within {} s", args.ready_timeout);
     return kExitTimeout;
   }

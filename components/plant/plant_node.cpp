@@ -70,7 +70,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   status.publish(msg::ComponentState::STARTING);
 
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
-  if (!wait_matched({writer_match(meas_w), writer_match(truth_w), reader_match(cmd_r), reader_match(load_r)}, timeout)) {
+  if (!wait_matched({writer_match(meas_w, peers), writer_match(truth_w, peers), reader_match(cmd_r), reader_match(load_r)}, timeout)) {
     spdlog::error("no controller/load generator matched within {} s", args.ready_timeout);
     status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "peers not found");
     return kExitTimeout;

@@ -159,8 +159,10 @@ void replay(const ReplayOptions& o) {
   const auto timeout = std::chrono::milliseconds(static_cast<long>(ready_timeout * 1000));
   if (rate == 0.0) {
     std::vector<std::pair<std::function<int()>, int>> want;
-    // The peers only: the plant, which would read commands, is this replay.
-    for (auto& t : tracks) want.push_back({[&t] { return t.writer->matched(); }, dds::expected_readers(t.info->suffix, dds::lockstep_peers())});
+    // The peers' readers only (not a monitor's): the plant, which would read commands, is this replay.
+    for (auto& t : tracks)
+      want.push_back({[&t, &peers] { return peers.drive_readers(t.info->suffix, t.writer->matched_participants()); },
+                      dds::expected_readers(t.info->suffix, dds::lockstep_peers())});
     if (!dds::wait_matched(want, timeout)) {
       std::string missing;
       for (std::size_t i = 0; i < tracks.size(); ++i)

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdlib>
@@ -165,8 +166,28 @@ PeerWatch::PeerWatch(Participant& p, const config::ScenarioConfig& s)
 
 const std::map<std::string, msg::Status>& PeerWatch::poll() {
   msg::Status st;
-  while (reader_.take(st)) latest_[st.node().to_string()] = st;
+  ParticipantKey from{};
+  while (reader_.take(st, from)) {
+    latest_[st.node().to_string()] = st;
+    nodes_of_[from].insert(st.node().to_string());
+  }
   return latest_;
+}
+
+int PeerWatch::drive_readers(const std::string& topic_suffix, const std::vector<ParticipantKey>& matched) {
+  poll();
+  const auto present = present_nodes();
+  int n = 0;
+  for (const auto& key : matched) {
+    auto it = nodes_of_.find(key);
+    if (it == nodes_of_.end()) continue;  // a monitor, a tool, or a node whose status has not arrived yet
+    for (const auto& node : it->second)
+      if (reads(topic_suffix, node) && std::find(present.begin(), present.end(), node) != present.end()) {
+        ++n;
+        break;
+      }
+  }
+  return n;
 }
 
 bool PeerWatch::wait_ready(const std::vector<std::string>& nodes, std::chrono::milliseconds timeout) {
@@ -320,7 +341,7 @@ std::vector<std::string> lockstep_peers() {
   return peers;
 }
 
-int expected_readers(const std::string& topic_suffix, const std::vector<std::string>& nodes) {
+bool reads(const std::string& topic_suffix, const std::string& node) {
   static const std::map<std::string, std::vector<std::string>> readers{
       {"measurements", {"estimator", "controller", "loadgen", "logger", "commissioning"}},
       {"plant_truth", {"logger"}},
@@ -329,13 +350,12 @@ int expected_readers(const std::string& topic_suffix, const std::vector<std::str
       {"load_command", {"plant", "logger"}},
       {"reference", {"controller", "estimator", "logger"}},
   };
-  int n = 0;
   auto it = readers.find(topic_suffix);
-  if (it == readers.end()) return 0;
-  for (const auto& r : it->second)
-    for (const auto& present : nodes)
-      if (r == present) ++n;
-  return n;
+  return it != readers.end() && std::find(it->second.begin(), it->second.end(), node) != it->second.end();
+}
+
+int expected_readers(const std::string& topic_suffix, const std::vector<std::string>& nodes) {
+  return static_cast<int>(std::count_if(nodes.begin(), nodes.end(), [&](const std::string& n) { return reads(topic_suffix, n); }));
 }
 
 int expected_writers(const std::string& topic_suffix, const std::vector<std::string>& nodes) {

@@ -4,6 +4,7 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include <algorithm>
 #include <mutex>
 #include <set>
 #include <time.h>
@@ -136,7 +137,27 @@ std::string Participant::permission_hint(const std::string& action) const {
   return " (DDS Security is on: refused also when identity '" + who + "' has no permission to " + action + " this topic)";
 }
 
-fdds::DataWriter* Participant::make_writer(fdds::Topic* t, TopicClass cls) {
+void MatchedReaders::on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& status) {
+  std::array<std::uint8_t, 16> guid{};
+  for (std::size_t i = 0; i < guid.size(); ++i) guid[i] = status.last_subscription_handle.value[i];
+  ParticipantKey participant{};
+  std::copy_n(guid.begin(), participant.size(), participant.begin());
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (status.current_count_change > 0)
+    readers_[guid] = participant;
+  else if (status.current_count_change < 0)
+    readers_.erase(guid);
+}
+
+std::vector<ParticipantKey> MatchedReaders::participants() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<ParticipantKey> out;
+  out.reserve(readers_.size());
+  for (const auto& [guid, participant] : readers_) out.push_back(participant);
+  return out;
+}
+
+fdds::DataWriter* Participant::make_writer(fdds::Topic* t, TopicClass cls, MatchedReaders* listener) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   const std::string profile = writer_profile(cls);
   if (!options_.qos.file.empty() &&
@@ -157,7 +178,7 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, TopicClass cls) {
     q.liveliness() = overlay.liveliness();
     if (options_.qos.ownership_strength >= 0) q.ownership_strength().value = static_cast<uint32_t>(options_.qos.ownership_strength);
   }
-  fdds::DataWriter* w = publisher_->create_datawriter(t, q);
+  fdds::DataWriter* w = publisher_->create_datawriter(t, q, listener, fdds::StatusMask::publication_matched());
   if (!w) throw DdsError("cannot create writer on '" + t->get_name() + "' with profile '" + profile + "'" + permission_hint("publish"));
   return w;
 }

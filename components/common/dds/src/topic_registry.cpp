@@ -143,6 +143,7 @@ class TypedCellWriter final : public CellWriter {
     return w_.write(m_);
   }
   int matched() const override { return w_.matched(); }
+  std::vector<ParticipantKey> matched_participants() const override { return w_.matched_participants(); }
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) override { return w_.wait_for_acknowledgments(timeout); }
 
  private:

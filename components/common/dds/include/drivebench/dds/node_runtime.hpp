@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -84,19 +85,29 @@ class PeerWatch {
   bool wait_ready(const std::vector<std::string>& nodes, std::chrono::milliseconds timeout);
   /// The plant's final seq once it reported FINISHED (or STOPPED/FAULT).
   std::optional<std::uint64_t> plant_finished();
+  /// How many of a writer's `matched` readers belong to present nodes of the
+  /// drive that read `topic_suffix` (known by their participant from the
+  /// status they published). A monitor's reader (topic echo, a webmon) is not
+  /// counted: a writer that waited for "n matches" could otherwise start while
+  /// one of the drive's readers was still being discovered, and a volatile
+  /// lockstep topic would lose step 0 to it.
+  int drive_readers(const std::string& topic_suffix, const std::vector<ParticipantKey>& matched);
 
  private:
   Reader<msg::Status> reader_;
   std::map<std::string, msg::Status> latest_;
+  std::map<ParticipantKey, std::set<std::string>> nodes_of_;  ///< participant -> the nodes it published a status for
 };
 
 /// Nodes the plant waits for before step 0 in lockstep (from the environment
 /// variable DRIVEBENCH_PEERS, a comma list set by `drivebench run`; default: all four).
 std::vector<std::string> lockstep_peers();
 
+/// Whether `node` reads the loop topic `topic_suffix`.
+bool reads(const std::string& topic_suffix, const std::string& node);
 /// How many readers a loop topic has when `nodes` (the peers plus the plant)
-/// run: a writer waits for that many matches before its first sample, so a
-/// volatile reliable topic loses nothing to discovery.
+/// run: a writer waits for that many of the drive's readers before its first
+/// sample, so a volatile reliable topic loses nothing to discovery.
 int expected_readers(const std::string& topic_suffix, const std::vector<std::string>& nodes);
 /// How many writers of a loop topic `nodes` bring (the controller or the
 /// commissioning run write inverter commands, ...).
@@ -182,10 +193,12 @@ class MeasurementFollower {
 /// Waits until `matched()` of every entity reaches its wanted count (discovery).
 bool wait_matched(const std::vector<std::pair<std::function<int()>, int>>& matched, std::chrono::milliseconds timeout);
 
-/// A writer and the number of readers it must match before the first sample.
+/// A writer and the number of the drive's readers it must match before the
+/// first sample (readers of monitors and tools do not count: PeerWatch::drive_readers).
 template <class Msg>
-std::pair<std::function<int()>, int> writer_match(Writer<Msg>& w) {
-  return {[&w] { return w.matched(); }, expected_readers(TopicType<Msg>::suffix, present_nodes())};
+std::pair<std::function<int()>, int> writer_match(Writer<Msg>& w, PeerWatch& peers) {
+  return {[&w, &peers] { return peers.drive_readers(TopicType<Msg>::suffix, w.matched_participants()); },
+          expected_readers(TopicType<Msg>::suffix, present_nodes())};
 }
 /// A reader and the number of writers of its topic among the present nodes.
 template <class Msg>

@@ -4,6 +4,7 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -11,12 +12,15 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
+#include <vector>
 #include <stdexcept>
 #include <string>
 
@@ -42,6 +46,23 @@ enum class TopicClass { Loop, State, Event, Monitor, Record };
 
 class Participant;
 
+/// A participant's GUID prefix: which process (participant) an endpoint belongs to.
+using ParticipantKey = std::array<std::uint8_t, 12>;
+
+/// The readers a writer has matched, each by its participant (publication-
+/// matched callbacks; Fast DDS 2.9 does not implement get_matched_subscriptions).
+/// A count of matches cannot tell the drive's own readers from a monitor's.
+class MatchedReaders final : public fdds::DataWriterListener {
+ public:
+  void on_publication_matched(fdds::DataWriter* writer, const fdds::PublicationMatchedStatus& status) override;
+  /// One entry per matched reader: its participant.
+  std::vector<ParticipantKey> participants() const;
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::array<std::uint8_t, 16>, ParticipantKey> readers_;  ///< reader GUID -> its participant
+};
+
 template <class Msg>
 class Writer {
  public:
@@ -56,12 +77,15 @@ class Writer {
   bool wait_for_acknowledgments(std::chrono::milliseconds timeout) {
     return writer_->wait_for_acknowledgments(to_duration(timeout)) == ReturnCode::RETCODE_OK;
   }
+  /// The participant of each matched reader.
+  std::vector<ParticipantKey> matched_participants() const { return readers_ ? readers_->participants() : std::vector<ParticipantKey>{}; }
   const std::string& topic_name() const { return topic_; }
   fdds::DataWriter* raw() const { return writer_; }
 
  private:
   friend class Participant;
   fdds::DataWriter* writer_ = nullptr;
+  const MatchedReaders* readers_ = nullptr;  ///< owned by the Participant (outlives the DataWriter)
   std::string topic_;
 };
 
@@ -77,6 +101,16 @@ class Reader {
       return true;
     }
     return take_raw(out);
+  }
+  /// Takes the next unread sample and the participant that wrote it (not with take_seq's stash).
+  bool take(Msg& out, ParticipantKey& from) {
+    fdds::SampleInfo info;
+    while (reader_->take_next_sample(&out, &info) == ReturnCode::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      for (std::size_t i = 0; i < from.size(); ++i) from[i] = info.publication_handle.value[i];
+      return true;
+    }
+    return false;
   }
   /// Takes everything unread and keeps the newest; false if nothing new.
   bool take_latest(Msg& out) {
@@ -169,7 +203,7 @@ class Participant {
 
  private:
   fdds::Topic* topic(const std::string& name, fdds::TypeSupport type);
-  fdds::DataWriter* make_writer(fdds::Topic* t, TopicClass cls);
+  fdds::DataWriter* make_writer(fdds::Topic* t, TopicClass cls, MatchedReaders* listener);
   fdds::DataReader* make_reader(fdds::Topic* t, TopicClass cls);
   /// Appended to a refused writer/reader error when access control may be the cause.
   std::string permission_hint(const std::string& action) const;
@@ -179,6 +213,7 @@ class Participant {
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, fdds::Topic*> topics_;
+  std::vector<std::unique_ptr<MatchedReaders>> match_listeners_;  ///< destroyed after the entities (destructor)
 };
 
 template <class Msg>
@@ -187,7 +222,9 @@ struct TopicType;  // specialised in topics.hpp: PubSub type for each message
 template <class Msg>
 Writer<Msg> Participant::writer(const std::string& name, TopicClass cls) {
   Writer<Msg> w;
-  w.writer_ = make_writer(topic(name, fdds::TypeSupport(new typename TopicType<Msg>::PubSub())), cls);
+  match_listeners_.push_back(std::make_unique<MatchedReaders>());
+  w.readers_ = match_listeners_.back().get();
+  w.writer_ = make_writer(topic(name, fdds::TypeSupport(new typename TopicType<Msg>::PubSub())), cls, match_listeners_.back().get());
   w.topic_ = name;
   return w;
 }

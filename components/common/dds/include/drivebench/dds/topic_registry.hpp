@@ -59,6 +59,7 @@ class CellWriter {
   virtual ~CellWriter() = default;
   virtual bool write(const std::vector<record::Cell>& row) = 0;
   virtual int matched() const = 0;
+  virtual std::vector<ParticipantKey> matched_participants() const = 0;
   virtual bool wait_for_acknowledgments(std::chrono::milliseconds timeout) = 0;
 };
 std::unique_ptr<CellWriter> make_cell_writer(Participant& p, LoopTopic t, const std::string& topic, TopicClass cls);

@@ -1,0 +1,69 @@
+// The start-up contract of the loop topics (components/common/dds): a writer
+// counts only the drive's own readers, each known by the participant that
+// published the node's status. A monitor's reader (topic echo, a webmon) must
+// not stand in for a reader of the drive that is still being discovered: the
+// plant would then write step 0 of a volatile lockstep topic before that
+// reader was matched, and the bench would wait for it forever (seen with a
+// `topic echo measurements` started together with a lockstep bench).
+// In one process, on domain 133, three participants.
+#include <gtest/gtest.h>
+
+#include <stdlib.h>
+
+#include <chrono>
+#include <functional>
+#include <thread>
+
+#include "drivebench/config/config.hpp"
+#include "drivebench/dds/node_runtime.hpp"
+#include "drivebench/dds/topics.hpp"
+#include "process.hpp"
+
+using namespace drivebench;
+namespace bus = drivebench::dds;
+using namespace drivebench::testing;
+
+namespace {
+
+bool eventually(const std::function<bool()>& ok, double limit_s = 30) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (ok()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return ok();
+}
+
+}  // namespace
+
+TEST(PeerMatching, AMonitorsReaderDoesNotCountAsOneOfTheDrivesReaders) {
+  ::setenv("DRIVEBENCH_PEERS", "controller", 1);  // the drive: plant and controller
+  config::ScenarioConfig s = config::load_scenario(source("config/scenarios/vf-speed-steps.yaml"));
+  s.domain = 133;
+  s.qos.file = source("config/qos/drivebench.xml");
+  const std::string topic = bus::topic_name<msg::Measurements>(s.drive);
+  ASSERT_EQ(bus::expected_readers("measurements", bus::present_nodes()), 1);
+
+  bus::Participant plant(bus::participant_options(s, "plant"));
+  bus::PeerWatch peers(plant, s);
+  auto meas_w = plant.writer<msg::Measurements>(topic, bus::TopicClass::Loop);
+  const auto [drive_readers, wanted] = bus::writer_match(meas_w, peers);
+  ASSERT_EQ(wanted, 1);
+
+  // A monitor joins first: the writer matches its reader, but it is none of the drive's.
+  bus::Participant monitor(bus::participant_options(s, "monitor"));
+  auto monitor_r = monitor.reader<msg::Measurements>(topic, bus::TopicClass::Monitor);
+  ASSERT_TRUE(eventually([&] { return meas_w.matched() == 1; }));
+  EXPECT_EQ(meas_w.matched_participants().size(), 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(drive_readers(), 0) << "a monitor's reader counted as the controller's";
+
+  // The controller's participant says who it is (its status) and then its reader matches.
+  bus::Participant controller(bus::participant_options(s, "controller"));
+  bus::StatusReporter status(controller, s, "controller");
+  status.publish(msg::ComponentState::STARTING);
+  auto ctrl_r = controller.reader<msg::Measurements>(topic, bus::TopicClass::Loop);
+  EXPECT_TRUE(eventually([&] { return drive_readers() == 1; })) << "matched " << meas_w.matched();
+  EXPECT_EQ(meas_w.matched(), 2);
+  ::unsetenv("DRIVEBENCH_PEERS");
+}
