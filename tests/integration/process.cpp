@@ -14,6 +14,8 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <thread>
 #include <cstdio>
 #include <filesystem>
@@ -196,6 +198,49 @@ const std::string& pki() {
     return d;
   }();
   return dir;
+}
+
+StepWatch::StepWatch(const std::string& dir, const std::string& domain)
+    : echo_({bin("drivebench"), "topic", "echo", "measurements", "--rate", "20", "--domain", domain, "--timeout", "900"},
+            dir + "/measurements-watch.out") {}
+
+StepWatch::~StepWatch() {
+  if (echo_.pid > 0) {
+    kill(echo_.pid, SIGINT);
+    echo_.wait(10.0);
+  }
+}
+
+double StepWatch::field(const std::string& name) const {
+  // Samples print as "name: value" lines, each sample closed by "---".
+  const std::string out = echo_.output();
+  const auto end = out.rfind("---\n");
+  if (end == std::string::npos) return std::nan("");
+  const auto prev = end == 0 ? std::string::npos : out.rfind("---\n", end - 1);
+  const std::size_t begin = prev == std::string::npos ? 0 : prev + 4;
+  const std::string sample = "\n" + out.substr(begin, end - begin);
+  const auto at = sample.find("\n" + name + ": ");
+  if (at == std::string::npos) return std::nan("");
+  return std::strtod(sample.c_str() + at + name.size() + 3, nullptr);
+}
+
+bool StepWatch::wait_for_step(double k, double limit_s) const {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  while (std::chrono::steady_clock::now() < end) {
+    if (seq() >= k) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+bool StepWatch::wait_for_steps(double periods, double limit_s) const {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  double now = seq();
+  while (std::isnan(now) && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    now = seq();
+  }
+  return !std::isnan(now) && wait_for_step(now + periods, std::chrono::duration<double>(end - std::chrono::steady_clock::now()).count());
 }
 
 }  // namespace drivebench::testing

@@ -63,4 +63,28 @@ struct BackgroundLaunch : Background {
   ~BackgroundLaunch();
 };
 
+/// A running bench's newest step and fault bits, from one `drivebench topic echo
+/// <drive>/measurements` that lives as long as the test (20 samples/s). One DDS
+/// participant for the whole test, not one per question: each new participant
+/// makes every process of the loop run discovery (a stall a 1 kHz real-time loop
+/// on this VM feels), and a tool's participant takes seconds to match.
+class StepWatch {
+ public:
+  StepWatch(const std::string& dir, const std::string& domain);
+  ~StepWatch();
+  StepWatch(const StepWatch&) = delete;
+  StepWatch& operator=(const StepWatch&) = delete;
+  /// The newest complete sample's field (NaN before the first one).
+  double field(const std::string& name) const;
+  double seq() const { return field("seq"); }
+  double faults() const { return field("faults"); }
+  /// Waits until the plant published a measurement of step >= `k`; false after `limit_s` (a hung bench).
+  bool wait_for_step(double k, double limit_s = 120) const;
+  /// Waits for `periods` more steps than the newest one seen now (false also when none comes).
+  bool wait_for_steps(double periods, double limit_s = 120) const;
+
+ private:
+  Background echo_;
+};
+
 }  // namespace drivebench::testing

@@ -102,27 +102,6 @@ struct FaultBench {
   }
 };
 
-/// One value of a loop topic's field as `drivebench topic echo` prints it, or NaN.
-inline double echo_field(const std::string& domain, const std::string& topic, const std::string& field) {
-  const auto r = run_process({bin("drivebench"), "topic", "echo", topic, "--field", field, "--count", "1", "--domain", domain, "--timeout", "5"});
-  if (r.exit_code != 0) return std::nan("");
-  try {
-    return std::stod(r.output);
-  } catch (...) {
-    return std::nan("");
-  }
-}
-
-/// Waits until the plant published a measurement of step >= `seq`; false after `limit_s` (a hung bench).
-inline bool wait_for_step(const std::string& domain, double seq, double limit_s = 120) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
-  while (std::chrono::steady_clock::now() < end) {
-    const double k = echo_field(domain, "measurements", "seq");
-    if (k >= seq) return true;
-  }
-  return false;
-}
-
 /// Waits until `log` (a background `topic echo events`) holds `pattern`.
 inline bool wait_for_text(const Background& log, const std::string& pattern, double limit_s = 120) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);

@@ -22,16 +22,16 @@ TEST(FaultsController, KilledControllerTripsThePlantAndOnlyAFaultResetResumes) {
   const std::string scenario = fault_scenario(dir, "controller-kill", "60.0", kCommandTimeoutSteps);
   auto events = echo_events(dir, domain);
   FaultBench b(dir, scenario, domain);
+  const StepWatch watch(dir, domain);
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
 
   // Up to speed (1.5 s of steps), then the controller dies. A stall of the live
   // loop can trip the plant too: such a trip is reset first (the trip judged
   // below is the newest command timeout, the one after the kill).
-  ASSERT_TRUE(wait_for_step(domain, 1.5 / kPeriod)) << b.logs();
-  for (int i = 0; i < 3 && echo_field(domain, "measurements", "faults") != 0.0; ++i) {
+  ASSERT_TRUE(watch.wait_for_step(1.5 / kPeriod)) << b.logs();
+  for (int i = 0; i < 3 && watch.faults() != 0.0; ++i) {
     run_process({bin("drivebench"), "fault", "reset", "--domain", domain});
-    const double now = echo_field(domain, "measurements", "seq");
-    ASSERT_TRUE(wait_for_step(domain, now + 1.0 / kPeriod)) << b.logs();
+    ASSERT_TRUE(watch.wait_for_steps(1.0 / kPeriod)) << b.logs();
   }
   b.kill_hard("controller");
   std::vector<EchoedEvent> ev;
@@ -62,8 +62,7 @@ TEST(FaultsController, KilledControllerTripsThePlantAndOnlyAFaultResetResumes) {
   const long held_before = count(held);
   b.start("controller");
   ASSERT_TRUE(wait_for_more(held, held_before)) << events->output() << b.logs();
-  const double before_reset = echo_field(domain, "measurements", "seq");
-  ASSERT_TRUE(wait_for_step(domain, before_reset + 0.5 / kPeriod)) << b.logs();
+  ASSERT_TRUE(watch.wait_for_steps(0.5 / kPeriod)) << b.logs();
   const long cleared_before = count(cleared);
   const auto reset = run_process({bin("drivebench"), "fault", "reset", "--domain", domain, "--timeout", "30"});
   ASSERT_EQ(reset.exit_code, 0) << reset.output;
@@ -73,8 +72,7 @@ TEST(FaultsController, KilledControllerTripsThePlantAndOnlyAFaultResetResumes) {
   EXPECT_LT(reset.output.find("controller.fault_reset"), reset.output.find("plant.fault_reset")) << reset.output;
   ASSERT_TRUE(wait_for_more(cleared, cleared_before)) << events->output() << b.logs();
   // 2 s of steps after the reset, then the run ends.
-  const double after_reset = echo_field(domain, "measurements", "seq");
-  ASSERT_TRUE(wait_for_step(domain, after_reset + 2.0 / kPeriod)) << b.logs();
+  ASSERT_TRUE(watch.wait_for_steps(2.0 / kPeriod)) << b.logs();
   end_run(domain);
 
   ASSERT_EQ(b["plant"].wait(120), 0) << b.logs();

@@ -32,8 +32,9 @@ Outcome run_and_kill_estimator(const std::string& name, const std::string& domai
       {{"feedback: encoder", "feedback: estimator\n  on_missing_estimate: " + reaction + "\n  estimate_timeout_steps: 200"}});
   auto events = echo_events(o.dir, domain);
   FaultBench b(o.dir, scenario, domain);
+  const StepWatch watch(o.dir, domain);
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
-  EXPECT_TRUE(wait_for_step(domain, 2.0 / kPeriod)) << b.logs();
+  EXPECT_TRUE(watch.wait_for_step(2.0 / kPeriod)) << b.logs();
   b.kill_hard("estimator");
   const std::string code = reaction == "disable" ? "22" : "23";
   EXPECT_TRUE(wait_for_text(*events, "node: controller\nseverity: \\w+\ncode: " + code + "\n")) << events->output() << b.logs();
@@ -41,8 +42,7 @@ Outcome run_and_kill_estimator(const std::string& name, const std::string& domai
     o.reset = run_process({bin("drivebench"), "fault", "reset", "--domain", domain, "--timeout", "30"});
     EXPECT_TRUE(wait_for_text(*events, "node: controller\nseverity: INFO\ncode: 25\n")) << events->output() << b.logs();
   }
-  const double now = echo_field(domain, "measurements", "seq");
-  EXPECT_TRUE(wait_for_step(domain, now + 1.5 / kPeriod)) << b.logs();
+  EXPECT_TRUE(watch.wait_for_steps(1.5 / kPeriod)) << b.logs();
   end_run(domain);
   EXPECT_EQ(b["plant"].wait(120), 0) << b.logs();
   for (const std::string n : {"controller", "loadgen", "logger"}) EXPECT_EQ(b[n].wait(60), 0) << n << "\n" << b.logs();

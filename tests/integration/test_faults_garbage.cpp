@@ -21,8 +21,9 @@ TEST(FaultsGarbage, GarbageCommandsAreRejectedCountedAndTheMotorStaysSafe) {
   const std::string scenario = fault_scenario(dir, "garbage", "90.0", 0);
   auto events = echo_events(dir, domain);
   FaultBench b(dir, scenario, domain);
+  const StepWatch watch(dir, domain);
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
-  ASSERT_TRUE(wait_for_step(domain, 1.5 / kPeriod)) << b.logs();
+  ASSERT_TRUE(watch.wait_for_step(1.5 / kPeriod)) << b.logs();
 
   // Two kinds at a time (a tool's participant takes seconds to discover the
   // bench here): first the seq kinds, which must not trip the plant, then the
@@ -37,7 +38,7 @@ TEST(FaultsGarbage, GarbageCommandsAreRejectedCountedAndTheMotorStaysSafe) {
   };
   inject("stale_seq", "future_seq");
   ASSERT_FALSE(HasFatalFailure());
-  const double before_content = echo_field(domain, "measurements", "seq");
+  const double before_content = watch.seq();
   inject("invalid_switching_state", "nan_duty");
   ASSERT_FALSE(HasFatalFailure());
   end_run(domain);

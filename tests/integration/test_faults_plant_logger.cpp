@@ -22,8 +22,9 @@ TEST(FaultsPlant, KilledPlantStopsControllerEstimatorAndLoadgenAndTheFileStaysVa
   FaultBench b(dir, fault_scenario(dir, "plant-kill", "30.0", kCommandTimeoutSteps, {{"max_current: 6", "max_current: 6\n  measurement_timeout_steps: 200"}}),
                domain);
   b.extra_env = {"DRIVEBENCH_PEER_TIMEOUT=3"};
+  const StepWatch watch(dir, domain);
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
-  ASSERT_TRUE(wait_for_step(domain, 1.5 / kPeriod)) << b.logs();
+  ASSERT_TRUE(watch.wait_for_step(1.5 / kPeriod)) << b.logs();
   b.kill_hard("plant");
 
   // Every component that follows the plant gives up the same way: exit code 5, FATAL 26.
@@ -87,11 +88,12 @@ TEST(FaultsLogger, KilledLoggerLeavesTheLoopRunning) {
   // trips the plant with or without a logger; over-current/over-speed still count.
   // 60 s is a bound: the run is ended 1.5 s of steps after the kill.
   FaultBench b(dir, fault_scenario(dir, "logger-kill", "60.0", 0), domain);
+  const StepWatch watch(dir, domain);
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
-  ASSERT_TRUE(wait_for_step(domain, 1.0 / kPeriod)) << b.logs();
+  ASSERT_TRUE(watch.wait_for_step(1.0 / kPeriod)) << b.logs();
   b.kill_hard("logger");
-  const double killed_at = echo_field(domain, "measurements", "seq");
-  ASSERT_TRUE(wait_for_step(domain, killed_at + 1.5 / kPeriod)) << b.logs();
+  const double killed_at = watch.seq();
+  ASSERT_TRUE(watch.wait_for_step(killed_at + 1.5 / kPeriod)) << b.logs();
   end_run(domain);
 
   ASSERT_EQ(b["plant"].wait(120), 0) << b.logs();
