@@ -30,10 +30,13 @@ std::string constant_speed(const std::string& dir, const std::string& name, cons
 // Domain 130: lockstep, encoder -> estimator -> encoder while running.
 TEST(FeedbackSwitch, LockstepSwitchesBothWaysAndHoldsTheSpeed) {
   const std::string dir = temp_dir("feedback-switch");
-  const std::string scenario = constant_speed(dir, "switch", "7.0");
+  // 60 s of simulated time is a bound: the test ends the run (plant.end_run)
+  // 0.5 s of steps after the switch back.
+  const std::string scenario = constant_speed(dir, "switch", "60.0");
   const std::string file = dir + "/run.h5";
-  Background bench({bin("drivebench"), "run", "--scenario", scenario, "--out", file, "--domain", "130"}, dir + "/bench.log");
+  Background bench({bin("drivebench"), "run", "--scenario", scenario, "--out", file, "--domain", "130", "--report-only"}, dir + "/bench.log");
   const std::string domain = "130";
+  const StepWatch watch(dir, domain);
   // param list answers once the controller runs its loop.
   const auto list = run_process({bin("drivebench"), "param", "list", "controller", "--domain", domain, "--timeout", "60"});
   ASSERT_EQ(list.exit_code, 0) << list.output << read_file(dir + "/bench.log");
@@ -49,12 +52,16 @@ TEST(FeedbackSwitch, LockstepSwitchesBothWaysAndHoldsTheSpeed) {
   }
   EXPECT_EQ(to_est.exit_code, 0) << to_est.output;
   EXPECT_NE(to_est.output.find("controller.feedback = estimator: accepted"), std::string::npos) << to_est.output;
+  ASSERT_TRUE(watch.wait_for_steps(5000)) << "0.5 s on the estimate\n" << read_file(dir + "/bench.log");
   const auto bad = run_process({bin("drivebench"), "param", "set", "controller.feedback", "sensorless", "--domain", domain});
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("takes encoder or estimator"), std::string::npos) << bad.output;
   const auto to_enc = run_process({bin("drivebench"), "param", "set", "controller.feedback", "encoder", "--domain", domain, "--timeout", "30"});
   EXPECT_EQ(to_enc.exit_code, 0) << to_enc.output;
   EXPECT_NE(to_enc.output.find("controller.feedback = encoder: accepted"), std::string::npos) << to_enc.output;
+  ASSERT_TRUE(watch.wait_for_steps(5000)) << "0.5 s back on the encoder\n" << read_file(dir + "/bench.log");
+  const auto end = run_process({bin("drivebench"), "param", "set", "plant.end_run", "1", "--domain", domain, "--timeout", "30"});
+  EXPECT_EQ(end.exit_code, 0) << end.output;
   ASSERT_EQ(bench.wait(300), 0) << read_file(dir + "/bench.log");
 
   record::H5Reader r(file);
@@ -94,12 +101,15 @@ TEST(FeedbackSwitch, LockstepSwitchesBothWaysAndHoldsTheSpeed) {
 // Domain 131: real time, no estimator in the deployment: the switch is refused with the reason.
 TEST(FeedbackSwitch, RealtimeRefusesTheEstimatorWhenNoneRuns) {
   const std::string dir = temp_dir("feedback-refused");
-  const std::string scenario = constant_speed(dir, "refused", "8.0");
+  // 60 s is a bound: the test ends the run (plant.end_run) once it has the answer.
+  const std::string scenario = constant_speed(dir, "refused", "60.0");
   Background bench({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--out", dir + "/run.h5", "--domain", "131",
                     "--components", "plant,controller,loadgen,logger", "--report-only"},
                    dir + "/bench.log");
   const auto r = run_process({bin("drivebench"), "param", "set", "controller.feedback", "estimator", "--domain", "131", "--timeout", "30"});
   EXPECT_EQ(r.exit_code, 2) << r.output << read_file(dir + "/bench.log");
   EXPECT_NE(r.output.find("refused: no estimator runs in this deployment (value in force: encoder)"), std::string::npos) << r.output;
+  const auto end = run_process({bin("drivebench"), "param", "set", "plant.end_run", "1", "--domain", "131", "--timeout", "30"});
+  EXPECT_EQ(end.exit_code, 0) << end.output;
   EXPECT_EQ(bench.wait(120), 0) << read_file(dir + "/bench.log");
 }

@@ -13,7 +13,9 @@ TEST(Operator, ParametersAreAcknowledgedOrRefusedWithTheReason) {
   const std::string dir = temp_dir("operator");
   std::string text = read_file(source("config/scenarios/vf-speed-steps.yaml"));
   auto replace = [&](const std::string& from, const std::string& to) { text.replace(text.find(from), from.size(), to); };
-  replace("duration: 6.0", "duration: 25.0");  // outlives every command below
+  // Outlives every command below however slowly a loaded machine runs it; the
+  // test ends the run with plant.end_run once they are done.
+  replace("duration: 6.0", "duration: 120.0");
   replace("motor: ../motors/thesis-classic.yaml", "motor: " + source("config/motors/thesis-classic.yaml"));
   replace("file: ../qos/drivebench.xml", "file: " + source("config/qos/drivebench.xml"));
   write_file(dir + "/rt.yaml", text);
@@ -44,6 +46,9 @@ TEST(Operator, ParametersAreAcknowledgedOrRefusedWithTheReason) {
 
   const auto bad = run_process({bin("drivebench"), "param", "set", "controllerkp", "1", "--domain", domain});
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
+
+  const auto end = run_process({bin("drivebench"), "param", "set", "plant.end_run", "1", "--domain", domain});
+  EXPECT_EQ(end.exit_code, 0) << end.output;
   EXPECT_EQ(bench.wait(180), 0) << read_file(dir + "/bench.log");
 }
 

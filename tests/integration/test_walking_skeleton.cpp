@@ -223,7 +223,10 @@ TEST(WalkingSkeleton, ComposedComponentsEqualSim) {
 // through the diodes, and the motor coasts per J, Cf and the brake, with no
 // current and no electromagnetic torque.
 TEST(WalkingSkeleton, ProtectionTripDisablesTheInverterAndTheMotorCoasts) {
-  TempScenario s{variant("trip", {{"duration: 6.0", "duration: 2.6"}, {"max_speed_rpm: 3000", "max_speed_rpm: 1300"}})};
+  // The 1200 -> 1400 rpm step at 0.6 s crosses the 1300 rpm limit; 0.6 s of coasting follow.
+  TempScenario s{variant("trip", {{"duration: 6.0", "duration: 1.2"},
+                                  {"max_speed_rpm: 3000", "max_speed_rpm: 1300"},
+                                  {"points: [[0, 1200], [2, 1400], [4, 1000]]", "points: [[0, 1200], [0.6, 1400]]"}})};
   const std::string dir = temp_dir("trip");
   const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--out", dir + "/run.h5", "--domain", "46", "--report-only"});
   ASSERT_EQ(run.exit_code, 0) << run.output;
