@@ -24,12 +24,6 @@ extern char** environ;
 using namespace drivebench;
 using namespace drivebench::testing;
 
-namespace {
-
-
-
-}  // namespace
-
 // A 3 s real-time bench on domain 55; list, hz and echo start with it and
 // wait for its samples.
 TEST(TopicTools, ListHzAndEchoSeeARunningBench) {
