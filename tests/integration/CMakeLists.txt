@@ -53,13 +53,7 @@ target_link_libraries(fault_tests PRIVATE drivebench_record drivebench_config GT
 target_compile_definitions(fault_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(fault_tests drivebench drivebench-plant drivebench-estimator drivebench-controller drivebench-loadgen drivebench-logger)
-# Five fault tests do not pass reliably yet and are left out of the suite (docs/faults.md,
-# "Status"). The logger-kill test and the estimator-kill "disable" test each failed once in a
-# clean clone, waiting for a step that the bench never published after the kill or the reset;
-# the garbage test once saw the trip while the motor was still at rest (speed check fails).
-# The others: after the restart or the encoder fallback the 1 kHz real-time V/f loop swings by
-# up to +-40 % around the reference on this VM, so their speed checks fail; the estimator-kill
-# "disable" test passed by hand but hung in a clean-clone run (its fault reset did not end the
-# run). They stay in build/bin/fault_tests to be run by hand.
-gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 300
-                     TEST_FILTER "-FaultsController.KilledControllerTripsThePlantAndOnlyAFaultResetResumes:FaultsEstimator.*:FaultsLogger.*:FaultsGarbage.*")
+# All seven run in the suite (docs/faults.md, "Status"): they judge the motor on
+# the recorded state, with speed checks on means over a second, because a
+# stall of this VM swings single samples of the 1 kHz real-time loop.
+gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 300)

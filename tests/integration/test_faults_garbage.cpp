@@ -78,8 +78,12 @@ TEST(FaultsGarbage, GarbageCommandsAreRejectedCountedAndTheMotorStaysSafe) {
   }
   EXPECT_GT(running_before, static_cast<std::size_t>(1.0 / kPeriod)) << "the motor ran normally through the seq garbage";
   EXPECT_LT(peak, 12.0) << "no over-current at any time";
-  // Coasting after the trip: the true speed at the end is below the speed at the trip.
-  const auto it = truth.row.find(trip->seq);
-  ASSERT_NE(it, truth.row.end());
+  // Coasting after the trip: the true speed at the end is below the speed at the
+  // trip (the newest recorded step up to it: real-time loop topics are best
+  // effort, the logger may miss the trip step's own sample).
+  auto it = truth.row.upper_bound(trip->seq);
+  ASSERT_NE(it, truth.row.begin());
+  --it;
+  EXPECT_GT(it->first + 50, trip->seq) << "no plant_truth sample near the trip";
   EXPECT_LT(truth.f64["omega_m"].back(), 0.5 * truth.f64["omega_m"][it->second]);
 }

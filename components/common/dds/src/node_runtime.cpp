@@ -54,7 +54,13 @@ void apply_realtime_settings(const std::string& node, const config::ScenarioConf
     if (sched_setaffinity(0, sizeof set, &set) == 0) spdlog::info("real-time: pinned to CPU {}", list);
     else spdlog::warn("real-time: realtime.cpus.{}: sched_setaffinity failed: {}", node, std::strerror(errno));
   }
-  if (rt.priority > 0) {
+  // The logger and telemetry are off the loop: at the loop's SCHED_FIFO
+  // priority an HDF5 flush would preempt the plant or the controller on a
+  // 2-core host (measured: runs of 32 late periods). They keep the default
+  // scheduler and take what the loop leaves.
+  if (rt.priority > 0 && (node == "logger" || node == "telemetry")) {
+    spdlog::info("real-time: {} is off the loop: default scheduler (realtime.priority is for the loop's components)", node);
+  } else if (rt.priority > 0) {
     sched_param sp{};
     sp.sched_priority = rt.priority;
     // Set before the participant exists, so Fast DDS's threads inherit it.
