@@ -4,7 +4,8 @@
 //   --identity none          no security at all (an unauthenticated participant)
 //   --identity NAME          certificate NAME.cert.pem ... in --security-dir
 // Prints "participant: created|refused", "reader measurements: created|refused",
-// "writer inverter_command: created|refused", then "ready", and on SIGTERM one
+// "writer inverter_command: created|refused", "writer reference: created|refused"
+// (with --try-reference), then "ready", and on SIGTERM one
 // line "probe: received=N reader_matched_max=R writer_matched_max=W written=C".
 // Every command it writes enables the inverter with a full duty on phase a:
 // a plant that took one would leave the simulation's trajectory.
@@ -25,7 +26,7 @@ int main(int argc, char** argv) {
   CLI::App app{"DDS Security test probe", "drivebench-security-probe"};
   int domain = 0;
   std::string drive = "drive0", identity = "none", dir, governance = "loop-sign", qos;
-  bool read = false, write = false;
+  bool read = false, write = false, try_reference = false;
   app.add_option("--domain", domain)->required();
   app.add_option("--drive", drive);
   app.add_option("--identity", identity);
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   app.add_option("--qos", qos, "Fast DDS XML profiles (default: config/qos/drivebench.xml)");
   app.add_flag("--read", read, "subscribe to <drive>/measurements");
   app.add_flag("--write", write, "publish <drive>/inverter_command");
+  app.add_flag("--try-reference", try_reference, "create a writer of <drive>/reference (and write nothing on it)");
   CLI11_PARSE(app, argc, argv);
   db::dds::install_stop_handlers();
 
@@ -68,6 +70,14 @@ int main(int argc, char** argv) {
       std::printf("writer inverter_command: created\n");
     } catch (const db::dds::DdsError& e) {
       std::printf("writer inverter_command: refused: %s\n", e.what());
+    }
+  }
+  if (try_reference) {
+    try {
+      p->writer<db::msg::Reference>(db::dds::topic_name<db::msg::Reference>(drive), db::dds::TopicClass::Loop);
+      std::printf("writer reference: created\n");
+    } catch (const db::dds::DdsError& e) {
+      std::printf("writer reference: refused: %s\n", e.what());
     }
   }
   std::printf("ready\n");

@@ -111,6 +111,25 @@ TEST(Security, SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor) {
   EXPECT_EQ(tel_n.at("written"), 0) << telemetry.process.output();
 }
 
+// Domain 107 (no bench): only the scenario player (loadgen) may publish the
+// speed reference. Operator tools and the webmon set it through parameter
+// requests to the player (issue 7), so their identities get no write right on
+// it; the loadgen identity is the control that the probe's writer can be made.
+TEST(Security, OnlyTheScenarioPlayerMayWriteTheReference) {
+  const std::string dir = temp_dir("reference-rights");
+  for (const auto& [identity, allowed] : std::vector<std::pair<std::string, bool>>{{"operator", false}, {"webmon", false}, {"loadgen", true}}) {
+    Background probe({bin("drivebench-security-probe"), "--domain", "107", "--identity", identity, "--security-dir", pki(), "--governance",
+                      "loop-sign", "--qos", source("config/qos/drivebench.xml"), "--try-reference"},
+                     dir + "/" + identity + ".log");
+    for (int i = 0; i < 600 && probe.output().find("ready") == std::string::npos && kill(probe.pid, 0) == 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    kill(probe.pid, SIGTERM);
+    EXPECT_EQ(probe.wait(30), 0) << identity << "\n" << probe.output();
+    const std::string want = allowed ? "writer reference: created" : "writer reference: refused";
+    EXPECT_NE(probe.output().find(want), std::string::npos) << identity << "\n" << probe.output();
+  }
+}
+
 // The probe's control experiment: without security the same unauthenticated
 // probe does receive the measurements of the drive.
 TEST(Security, WithoutSecurityTheOutsiderProbeHearsTheLoop) {

@@ -59,9 +59,10 @@ RIGHTS=(
   "telemetry|telemetry $COMPONENT_PUB|measurements plant_truth estimate inverter_command $COMPONENT_SUB"
   # drivebench identify: drives inverter and brake, ends the plant's run with plant.end_run
   "commissioning|inverter_command load_command parameters $COMPONENT_PUB|measurements parameter_acks $COMPONENT_SUB"
-  # operator identities: the only ones (with the scenario player) that set references and parameters
-  "operator|reference parameters|parameter_acks status events telemetry"
-  "webmon|reference parameters|parameter_acks status events telemetry"
+  # operator identities: the only ones that set parameters; a speed reference from the operator
+  # is a parameter request to the scenario player, the one writer of reference (issue 7)
+  "operator|parameters|parameter_acks status events telemetry"
+  "webmon|parameters|parameter_acks status events telemetry"
   # monitors only read telemetry, status and events
   "monitor||telemetry status events"
 )
