@@ -100,12 +100,6 @@ struct FromClamp {
     }
   }
 };
-SogiFllConfig table42() {
-  SogiFllConfig c;
-  c.k = 0.8;
-  c.gamma = 50.0;
-  return c;
-}
 }  // namespace
 
 // An FLL at f_min (0.5 Hz) passes 0.4 % of a 50 Hz input: the output-amplitude
@@ -114,7 +108,7 @@ SogiFllConfig table42() {
 // to the input, so it climbs back in a few 1 / Gamma after that, for a large
 // and for a small (2 x min_amplitude) input.
 TEST(FllGate, SogiFllRecoversFromFminTo50Hz) {
-  for (const SogiFllConfig& c : {SogiFllConfig{}, table42()})
+  for (const SogiFllConfig& c : {SogiFllConfig{}, SogiFllConfig::table_4_2()})
     for (double amp : {1.5, 0.1}) {
       SCOPED_TRACE("k " + std::to_string(c.k) + ", amplitude " + std::to_string(amp));
       const FromClamp r(c, true, 50.0, amp, 1.0);
@@ -128,7 +122,7 @@ TEST(FllGate, SogiFllRecoversFromFminTo50Hz) {
 // a slowly swinging DC, and the DC hold kept it from coming down (for good at
 // 0.1 A). A DC estimate that changes sign now opens the hold.
 TEST(FllGate, SogiFllRecoversFromFmaxTo5Hz) {
-  for (const SogiFllConfig& c : {SogiFllConfig{}, table42()})
+  for (const SogiFllConfig& c : {SogiFllConfig{}, SogiFllConfig::table_4_2()})
     for (double amp : {1.5, 0.1}) {
       SCOPED_TRACE("k " + std::to_string(c.k) + ", amplitude " + std::to_string(amp));
       const FromClamp r(c, false, 5.0, amp, 2.5);

@@ -10,18 +10,11 @@ using namespace drivebench::core;
 
 namespace {
 constexpr double kDt = 1e-4;  // 10 kHz
-
-SogiFllConfig table42() {
-  SogiFllConfig c;
-  c.k = 0.8;
-  c.gamma = 50.0;
-  return c;
-}
 }  // namespace
 
 TEST(SogiFll, LocksTo50HzThenFollowsStepTo55HzWithin200ms) {
   for (double f_init : {40.0, 60.0}) {  // from below and above: the FLL sign must converge both ways
-    SogiFllConfig c = table42();
+    SogiFllConfig c = SogiFllConfig::table_4_2();
     c.f_init = f_init;
     SogiFll fll(c);
     double theta = 0.0, f = 0.0;
@@ -40,7 +33,7 @@ TEST(SogiFll, LocksTo50HzThenFollowsStepTo55HzWithin200ms) {
 
 TEST(SogiFll, QuadratureOutputsAccurateAt10kHz) {
   for (double fin : {5.0, 50.0, 100.0}) {
-    SogiFllConfig c = table42();
+    SogiFllConfig c = SogiFllConfig::table_4_2();
     c.f_init = 1.1 * fin;
     SogiFll fll(c);
     const double amp = 2.0;
@@ -77,7 +70,7 @@ TEST(Sogi, PrewarpedTustinHasUnitGainAnd90DegAtCentreNearNyquist) {
 }
 
 TEST(SogiFll, NonFiniteSamplesAreSkippedAndCounted) {
-  SogiFll fll(table42());
+  SogiFll fll(SogiFllConfig::table_4_2());
   double theta = 0.0;
   std::uint32_t injected = 0;
   SogiFllOutput o;
@@ -96,7 +89,7 @@ TEST(SogiFll, NonFiniteSamplesAreSkippedAndCounted) {
 }
 
 TEST(SogiFll, ZeroInputFreezesTheFrequency) {
-  SogiFllConfig c = table42();
+  SogiFllConfig c = SogiFllConfig::table_4_2();
   c.f_init = 47.0;
   SogiFll fll(c);
   SogiFllOutput o;
@@ -111,7 +104,7 @@ TEST(SogiFll, ZeroInputFreezesTheFrequency) {
 }
 
 TEST(SogiFll, FrequencyStaysWithinClamps) {
-  SogiFllConfig c = table42();
+  SogiFllConfig c = SogiFllConfig::table_4_2();
   c.f_min = 40.0;
   c.f_max = 60.0;
   SogiFll fll(c);

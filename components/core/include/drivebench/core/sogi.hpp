@@ -74,6 +74,14 @@ struct SogiFllConfig {
   double min_amplitude = 0.05;  ///< input units; below this input level (AC content and DC) the FLL frequency is frozen
   /// rad/s, cut-off of the gate's DC and mean-square estimates (see SogiFll)
   double gate_cutoff = kTwoPi * 30.0;
+
+  /// Chapter 4's gains (Table 4.2: k 0.8, Gamma 50 1/s), everything else as above.
+  static SogiFllConfig table_4_2() {
+    SogiFllConfig c;
+    c.k = 0.8;
+    c.gamma = 50.0;
+    return c;
+  }
 };
 
 struct SogiFllOutput {
