@@ -28,7 +28,7 @@ endif()
 # `sim` exits 6 when a scenario criterion fails. Longer ones record their
 # measured result in the scenario header and README instead.
 if(NOT DRIVEBENCH_CORE_ONLY)
-  foreach(scenario dtc-load-steps dtc-load-steps-irs-mismatch vf-reverse)
+  foreach(scenario dtc-load-steps dtc-load-steps-irs-mismatch vf-reverse vf-reduced-speed)
     add_test(NAME ThesisScenario.${scenario}
              COMMAND drivebench sim --scenario ${PROJECT_SOURCE_DIR}/config/scenarios/${scenario}.yaml
                      --out ${CMAKE_CURRENT_BINARY_DIR}/thesis-${scenario}.h5)

@@ -15,8 +15,10 @@
 #     estimated): FAIL, 400 rpm 2.18 / 1.84 %, 300 rpm 4.74 / 3.01 %, peak 2.81 A.
 #   Cause: the fixed-slip law. At 1 N m the slip pulsation stays ~3.3 rad/s while s = 0.02
 #   assumes 0.02 omega_s (1.7 rad/s at 400 rpm), so the estimate reads high by the mean error
-#   (estimator error 1.82 % at 400 rpm, 2.76 % at 300 rpm). The fix belongs in the estimator's
-#   slip law (slip from the equivalent circuit at the measured current), not yet done.
+#   (estimator error 1.82 % at 400 rpm, 2.76 % at 300 rpm).
+#   now (estimator slip_law: torque_flux, slip of eq. 4.17-4.22 from torque and flux estimated on
+#     the one phase's current and voltage phasors): PASS, 400 rpm 0.26 / 0.10 %, 300 rpm
+#     0.98 / 0.33 %, estimator error 0.11 / 0.26 %, peak 2.81 A (ctest ThesisScenario.vf-reduced-speed).
 name: vf-reduced-speed
 description: V/f reduced speed 1000 -> 300 rpm in 100 rpm steps (thesis Fig 3.14), sensorless SOGI-FLL, peak current < 3.5 A
 duration: 16.0
@@ -37,7 +39,7 @@ plant:
     voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 800}
     dc_voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 1000}
 
-estimator: {type: sogi_fll, phase: a, k: 0.4, gamma: 40, fixed_slip: 0.02, f_init_hz: 1}
+estimator: {type: sogi_fll, phase: a, k: 0.4, gamma: 40, slip_law: torque_flux, f_init_hz: 1}
 
 controller:
   type: vf

@@ -1,6 +1,8 @@
 #include "drivebench/core/speed_estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -138,16 +140,30 @@ class EstimatorBase : public SpeedEstimator {
   EstimatorOutput out_{};
 };
 
-/// Chapter 3 estimator: SOGI-FLL on one phase current, fixed-slip speed law
-/// (thesis eq. 3.11, N = (1 - s) 60 f_s / p, i.e. omega_m = (1 - s) omega_s / p).
+/// Chapter 3 estimator: SOGI-FLL on one phase current, speed by
+/// omega_m = (1 - s) omega_s / p (thesis eq. 3.11, N = (1 - s) 60 f_s / p) with
+/// the fixed slip s, or (SlipLaw::TorqueFlux) with the slip of eq. 4.17-4.22
+/// from torque and stator flux estimated on that one phase: the SOGI outputs
+/// alpha + j beta of the phase current and of the phase voltage (a second
+/// SOGI at the FLL pulsation) are rotating phasors, equal in steady state to
+/// the amplitude-invariant space vectors up to a fixed rotation, so
+///   psi_s = (V - Rs I) / (j w),  Te = 3/2 p Im(conj(psi_s) I),
+/// computed for positive rotation and signed by the detected direction.
+/// The fixed slip is right at one load only: at 1 N m and 400 rpm the true
+/// slip pulsation is ~3.3 rad/s where 0.02 w_s gives 1.7 (vf-reduced-speed).
 class SogiFllSpeedEstimator final : public EstimatorBase {
  public:
   SogiFllSpeedEstimator(const EstimatorConfig& config, const MotorParameters& motor)
-      : EstimatorBase(config, motor, false), fll_(sogi_fll_config(config)) {
+      : EstimatorBase(config, motor, config.slip_law == EstimatorConfig::SlipLaw::TorqueFlux),
+        fll_(sogi_fll_config(config)),
+        v_sogi_(config.k),
+        slip_(motor) {
     reset();
   }
   void reset() override {
     fll_.reset();
+    v_sogi_.reset();
+    te_f_ = psi_f_ = 0.0;
     reset_base();
   }
   EstimatorOutput step(const EstimatorInput& in, double dt) override {
@@ -159,8 +175,20 @@ class SogiFllSpeedEstimator final : public EstimatorBase {
     const int dir = direction_.step(in, f.beta, f.amplitude, dt);
     out_.frequency = f.frequency;
     out_.omega_s = dir * f.omega;
-    out_.slip = config_.fixed_slip;
-    out_.omega_m = (1.0 - config_.fixed_slip) * out_.omega_s / motor_.pole_pairs;
+    if (config_.slip_law == EstimatorConfig::SlipLaw::TorqueFlux) {
+      const AlphaBeta v = v_sogi_.step(in.v_abc[config_.phase], f.omega, dt);
+      const std::complex<double> V(v.x(), v.y()), I(f.alpha, f.beta);
+      const double w = std::max(f.omega, kTwoPi * 0.5);  // the flux of a phasor at ~0 Hz is undefined
+      const std::complex<double> psi = (V - motor_.Rs * I) / std::complex<double>(0.0, w);
+      const double te = dir * 1.5 * motor_.pole_pairs * std::imag(std::conj(psi) * I);
+      const SlipEstimate s = slip_.estimate(filter(te_f_, te, dt), filter(psi_f_, std::abs(psi), dt), out_.omega_s);
+      out_.slip = s.slip;
+      out_.omega_m = s.omega_m;
+      out_.te = te_f_;
+    } else {
+      out_.slip = config_.fixed_slip;
+      out_.omega_m = (1.0 - config_.fixed_slip) * out_.omega_s / motor_.pole_pairs;
+    }
     out_.i_filtered = {f.alpha, f.beta};
     out_.dc_offset = 0.0;
     out_.theta = f.theta;
@@ -172,6 +200,9 @@ class SogiFllSpeedEstimator final : public EstimatorBase {
 
  private:
   SogiFll fll_;
+  Sogi v_sogi_;  ///< phase voltage at the FLL pulsation (SlipLaw::TorqueFlux)
+  SlipEstimator slip_;
+  double te_f_ = 0.0, psi_f_ = 0.0;  ///< low-passed torque and |psi_s| (torque_filter_tau)
 };
 
 /// Chapter 4 estimator: MESOGI-FLL on one phase current for w_s, voltage-model

@@ -22,6 +22,8 @@ core::EstimatorConfig parse_estimator(const Node& n) {
   for (int h : c.harmonics)
     if (h < 2 || h > 50) n.fail("harmonics", "harmonic orders must be in [2, 50] (got " + std::to_string(h) + ")");
   c.fixed_slip = n.number("fixed_slip", c.fixed_slip, Range::between(0.0, 0.5));
+  const auto slip_law = n.choice("slip_law", "fixed", {"fixed", "torque_flux"});
+  c.slip_law = slip_law == "fixed" ? core::EstimatorConfig::SlipLaw::Fixed : core::EstimatorConfig::SlipLaw::TorqueFlux;
   c.f_min = n.number("f_min_hz", c.f_min, Range::positive());
   c.f_max = n.number("f_max_hz", c.f_max, Range::positive());
   c.f_init = n.number("f_init_hz", c.f_init, Range::positive());

@@ -34,6 +34,10 @@ struct EstimatorOutput {
 struct EstimatorConfig {
   enum class Kind : std::uint8_t { SogiFll = 0, MesogiFll = 1, Mras = 2 };
   enum class Direction : std::uint8_t { FromSignals = 0, FromReference = 1 };
+  /// Kind::SogiFll's slip: the thesis' fixed slip (eq. 3.11), or from torque
+  /// and stator flux (eq. 4.17-4.22) computed on phasors of the one phase's
+  /// current (the FLL's SOGI) and voltage (a second SOGI at the FLL pulsation).
+  enum class SlipLaw : std::uint8_t { Fixed = 0, TorqueFlux = 1 };
   Kind kind = Kind::SogiFll;
   int phase = 0;                 ///< which phase current feeds the FLL (0 = a, 1 = b, 2 = c)
   double k = 0.4;                ///< SOGI damping gain (chapter 3); Table 4.2 uses 0.8
@@ -41,6 +45,7 @@ struct EstimatorConfig {
   double omega_f = 2.0 * kPi * 30.0;  ///< ESOGI DC-estimator cut-off, rad/s
   std::vector<int> harmonics{5, 7, 11};  ///< MESOGI harmonic orders
   double fixed_slip = 0.02;      ///< slip of the fixed-slip law (thesis eq. 3.11)
+  SlipLaw slip_law = SlipLaw::Fixed;  ///< Kind::SogiFll only (MESOGI-FLL always uses torque and flux)
   double f_min = 0.5, f_max = 200.0, f_init = 50.0;  ///< FLL clamps and start, Hz
   double min_amplitude = 0.05;   ///< A, below this the FLL is frozen (gating)
   Direction direction = Direction::FromSignals;
