@@ -182,13 +182,12 @@ const std::map<std::string, msg::Status>& PeerWatch::poll() {
 
 int PeerWatch::drive_readers(const std::string& topic_suffix, const std::vector<ParticipantKey>& matched) {
   poll();
-  const auto present = present_nodes();
   int n = 0;
   for (const auto& key : matched) {
     auto it = nodes_of_.find(key);
     if (it == nodes_of_.end()) continue;  // a monitor, a tool, or a node whose status has not arrived yet
     for (const auto& node : it->second)
-      if (reads(topic_suffix, node) && std::find(present.begin(), present.end(), node) != present.end()) {
+      if (reads(topic_suffix, node) && node_present(node)) {
         ++n;
         break;
       }
