@@ -42,19 +42,23 @@ struct TempScenario {
 // every field of every loop topic identical step by step, no seq missing,
 // and the speed steps tracked within 2 % (truth from plant_truth).
 TEST(WalkingSkeleton, LockstepRunEqualsSimAndTracksTheSpeedSteps) {
+  // The default scenario's three steps, 1.5 s apart instead of 2 s: 40 000
+  // lockstep steps instead of 60 000 keep the suite's time in budget.
+  TempScenario s{variant("steps", {{"duration: 6.0", "duration: 4.0"},
+                                   {"points: [[0, 1200], [2, 1400], [4, 1000]]", "points: [[0, 1200], [1.5, 1400], [3, 1000]]"}})};
   const std::string dir = temp_dir("lockstep");
-  const auto run = run_process({bin("drivebench"), "run", "--scenario", kScenario, "--out", dir + "/run.h5", "--domain", "41"});
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--out", dir + "/run.h5", "--domain", "41"});
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  const auto sim = run_process({bin("drivebench"), "sim", "--scenario", kScenario, "--out", dir + "/sim.h5"});
+  const auto sim = run_process({bin("drivebench"), "sim", "--scenario", s.path, "--out", dir + "/sim.h5"});
   ASSERT_EQ(sim.exit_code, 0) << sim.output;
 
-  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 60000);
+  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 40000);
   if (HasFatalFailure()) return;
   record::H5Reader a(dir + "/run.h5");
   // Speed tracking in steady state: last 0.5 s of each reference step.
   const auto time = a.read_f64("drive0/plant_truth", "sim_time");
   const auto speed = a.read_f64("drive0/plant_truth", "omega_m");
-  const std::vector<std::tuple<double, double, double>> windows = {{1.5, 2.0, 1200}, {3.5, 4.0, 1400}, {5.5, 6.0, 1000}};
+  const std::vector<std::tuple<double, double, double>> windows = {{1.0, 1.5, 1200}, {2.5, 3.0, 1400}, {3.5, 4.0, 1000}};
   for (const auto& [t0, t1, rpm] : windows) {
     const double ref = rpm * 2.0 * M_PI / 60.0;
     int n = 0;
@@ -74,7 +78,7 @@ TEST(WalkingSkeleton, LockstepRunEqualsSimAndTracksTheSpeedSteps) {
   // The logger's completeness report: received equals expected for each topic, no gaps.
   const std::string report = read_file(dir + "/logger.log");
   for (const auto& t : kLoopTables) {
-    const std::regex row(t + R"(\s+60000\s+60000\s+0\s+60000\s+1\s+0)");  // received expected gaps recorded every drops
+    const std::regex row(t + R"(\s+40000\s+40000\s+0\s+40000\s+1\s+0)");  // received expected gaps recorded every drops
     EXPECT_TRUE(std::regex_search(report, row)) << report;
   }
 }
