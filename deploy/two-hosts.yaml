@@ -18,7 +18,7 @@ discovery:                 # simple (multicast) | server (no multicast discovery
   id: 0                    # GUID prefix 44.53.00.5f.45.50.52.4f.53.49.4d.41
   address: 10.77.0.1
   port: 11811
-security: false            # DDS Security: {dir, governance} (deploy/secured-bench.yaml); not with a discovery server yet
+security: false            # DDS Security: {dir, governance} (deploy/secured-bench.yaml); not with a discovery server (Fast DDS 2.9.1, docs/security.md)
 ready_timeout: 30          # s; discovery through the server takes about a second, more on a loaded machine
 # out: /data/runs/run.h5   # the logger's file (default: run.h5 in launch's --out directory)
 # environment: {SPDLOG_LEVEL: info}   # extra variables for every process of the deployment

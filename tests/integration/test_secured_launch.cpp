@@ -160,7 +160,7 @@ TEST(SecuredLaunch, BadSecurityKeysAreRefusedWithClearErrors) {
       {head + sec + "hosts:\n  bench:\n    components: {bridge: {command: [/bin/true], identity: ../plant}}\n",
        "hosts.bench.components.bridge.identity: must be a plain identity name"},
       {head + sec + "transport: udpv4\ndiscovery: {kind: server, host: bench, address: 127.0.0.1}\n" + bench,
-       "security: DDS Security with `discovery: {kind: server}` is not supported by launch yet"},
+       "security: DDS Security with `discovery: {kind: server}` is not supported (Fast DDS 2.9.1"},
       {head + sec + "environment: {DRIVEBENCH_IDENTITY: operator}\n" + bench, "environment.DRIVEBENCH_IDENTITY: set by launch from the manifest"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {

@@ -225,10 +225,12 @@ Deployment load_deployment(const std::string& path) {
   if (!d.security_from_manifest) d.security = scenario.security;
   if (d.security.enabled) {
     const std::string where = d.security_from_manifest ? d.file + ": security" : d.scenario + ": security (no `security:` in " + d.file + ")";
-    // fast-discovery-server would have to authenticate too: it gets no identity from launch yet.
+    // Tried: a server with an identity authenticates, but its clients never match each other's
+    // endpoints with Fast DDS 2.9.1 (docs/security.md, "Security with a discovery server").
     if (d.discovery.kind == Discovery::Kind::Server)
-      throw ConfigError(where + ": DDS Security with `discovery: {kind: server}` is not supported by launch yet "
-                        "(the discovery server has no identity); use simple discovery or security: false");
+      throw ConfigError(where + ": DDS Security with `discovery: {kind: server}` is not supported "
+                        "(Fast DDS 2.9.1 matches no secured endpoints through a discovery server; docs/security.md); "
+                        "use simple discovery or security: false");
     // Every component's certificate, key and permissions, before anything starts.
     for (const auto& h : d.hosts)
       for (const auto& c : h.components) {
