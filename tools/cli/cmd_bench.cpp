@@ -141,10 +141,22 @@ std::string scenario_copy(const BenchOptions& o, const std::string& dir, const s
 
 /// The five-process lockstep loop (`run`, logger included) of `scenario`;
 /// steps/s from the measurement stamps, the hops from every topic's stamps.
-LoopResult lockstep_loop(const std::string& scenario, int domain, const std::string& dir, const std::string& extra) {
+LoopResult lockstep_loop(const std::string& scenario, int domain, const std::string& dir, const std::string& extra, bool secured) {
   std::string out;
   const std::string file = dir + "/loop.h5";
-  const int rc = shell("'" + self() + "' run --report-only --scenario '" + scenario + "' --out '" + file + "' --domain " + std::to_string(domain) + " " + extra,
+  std::string timeout;
+  if (secured) {
+    // run's default wall-clock budget (60 s + 30 s per simulated s, i.e. down to 333 steps/s at
+    // 10 kHz) is too short for a secured loop: encrypt-all ran at 142 steps/s on the 2-core VM,
+    // and authentication takes seconds per participant. Allow 120 s + 50 steps/s.
+    const auto s = config::load_scenario(scenario);
+    const double steps = s.duration / s.control_period;
+    char t[64];
+    std::snprintf(t, sizeof t, " --timeout %.0f", 120.0 + steps / 50.0);
+    timeout = t;
+  }
+  const int rc = shell("'" + self() + "' run --report-only --scenario '" + scenario + "' --out '" + file + "' --domain " + std::to_string(domain) + timeout +
+                           " " + extra,
                        &out);
   if (rc != 0) throw CommandFailure(1, "bench: lockstep run failed:\n" + out);
   record::H5Reader r(file);
@@ -517,7 +529,8 @@ void run_bench(BenchOptions o) {
   // (2) The five-process lockstep loop, and the composed one.
   if (o.part("loop")) {
     const std::string scen = o.quick ? scenario_copy(o, dir, "loop", 0.0, 0.5) : o.scenario;
-    const auto loop = lockstep_loop(scen, o.domain + 1, dir, "");
+    const bool secured = o.security != "off";
+    const auto loop = lockstep_loop(scen, o.domain + 1, dir, "", secured);
     std::printf("  (2) five-process lockstep loop (%llu steps): %.0f steps/s = %.2fx real time at 10 kHz", static_cast<unsigned long long>(loop.steps),
                 loop.steps_per_second, loop.steps_per_second / 10000.0);
     if (reference_rate > 0) std::printf(", %.0f %% of the reference", 100.0 * loop.steps_per_second / reference_rate);
@@ -525,7 +538,7 @@ void run_bench(BenchOptions o) {
     print_hops(loop.hops);
     j["lockstep_steps_per_s"] = loop.steps_per_second;
     j["lockstep_hops"] = hops_json(loop.hops);
-    const auto composed = lockstep_loop(scen, o.domain + 1, dir, "--compose plant,estimator,controller,loadgen");
+    const auto composed = lockstep_loop(scen, o.domain + 1, dir, "--compose plant,estimator,controller,loadgen", secured);
     std::printf("      composed loop (plant+estimator+controller+loadgen in one process, logger apart): %.0f steps/s = %.2fx real time\n",
                 composed.steps_per_second, composed.steps_per_second / 10000.0);
     j["composed_steps_per_s"] = composed.steps_per_second;
