@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "drivebench/core/pi_controller.hpp"
@@ -61,4 +62,34 @@ TEST(PiController, RejectsInvalidConfig) {
   EXPECT_THROW(PiController({-1.0, 0.0, -1.0, 1.0, 0.0}), std::invalid_argument);
   EXPECT_THROW(PiController({1.0, 0.0, 1.0, -1.0, 0.0}), std::invalid_argument);
   EXPECT_THROW(PiController({1.0, 0.0, -1.0, 1.0, -5.0}), std::invalid_argument);
+}
+
+// A feedback source change between two steps: the next output (plus the
+// caller's feedforward on the feedback) is what the old feedback would have
+// given, to within the one integration step of the new error.
+TEST(PiController, TransferFeedbackKeepsTheCommandAcrossTheJump) {
+  for (const double ff : {0.0, 2.0}) {
+    SCOPED_TRACE(ff);
+    PiController pi({0.5, 20.0, -100.0, 100.0, 0.0});
+    const double ref = 100.0, from = 90.0, to = 96.0, dt = 1e-4;
+    for (int k = 0; k < 50; ++k) pi.step(ref - from, dt);
+    const double before = pi.step(ref - from, dt) + ff * from;
+    pi.transfer_feedback(from, to, ff);
+    const double after = pi.step(ref - to, dt) + ff * to;
+    EXPECT_NEAR(after, before, 20.0 * 10.0 * dt + 1e-12);
+    // Without the transfer the command jumps by (kp - ff) x 6.
+    PiController raw({0.5, 20.0, -100.0, 100.0, 0.0});
+    for (int k = 0; k < 51; ++k) raw.step(ref - from, dt);
+    EXPECT_GT(std::abs(raw.step(ref - to, dt) + ff * to - before), 2.9);
+  }
+}
+
+TEST(PiController, SetGainByNameChecksTheValue) {
+  PiController pi({1.0, 2.0, -10.0, 10.0, 0.0});
+  pi.set_gain("speed_kp", "speed_kp", 3.0);
+  pi.set_gain("speed_ki", "speed_kp", 4.0);
+  EXPECT_DOUBLE_EQ(pi.config().kp, 3.0);
+  EXPECT_DOUBLE_EQ(pi.config().ki, 4.0);
+  EXPECT_THROW(pi.set_gain("speed_ki", "speed_kp", -1.0), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(pi.config().ki, 4.0);
 }

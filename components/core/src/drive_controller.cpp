@@ -33,6 +33,12 @@ void require_tunable(const std::string& name, double value, double min, bool str
   if (auto why = check_tunable(name, value, min, strict)) throw std::invalid_argument(*why);
 }
 
+ParameterResult DriveController::with_value_in_force(ParameterResult r, const std::string& name) const {
+  for (const auto& [n, v] : parameters())
+    if (n == name) r.value = v;
+  return r;
+}
+
 ParameterResult DriveController::set_parameter(const std::string& name, double value) {
   ParameterResult r;
   std::string known;

@@ -117,12 +117,9 @@ DtcController::DtcController(const ControllerConfig& config, const MotorParamete
   nonneg("magnetisation_time", cfg_.magnetisation_time);
   nonneg("offset_bandwidth", cfg_.offset_bandwidth);
   nonneg("feedback_notch_k", cfg_.feedback_notch_k);
-  if (!(cfg_.flux_band > 0.0) || !std::isfinite(cfg_.flux_band))
-    throw std::invalid_argument("DtcConfig.flux_band must be finite and > 0");
-  if (!(cfg_.torque_band > 0.0) || !std::isfinite(cfg_.torque_band))
-    throw std::invalid_argument("DtcConfig.torque_band must be finite and > 0");
-  if (!(config.max_current > 0.0) || !std::isfinite(config.max_current))
-    throw std::invalid_argument("ControllerConfig.max_current must be finite and > 0");
+  require_tunable("DtcConfig.flux_band", cfg_.flux_band, 0.0, true);
+  require_tunable("DtcConfig.torque_band", cfg_.torque_band, 0.0, true);
+  require_tunable("ControllerConfig.max_current", config.max_current, 0.0, true);
   flux_rated_ = cfg_.flux_reference > 0.0 ? cfg_.flux_reference : motor.rated_flux();
   const double rated_torque = motor.rated_power / motor.rated_speed;
   const double t_max = cfg_.max_torque > 0.0 ? cfg_.max_torque : 2.0 * rated_torque;
@@ -240,12 +237,10 @@ ParameterResult DtcController::set_parameter(const std::string& name, double val
     torque_hyst_ = TorqueHysteresis(value);
     r.accepted = true;
   } else {
-    speed_pi_.set_gains(name == "speed_kp" ? value : speed_pi_.config().kp, name == "speed_ki" ? value : speed_pi_.config().ki);
+    speed_pi_.set_gain(name, "speed_kp", value);
     r.accepted = true;
   }
-  for (const auto& [n, v] : parameters())
-    if (n == name) r.value = v;
-  return r;
+  return with_value_in_force(r, name);
 }
 
 }  // namespace drivebench::core
@@ -254,7 +249,7 @@ namespace drivebench::core {
 
 // Bumpless feedback transfer (feedback_switch.hpp): te* = kp (ref - fb) + I stays put.
 void DtcController::transfer_feedback(double from, double to) {
-  speed_pi_.reset(speed_pi_.integral() + speed_pi_.config().kp * (to - from));
+  speed_pi_.transfer_feedback(from, to);
 }
 
 }  // namespace drivebench::core

@@ -26,12 +26,10 @@ FocController::FocController(const ControllerConfig& config, const MotorParamete
   nonneg("max_torque", cfg_.max_torque);
   nonneg("magnetisation_time", cfg_.magnetisation_time);
   nonneg("max_voltage", cfg_.max_voltage);
-  if (!(cfg_.current_bandwidth > 0.0) || !std::isfinite(cfg_.current_bandwidth))
-    throw std::invalid_argument("FocConfig.current_bandwidth must be finite and > 0");
+  require_tunable("FocConfig.current_bandwidth", cfg_.current_bandwidth, 0.0, true);
   if (!(cfg_.voltage_margin > 0.0 && cfg_.voltage_margin <= 1.0))
     throw std::invalid_argument("FocConfig.voltage_margin must be in (0, 1]");
-  if (!(config.max_current > 0.0) || !std::isfinite(config.max_current))
-    throw std::invalid_argument("ControllerConfig.max_current must be finite and > 0");
+  require_tunable("ControllerConfig.max_current", config.max_current, 0.0, true);
 
   tau_r_ = motor.Lr / motor.Rr;
   sigma_ls_ = motor.sigma() * motor.Ls;
@@ -179,12 +177,10 @@ ParameterResult FocController::set_parameter(const std::string& name, double val
   if (auto why = check_tunable(name, value, 0.0, false)) {
     r.reason = *why;
   } else {
-    speed_pi_.set_gains(name == "speed_kp" ? value : speed_pi_.config().kp, name == "speed_ki" ? value : speed_pi_.config().ki);
+    speed_pi_.set_gain(name, "speed_kp", value);
     r.accepted = true;
   }
-  for (const auto& [n, v] : parameters())
-    if (n == name) r.value = v;
-  return r;
+  return with_value_in_force(r, name);
 }
 
 }  // namespace drivebench::core
@@ -193,7 +189,7 @@ namespace drivebench::core {
 
 // Bumpless feedback transfer (feedback_switch.hpp): te* = kp (ref - fb) + I stays put.
 void FocController::transfer_feedback(double from, double to) {
-  speed_pi_.reset(speed_pi_.integral() + speed_pi_.config().kp * (to - from));
+  speed_pi_.transfer_feedback(from, to);
 }
 
 }  // namespace drivebench::core

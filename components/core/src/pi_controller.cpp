@@ -56,4 +56,14 @@ void PiController::set_gains(double kp, double ki) {
   config_.ki = ki;
 }
 
+void PiController::set_gain(const std::string& name, const std::string& kp_name, double value) {
+  if (name == kp_name) set_gains(value, config_.ki);
+  else set_gains(config_.kp, value);
+}
+
+void PiController::transfer_feedback(double from, double to, double feedforward) {
+  // u = kp (r - fb) + I + ff fb: the jump (to - from) in fb is made up in I.
+  reset(integral_ + (config_.kp - feedforward) * (to - from));
+}
+
 }  // namespace drivebench::core

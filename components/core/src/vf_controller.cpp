@@ -31,8 +31,7 @@ VfController::VfController(const ControllerConfig& config, const MotorParameters
   check_finite_nonneg("max_voltage", cfg_.max_voltage);
   check_finite_nonneg("max_frequency_slew", cfg_.max_frequency_slew);
   check_finite_nonneg("ride_through_pulsation", cfg_.ride_through_pulsation);
-  if (!(config.max_current > 0.0) || !std::isfinite(config.max_current))
-    throw std::invalid_argument("ControllerConfig.max_current must be finite and > 0");
+  require_tunable("ControllerConfig.max_current", config.max_current, 0.0, true);
   max_slip_ = cfg_.max_slip_pulsation > 0.0 ? cfg_.max_slip_pulsation : default_max_slip_pulsation(motor);
   volts_per_rad_ = std::sqrt(2.0) * motor.rated_voltage / (kTwoPi * motor.rated_frequency);
   check_finite_nonneg("current_limit", cfg_.current_limit);
@@ -179,12 +178,10 @@ ParameterResult VfController::set_parameter(const std::string& name, double valu
     cfg_.boost_voltage = value;
     r.accepted = true;
   } else {
-    pi_.set_gains(name == "kp" ? value : pi_.config().kp, name == "ki" ? value : pi_.config().ki);
+    pi_.set_gain(name, "kp", value);
     r.accepted = true;
   }
-  for (const auto& [n, v] : parameters())
-    if (n == name) r.value = v;
-  return r;
+  return with_value_in_force(r, name);
 }
 
 }  // namespace drivebench::core
@@ -192,8 +189,8 @@ ParameterResult VfController::set_parameter(const std::string& name, double valu
 namespace drivebench::core {
 
 void VfController::transfer_feedback(double from, double to) {
-  // omega_s = p fb + kp (ref - fb) + I: keeping it means I += (kp - p)(to - from).
-  pi_.reset(pi_.integral() + (pi_.config().kp - motor_.pole_pairs) * (to - from));
+  // omega_s = p fb + kp (ref - fb) + I: p fb is the feedforward on the feedback.
+  pi_.transfer_feedback(from, to, motor_.pole_pairs);
 }
 
 }  // namespace drivebench::core

@@ -169,6 +169,10 @@ class DriveController {
   virtual ParameterResult set_parameter(const std::string& name, double value);
   /// The tunable parameters of this strategy and their current values.
   virtual std::vector<std::pair<std::string, double>> parameters() const { return {}; }
+
+ protected:
+  /// `r` with r.value set to the value of `name` now in force (for set_parameter's answer).
+  ParameterResult with_value_in_force(ParameterResult r, const std::string& name) const;
 };
 
 /// throws std::invalid_argument for an invalid config

@@ -10,6 +10,7 @@
 // is saturated and the error pushes it further out; the state itself never
 // leaves [out_min, out_max]).
 #include <limits>
+#include <string>
 
 namespace drivebench::core {
 
@@ -36,6 +37,13 @@ class PiController {
   /// kept, so the output does not jump by more than the proportional change.
   /// Throws std::invalid_argument for a negative or non-finite gain.
   void set_gains(double kp, double ki);
+  /// Operator tuning by name: `kp_name` sets kp, any other name ki (set_gains' checks).
+  void set_gain(const std::string& name, const std::string& kp_name, double value);
+  /// Bumpless feedback transfer: the error is reference - feedback, and the
+  /// feedback jumps from `from` to `to` between two steps. Presets the integral
+  /// so that output + feedforward x feedback does not jump (feedforward: a
+  /// term the caller adds on the feedback, e.g. V/f's p omega_m; 0 if none).
+  void transfer_feedback(double from, double to, double feedforward = 0.0);
 
   double integral() const { return integral_; }
   double output() const { return output_; }
