@@ -151,6 +151,27 @@ struct Table {
     for (const auto& i : ints) u64[i] = r.read_u64(table, i);
     for (std::size_t i = 0; i < seq.size(); ++i) row[seq[i]] = i;
   }
+  /// Mean of `column` over the rows with after < seq <= up_to, and how many there were.
+  /// The speed checks use means over 0.5-1 s: a stall of the real-time loop on this
+  /// VM (tens of periods; the plant holds the last duties, a frozen voltage vector
+  /// that brakes) swings single samples by up to +-40 %.
+  struct Mean {
+    double value = 0.0;
+    std::size_t n = 0;
+  };
+  Mean mean(const std::string& column, std::uint64_t after, std::uint64_t up_to) const {
+    Mean m;
+    const auto& v = f64.at(column);
+    for (std::size_t i = 0; i < seq.size(); ++i)
+      if (seq[i] > after && seq[i] <= up_to) m.value += v[i], ++m.n;
+    if (m.n) m.value /= static_cast<double>(m.n);
+    return m;
+  }
+  /// The steps of the last `seconds` before `k` (period kPeriod), not below 0.
+  static std::uint64_t before(std::uint64_t k, double seconds) {
+    const auto n = static_cast<std::uint64_t>(std::llround(seconds / kPeriod));
+    return k > n ? k - n : 0;
+  }
 };
 
 /// The plant's last line, "plant: steps=N late_commands=L max_late_run=M faults=0xF rejected_commands=..."; value of `key` or -1.

@@ -141,13 +141,10 @@ TEST(FaultsController, KilledControllerTripsThePlantAndOnlyAFaultResetResumes) {
     prev = at_reset = w;
   }
   // The motor was running when the controller died: the mean true speed over
-  // the 0.5 s before the last fresh command (single samples swing with the VM's stalls).
-  double before_sum = 0.0;
-  std::size_t before_n = 0;
-  for (std::size_t i = 0; i < truth.seq.size(); ++i)
-    if (truth.seq[i] <= last_fresh && truth.seq[i] + 0.5 / kPeriod > last_fresh) before_sum += truth.f64["omega_m"][i], ++before_n;
-  ASSERT_GT(before_n, 0u);
-  EXPECT_GT(before_sum / before_n, 0.5 * kRefRpm * M_PI / 30) << "the motor was running when the controller died";
+  // the 0.5 s before the last fresh command.
+  const auto running = truth.mean("omega_m", Table::before(last_fresh, 0.5), last_fresh);
+  ASSERT_GT(running.n, 0u);
+  EXPECT_GT(running.value, 0.5 * kRefRpm * M_PI / 30) << "the motor was running when the controller died";
   EXPECT_LT(at_reset, 0.5 * at_trip);
   // The restarted controller commanded (inverter off) before the reset; the plant stayed off.
   std::size_t restarted_cmds = 0;
@@ -159,8 +156,7 @@ TEST(FaultsController, KilledControllerTripsThePlantAndOnlyAFaultResetResumes) {
   EXPECT_GT(restarted_cmds, 100u) << "the restarted controller did not run before the reset";
   // After the (last) reset the motor follows the reference again: the run ends
   // with an unfaulted stretch that starts at or after the first reset R, the
-  // inverter runs, and the mean true speed of the last second is the reference
-  // (not one sample: the VM's stalls swing single samples by up to +-40 %).
+  // inverter runs, and the mean true speed of the last second is the reference.
   std::size_t first_ok = meas.seq.size();
   while (first_ok > 0 && meas.u64["faults"][first_ok - 1] == 0) --first_ok;
   ASSERT_LT(first_ok, meas.seq.size()) << "the run ended tripped";
@@ -169,17 +165,14 @@ TEST(FaultsController, KilledControllerTripsThePlantAndOnlyAFaultResetResumes) {
   std::size_t enabled_after = 0;
   for (std::size_t i = first_ok; i < meas.seq.size(); ++i) enabled_after += meas.u64["inverter_enabled"][i];
   EXPECT_GT(enabled_after, static_cast<std::size_t>(1.5 / kPeriod)) << "from step " << R_last;
-  double peak_after = 0.0, sum = 0.0;
-  std::size_t n = 0;
+  double peak_after = 0.0;
+  for (std::size_t i = 0; i < truth.seq.size(); ++i)
+    if (truth.seq[i] > R_last) peak_after = std::max(peak_after, truth.f64["omega_m"][i] * 30 / M_PI);
   const std::uint64_t last = truth.seq.back();
-  for (std::size_t i = 0; i < truth.seq.size(); ++i) {
-    if (truth.seq[i] <= R_last) continue;
-    const double rpm = truth.f64["omega_m"][i] * 30 / M_PI;
-    peak_after = std::max(peak_after, rpm);
-    if (truth.seq[i] + 1.0 / kPeriod > last) sum += rpm, ++n;
-  }
-  ASSERT_GT(n, static_cast<std::size_t>(0.5 / kPeriod));
-  EXPECT_NEAR(sum / n, kRefRpm, 0.05 * kRefRpm) << "the motor did not return to the reference after the reset (mean of the last second)";
+  const auto final_speed = truth.mean("omega_m", std::max(R_last, Table::before(last, 1.0)), last);
+  ASSERT_GT(final_speed.n, static_cast<std::size_t>(0.5 / kPeriod));
+  EXPECT_NEAR(final_speed.value * 30 / M_PI, kRefRpm, 0.05 * kRefRpm)
+      << "the motor did not return to the reference after the reset (mean of the last second)";
   EXPECT_LT(peak_after, 2.0 * kRefRpm) << "no runaway after the restart";
 }
 

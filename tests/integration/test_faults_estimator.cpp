@@ -136,15 +136,10 @@ TEST(FaultsEstimator, MissingEstimateFallsBackToTheEncoder) {
   EXPECT_GT(after, static_cast<std::size_t>(1.0 / kPeriod));
   EXPECT_EQ(on_encoder, after) << "every command after the fallback uses the encoder speed of its own step";
   // On the encoder the motor keeps following the reference: the mean true speed
-  // of the run's last second. Not one sample: a stall of the 1 kHz real-time
-  // loop on this VM (tens of periods; the plant holds the last duties, a frozen
-  // voltage vector that brakes) swings single samples by up to +-40 %.
-  const auto& w = truth.f64["omega_m"];
+  // of the run's last second.
   const std::uint64_t last = truth.seq.back();
-  double sum = 0.0;
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < w.size(); ++i)
-    if (truth.seq[i] + 1.0 / kPeriod > last && truth.seq[i] > E) sum += w[i], ++n;
-  ASSERT_GT(n, static_cast<std::size_t>(0.5 / kPeriod));
-  EXPECT_NEAR(sum / n * 30 / M_PI, kRefRpm, 0.05 * kRefRpm) << "on the encoder the motor keeps following the reference (mean of the last second)";
+  const auto final_speed = truth.mean("omega_m", std::max(E, Table::before(last, 1.0)), last);
+  ASSERT_GT(final_speed.n, static_cast<std::size_t>(0.5 / kPeriod));
+  EXPECT_NEAR(final_speed.value * 30 / M_PI, kRefRpm, 0.05 * kRefRpm)
+      << "on the encoder the motor keeps following the reference (mean of the last second)";
 }
