@@ -63,14 +63,33 @@ TEST(FaultsController, KilledControllerTripsThePlantAndOnlyAFaultResetResumes) {
   b.start("controller");
   ASSERT_TRUE(wait_for_more(held, held_before)) << events->output() << b.logs();
   ASSERT_TRUE(watch.wait_for_steps(0.5 / kPeriod)) << b.logs();
-  const long cleared_before = count(cleared);
+  // The controller reports the cleared plant (event 21) on the first unfaulted
+  // measurement. A VM stall can trip the plant again within the 10 periods
+  // before that measurement reaches it (seen once in a loaded CI run): then
+  // there is no event 21 but a new plant trip, and the reset is repeated (twice at most).
+  auto plant_trips = [&] {
+    const auto all = parse_events(events->output());
+    return std::count_if(all.begin(), all.end(), [](const EchoedEvent& e) { return e.node == "plant" && (e.code & 4u); });
+  };
+  long cleared_before = count(cleared);
+  auto trips_before = plant_trips();
   const auto reset = run_process({bin("drivebench"), "fault", "reset", "--domain", domain, "--timeout", "30"});
   ASSERT_EQ(reset.exit_code, 0) << reset.output;
   // One intent, both latches: the controller acknowledges first, then the plant.
   EXPECT_NE(reset.output.find("controller.fault_reset = 1: accepted"), std::string::npos) << reset.output;
   EXPECT_NE(reset.output.find("plant.fault_reset = 1: accepted"), std::string::npos) << reset.output;
   EXPECT_LT(reset.output.find("controller.fault_reset"), reset.output.find("plant.fault_reset")) << reset.output;
-  ASSERT_TRUE(wait_for_more(cleared, cleared_before)) << events->output() << b.logs();
+  bool resumed = false;
+  for (int attempt = 0; !resumed; ++attempt) {
+    for (int i = 0; i < 2400 && count(cleared) <= cleared_before && plant_trips() <= trips_before; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    resumed = count(cleared) > cleared_before;
+    if (resumed || attempt == 2) break;
+    cleared_before = count(cleared);
+    trips_before = plant_trips();
+    run_process({bin("drivebench"), "fault", "reset", "--domain", domain, "--timeout", "30"});
+  }
+  ASSERT_TRUE(resumed) << events->output() << b.logs();
   // 2 s of steps after the reset, then the run ends. A stall of this VM (10-30 ms
   // without a fresh command) can trip the plant again after the reset (seen in
   // two runs of five): that trip is reset too, at most twice, so that the run
