@@ -90,7 +90,12 @@ TEST(Security, SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor) {
   ASSERT_NE(telemetry.process.output().find("reader measurements: created"), std::string::npos) << telemetry.process.output();
   EXPECT_NE(telemetry.process.output().find("writer inverter_command: refused"), std::string::npos) << telemetry.process.output();
 
-  const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--out", dir + "/run.h5", "--domain", "105", "--report-only"});
+  // Secured discovery authenticates every pair of participants (five components and
+  // two probes here): give it the time docs/security.md asks for on a loaded host
+  // (in one clean-clone run the plant matched nobody within run's default 20 s).
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--out", dir + "/run.h5", "--domain", "105", "--report-only",
+                                "--timeout", "300"},
+                               {"DRIVEBENCH_READY_TIMEOUT=120"});
   const auto out_n = outsider.stop();
   const auto tel_n = telemetry.stop();
   ASSERT_EQ(run.exit_code, 0) << run.output;
