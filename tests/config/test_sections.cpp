@@ -121,6 +121,12 @@ estimator: {type: mras, flux_k: 1.5, torque_filter_tau: 0.0, mras_kp: 50, mras_k
   expect_error(error_of("estimator: {mras_kp: fast}\n"), "estimator.mras_kp");
 }
 
+TEST_F(Sections, SogiFllSlipLawParses) {
+  EXPECT_EQ(load("estimator: {type: sogi_fll}\n").estimator.slip_law, core::EstimatorConfig::SlipLaw::Fixed);
+  EXPECT_EQ(load("estimator: {type: sogi_fll, slip_law: torque_flux}\n").estimator.slip_law, core::EstimatorConfig::SlipLaw::TorqueFlux);
+  expect_error(error_of("estimator: {type: sogi_fll, slip_law: adaptive}\n"), "estimator.slip_law");
+}
+
 TEST_F(Sections, ControllerVfAndDtcParse) {
   const auto s = load(R"(
 plant: {inverter: {model: switching}}

@@ -9,6 +9,7 @@
 
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/plant.hpp"
+#include "drivebench/core/speed_estimator.hpp"
 #include "drivebench/core/vf_controller.hpp"
 
 using namespace drivebench::core;
@@ -140,4 +141,49 @@ TEST(VfAdaptiveSlipLimit, PredictedCurrentMatchesThePlant) {
   }
   const double predicted = c.predicted_current(out.omega_s, out.slip_pulsation, out.voltage_amplitude);
   EXPECT_NEAR(predicted, plant.truth().i_s.norm(), 0.05 * predicted);
+}
+
+// The SOGI-FLL estimator's slip law beside a V/f drive on the encoder at
+// reduced speed under load (the thesis' 3.6.2.4 limit): the fixed slip (2 % of
+// the stator frequency) misjudges the slip there, the torque-and-flux law
+// (eq. 4.17-4.22 on the one phase's current and voltage) follows the truth.
+TEST(SogiFllSlipLaw, TorqueFluxFollowsTheSpeedWhereTheFixedSlipDoesNot) {
+  auto mean_error = [](EstimatorConfig::SlipLaw law) {
+    PlantConfig pc;
+    Plant plant(pc);
+    VfController c(ControllerConfig{}, pc.motor);
+    EstimatorConfig ec;
+    ec.slip_law = law;
+    auto est = make_speed_estimator(ec, pc.motor);
+    double err = 0.0, truth = 0.0;
+    int n = 0;
+    for (int k = 0; k < 40000; ++k) {
+      const PlantMeasurement m = plant.measure();
+      EstimatorInput ei;
+      ei.i_abc = m.i_abc;
+      ei.v_abc = m.v_abc;
+      ei.v_dc = m.v_dc;
+      const auto e = est->step(ei, 1e-4);
+      ControllerInput in;
+      in.speed_reference = rpm_to_rad_s(300.0);
+      in.speed_feedback = m.encoder_speed;
+      in.v_dc = m.v_dc;
+      PlantInput pin;
+      pin.inverter = c.step(in, 1e-4).command;
+      pin.load_torque = 1.5;
+      plant.step(pin, 1e-4);
+      if (k >= 30000) {  // the last second, in steady state
+        err += std::abs(e.omega_m - plant.truth().omega_m);
+        truth += std::abs(plant.truth().omega_m);
+        ++n;
+      }
+    }
+    EXPECT_GT(truth / n, rpm_to_rad_s(250.0)) << "the drive did not reach its speed";
+    return err / truth;
+  };
+  const double fixed = mean_error(EstimatorConfig::SlipLaw::Fixed);
+  const double torque_flux = mean_error(EstimatorConfig::SlipLaw::TorqueFlux);
+  // Measured: 5.6 % with the fixed slip, 0.11 % with torque and flux.
+  EXPECT_LT(torque_flux, 0.01) << "fixed slip: " << fixed;
+  EXPECT_GT(fixed, 0.03) << "torque_flux: " << torque_flux;
 }
