@@ -139,6 +139,14 @@ inline const EchoedEvent* find_event(const std::vector<EchoedEvent>& v, const st
   return nullptr;
 }
 
+/// The newest event of `node` with `code` (an earlier one may come from a start-up stall).
+inline const EchoedEvent* find_last_event(const std::vector<EchoedEvent>& v, const std::string& node, unsigned long code) {
+  const EchoedEvent* last = nullptr;
+  for (const auto& e : v)
+    if (e.node == node && e.code == code) last = &e;
+  return last;
+}
+
 /// A recorded loop table's columns by name, rows keyed by seq (best effort: gaps possible).
 struct Table {
   std::vector<std::uint64_t> seq;

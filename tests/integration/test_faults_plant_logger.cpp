@@ -44,7 +44,9 @@ TEST(FaultsPlant, KilledPlantStopsControllerEstimatorAndLoadgenAndTheFileStaysVa
   events->wait(20);
 
   const auto ev = parse_events(events->output());
-  const auto* lost = find_event(ev, "controller", 24);
+  // The newest measurement-lost event: a stall of the VM at start-up can raise one
+  // at step 0 too (seen in a clean-clone run); the controller recovers from it.
+  const auto* lost = find_last_event(ev, "controller", 24);
   const auto* gone = find_event(ev, "controller", 26);
   ASSERT_NE(lost, nullptr) << events->output();
   ASSERT_NE(gone, nullptr) << events->output();
