@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -218,8 +219,17 @@ StepWatch::~StepWatch() {
 }
 
 double StepWatch::field(const std::string& name) const {
-  // Samples print as "name: value" lines, each sample closed by "---".
-  const std::string out = echo_.output();
+  // Samples print as "name: value" lines, each sample closed by "---". Only the
+  // file's tail: the echo grows by tens of kB/s, and the waits poll it 20 times
+  // a second beside a real-time loop on two cores.
+  std::string out;
+  if (std::ifstream in{echo_.log, std::ios::binary | std::ios::ate}) {
+    const std::streamoff size = in.tellg(), tail = std::min<std::streamoff>(size, 64 * 1024);
+    in.seekg(size - tail);
+    out.resize(static_cast<std::size_t>(tail));
+    in.read(out.data(), tail);
+    out.resize(static_cast<std::size_t>(in.gcount()));
+  }
   const auto end = out.rfind("---\n");
   if (end == std::string::npos) return std::nan("");
   const auto prev = end == 0 ? std::string::npos : out.rfind("---\n", end - 1);
