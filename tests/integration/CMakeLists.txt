@@ -36,9 +36,8 @@ add_dependencies(integration_tests drivebench drivebench-plant drivebench-estima
                  drivebench-loadgen drivebench-logger drivebench-telemetry drivebench-webmon drivebench-security-probe)
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 600)
 
-# The start-up contract of the loop topics, in one process (no component binaries),
-# and participant ids after a killed process (one `topic echo` child).
-add_executable(dds_tests test_peer_matching.cpp test_participant_id.cpp process.cpp)
+# The start-up contract of the loop topics, in one process (no component binaries).
+add_executable(dds_tests test_peer_matching.cpp process.cpp)
 target_link_libraries(dds_tests PRIVATE drivebench_dds drivebench_record drivebench_config GTest::gtest_main)
 target_compile_definitions(dds_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

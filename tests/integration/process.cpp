@@ -163,14 +163,8 @@ int Background::wait(double timeout_s) {
   }
 Background::~Background() {
     if (pid > 0) {
-      // SIGTERM first: a SIGKILLed participant leaves its shared-memory port
-      // files in /dev/shm, and each takes one participant id of the domain out
-      // of use until `fastdds shm clean` (ParticipantIdLease, participant.hpp).
-      kill(pid, SIGTERM);
-      if (wait(2.0) == -1 && pid > 0) {
-        kill(pid, SIGKILL);
-        waitpid(pid, nullptr, 0);
-      }
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
     }
   }
 // clang-format on

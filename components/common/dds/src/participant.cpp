@@ -4,14 +4,7 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
-#include <spdlog/spdlog.h>
-
 #include <algorithm>
-#include <filesystem>
 #include <mutex>
 #include <set>
 #include <time.h>
@@ -68,56 +61,6 @@ void apply_security(fdds::DomainParticipantQos& q, const config::SecurityConfig&
   set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
-ParticipantIdLease::ParticipantIdLease(fdds::DomainParticipantQos& q, int domain) {
-  if (!q.transport().use_builtin_transports || q.wire_protocol().participant_id >= 0) return;
-  const auto& port = q.wire_protocol().port;
-  auto port_file = [&](std::uint32_t offset, int id) {
-    const auto p = port.portBase + port.domainIDGain * static_cast<std::uint32_t>(domain) + offset + port.participantIDGain * static_cast<std::uint32_t>(id);
-    return "/dev/shm/fastrtps_port" + std::to_string(p);
-  };
-  // 120 ids fit in a domain's 250 ports (participantIDGain 2 from offset 10).
-  for (int id = 0; id < 120; ++id) {
-    std::error_code ec;
-    if (std::filesystem::exists(port_file(port.offsetd1, id), ec) || std::filesystem::exists(port_file(port.offsetd3, id), ec)) continue;
-    const std::string lock = "/dev/shm/drivebench-participant-" + std::to_string(domain) + "-" + std::to_string(id) + ".lock";
-    const int fd = ::open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd < 0) return;  // no /dev/shm to write: Fast DDS's choice
-    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd);
-      continue;
-    }
-    // Port files appear when the participant opens its ports: look again under the lock.
-    if (std::filesystem::exists(port_file(port.offsetd1, id), ec) || std::filesystem::exists(port_file(port.offsetd3, id), ec)) {
-      ::close(fd);
-      continue;
-    }
-    fd_ = fd;
-    id_ = id;
-    q.wire_protocol().participant_id = id;
-    return;
-  }
-  static std::once_flag warned;
-  std::call_once(warned, [domain] {
-    spdlog::warn("DDS domain {}: every participant id has shared-memory port files left by killed processes; Fast DDS chooses the id "
-                 "(a peer of a killed participant may then not reach this one). `fastdds shm clean` removes them.",
-                 domain);
-  });
-}
-
-ParticipantIdLease::~ParticipantIdLease() {
-  if (fd_ >= 0) ::close(fd_);
-}
-
-ParticipantIdLease& ParticipantIdLease::operator=(ParticipantIdLease&& o) noexcept {
-  if (this != &o) {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = o.fd_;
-    id_ = o.id_;
-    o.fd_ = -1;
-  }
-  return *this;
-}
-
 std::int64_t monotonic_ns() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -135,7 +78,6 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
   pqos.name(options_.name);
   options_.security = config::security_from_environment(options_.security);
   apply_security(pqos, options_.security, options_.identity);
-  id_lease_ = ParticipantIdLease(pqos, options_.domain);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options_.domain), pqos);
   if (!participant_) {
     // Fast DDS says no more than "initialization error" when a certificate or

@@ -410,7 +410,6 @@ TopicDiscovery::TopicDiscovery(int domain) : state_(std::make_unique<State>()) {
   q.name("drivebench-topic-" + std::to_string(getpid()));
   // On a secured domain discovery is encrypted: listen as a monitor.
   apply_security(q, config::security_from_environment({}), "monitor");
-  id_lease_ = ParticipantIdLease(q, domain);
   // Listener from creation on, so no discovery callback is missed.
   participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(static_cast<fdds::DomainId_t>(domain), q, listener_.get(),
                                                                                     fdds::StatusMask::all());

@@ -183,34 +183,6 @@ struct ParticipantOptions {
 /// file is a config::ConfigError naming it.
 void apply_security(fdds::DomainParticipantQos& q, const config::SecurityConfig& security, const std::string& identity);
 
-/// The participant id of a participant that uses shared memory, held for its
-/// lifetime. Fast DDS 2.9.1 gives a new participant the lowest free id, and so
-/// the shared-memory port of a participant that was killed: it removes that
-/// zombie port and creates it anew, while the live peers keep writing into the
-/// removed segment and never reach the newcomer (a restarted controller logged
-/// "topics not matched within 20 s"; fixed in later Fast DDS, eProsima/Fast-DDS
-/// PR 4728). A killed participant leaves its port files in /dev/shm, a closed
-/// one removes them; so the lease takes the lowest id without port files, and
-/// an flock on /dev/shm/drivebench-participant-<domain>-<id>.lock keeps two
-/// participants that start together apart. Without a free id (or without
-/// shared memory in `q`) it leaves Fast DDS's choice (id -1).
-class ParticipantIdLease {
- public:
-  ParticipantIdLease() = default;
-  /// Sets q.wire_protocol().participant_id when `q` uses the built-in transports.
-  ParticipantIdLease(fdds::DomainParticipantQos& q, int domain);
-  ~ParticipantIdLease();
-  ParticipantIdLease(ParticipantIdLease&& o) noexcept : fd_(o.fd_), id_(o.id_) { o.fd_ = -1; }
-  ParticipantIdLease& operator=(ParticipantIdLease&& o) noexcept;
-  ParticipantIdLease(const ParticipantIdLease&) = delete;
-  ParticipantIdLease& operator=(const ParticipantIdLease&) = delete;
-  int id() const { return id_; }  ///< -1: Fast DDS chooses
-
- private:
-  int fd_ = -1;
-  int id_ = -1;
-};
-
 class Participant {
  public:
   explicit Participant(const ParticipantOptions& options);
@@ -237,7 +209,6 @@ class Participant {
   std::string permission_hint(const std::string& action) const;
 
   ParticipantOptions options_;
-  ParticipantIdLease id_lease_;  ///< released after the participant is deleted (destructor order)
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;

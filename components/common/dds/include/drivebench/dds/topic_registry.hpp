@@ -125,7 +125,6 @@ class TopicDiscovery {
  private:
   std::unique_ptr<State> state_;
   std::unique_ptr<fdds::DomainParticipantListener> listener_;
-  ParticipantIdLease id_lease_;
   fdds::DomainParticipant* participant_ = nullptr;
 };
 
