@@ -35,7 +35,8 @@ target_compile_definitions(integration_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PR
 add_dependencies(integration_tests drivebench drivebench-plant drivebench-estimator drivebench-controller drivebench-composite
                  drivebench-loadgen drivebench-logger drivebench-telemetry drivebench-webmon drivebench-security-probe)
 # Left out: Security.SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor. On
-# 2026-12-15 it failed 4 of 6 runs on this VM: the secured bench, started after
+# 2026-12-15 it failed in 3 of 5 clean-clone runs and 1 of about 9 local runs
+# on this VM: the secured bench, started after
 # three probes (an outsider, an authorised telemetry reader and a forged
 # identity), matched no peer within 20 s and once within 120 s, or the
 # telemetry probe never matched the plant. The cause is not found
