@@ -501,6 +501,14 @@ void run_bench(BenchOptions o) {
   char host[256] = {};
   gethostname(host, sizeof host - 1);
   nlohmann::json j;
+  // Wall time of each part (JSON part_seconds), so that the cost of --quick is visible part by part:
+  // each part_done takes the time since the previous one (a skipped part costs nothing).
+  auto part_start = wall0;
+  auto part_done = [&](const char* name) {
+    const auto now = std::chrono::steady_clock::now();
+    j["part_seconds"][name] = std::chrono::duration<double>(now - part_start).count();
+    part_start = now;
+  };
   j["host"] = host;
   j["cores"] = std::thread::hardware_concurrency();
   j["profile"] = o.profile;
@@ -520,6 +528,7 @@ void run_bench(BenchOptions o) {
     std::printf("      reference step rate (1 round trip per step, from the mean RTT): %.0f steps/s\n", reference_rate);
     j["ping_pong"] = ping_pong_json(pp);
     j["reference_steps_per_s"] = reference_rate;
+    part_done("pingpong");
   }
   if (o.ping_pong_only) {
     fs::remove_all(dir);
@@ -542,6 +551,7 @@ void run_bench(BenchOptions o) {
     std::printf("      composed loop (plant+estimator+controller+loadgen in one process, logger apart): %.0f steps/s = %.2fx real time\n",
                 composed.steps_per_second, composed.steps_per_second / 10000.0);
     j["composed_steps_per_s"] = composed.steps_per_second;
+    part_done("loop");
   }
 
   // (3) Real time at 10 and 20 kHz.
@@ -555,6 +565,7 @@ void run_bench(BenchOptions o) {
       j[key] = {{"steps", r.steps}, {"late_percent", late}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
                 {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us}};
     }
+    part_done("realtime");
   }
 
   // (4) In-process sim: the default scenario, and the NEDC with sensorless DTC.
@@ -565,6 +576,7 @@ void run_bench(BenchOptions o) {
                 fs::path(o.scenario).stem().c_str(), sim_rec, sim_norec, sim_rec / 10000.0, sim_norec / 10000.0);
     j["sim_steps_per_s_recording"] = sim_rec;
     j["sim_steps_per_s_no_recording"] = sim_norec;
+    part_done("sim");
   }
   if (o.part("nedc")) {
     const double seconds = o.nedc_seconds > 0 ? o.nedc_seconds : (o.quick ? 10.0 : 0.0);
@@ -576,6 +588,7 @@ void run_bench(BenchOptions o) {
     j["nedc_sensorless_dtc"] = {{"sim_seconds", n.sim_seconds}, {"wall_seconds", n.wall_seconds}, {"sim_seconds_per_wall_second", n.speed()},
                                 {"cpu_seconds", n.cpu_seconds}, {"sim_seconds_per_cpu_second", n.cpu_speed()},
                                 {"projected_wall_seconds_1180", projected}, {"record_decimation", n.decimation}};
+    part_done("nedc");
   }
 
   // (5) Step costs of the core classes.
@@ -586,6 +599,7 @@ void run_bench(BenchOptions o) {
       std::printf("    %-58s %9.0f ns\n", c.what.c_str(), c.ns);
       j["step_cost_ns"][c.key] = c.ns;
     }
+    part_done("steps");
   }
 
   // (6) Logger throughput.
@@ -599,6 +613,7 @@ void run_bench(BenchOptions o) {
                 static_cast<unsigned long long>(l.paced_drops), drop_pct, l.paced_mb_per_s);
     j["logger"] = {{"max_samples_per_s", l.max_samples_per_s}, {"max_mb_per_s", l.max_mb_per_s}, {"max_samples_per_cpu_s", l.max_samples_per_cpu_s}, {"paced_10khz_samples", l.paced_samples},
                    {"paced_10khz_drops", l.paced_drops}, {"paced_10khz_drop_percent", drop_pct}, {"paced_10khz_mb_per_s", l.paced_mb_per_s}};
+    part_done("logger");
   }
 
   // The lockstep protocol candidates on the ping-pong (docs/performance.md).
@@ -620,10 +635,16 @@ void run_bench(BenchOptions o) {
         j["protocol"][key] = pj;
       }
     }
+    part_done("protocol");
   }
 
   j["load_average"]["end"] = load_average();
   j["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (j.contains("part_seconds")) {
+    std::printf("  wall time per part:");
+    for (const auto& [name, t] : j["part_seconds"].items()) std::printf(" %s %.1f s", name.c_str(), t.get<double>());
+    std::printf("\n");
+  }
   std::printf("  bench took %.0f s; load average %.2f at start, %.2f at the end\n", j["wall_seconds"].get<double>(), j["load_average"]["start"].get<double>(),
               j["load_average"]["end"].get<double>());
   if (!o.json.empty()) {
