@@ -67,7 +67,7 @@ struct Probe {
 // an unauthenticated participant reads the measurements and floods inverter
 // commands (enable, full duty on phase a) for every step; it receives nothing and
 // matches nobody. A telemetry identity (valid certificate, may read measurements,
-// may not write inverter commands) gets its writer refused.
+// may not write inverter commands) receives the loop but its writer is refused.
 TEST(Security, SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor) {
   const std::string scenario = secured_scenario("secured", "loop-sign");
   const std::string dir = temp_dir("secured");
@@ -110,14 +110,12 @@ TEST(Security, SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor) {
   EXPECT_EQ(out_n.at("received"), 0) << outsider.process.output();
   EXPECT_EQ(out_n.at("reader_matched"), 0) << outsider.process.output();
   EXPECT_EQ(out_n.at("writer_matched"), 0) << outsider.process.output();
-  // The telemetry identity's writer was refused and wrote nothing. That the
-  // outsider's zero is not a probe that hears nothing is shown by the control
-  // test below (the same probe hears the loop without security); that an
-  // authorised reader gets every step, by the logger's file above. The
-  // telemetry probe's own count is not asserted: in 2 of about 8 runs it never
-  // matched the plant that joined after it, even over a 1 s (10 000-step) run
-  // (docs/security.md, "Limits").
+  // The authorised reader saw the loop: the outsider's zero is not a probe that
+  // hears nothing. (In 2 of about 8 runs on 2026-12-15 this probe never matched
+  // the plant that joined after it; that is why the test is out of the suite,
+  // docs/security.md, "Limits".)
   ASSERT_FALSE(tel_n.empty()) << telemetry.process.output();
+  EXPECT_GT(tel_n.at("received"), 0) << telemetry.process.output();
   EXPECT_EQ(tel_n.at("written"), 0) << telemetry.process.output();
 }
 
