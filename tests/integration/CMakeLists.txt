@@ -27,6 +27,7 @@ add_executable(integration_tests
   test_reproduce.cpp
   test_run_file_events.cpp
   test_feedback_switch.cpp
+  test_low_speed.cpp
   process.cpp
 )
 target_link_libraries(integration_tests PRIVATE drivebench_record drivebench_config GTest::gtest_main)

@@ -62,45 +62,6 @@ int TorqueHysteresis::step(double e) {
   return state_;
 }
 
-// ------------------------------------------------------------ flux observer
-void StatorFluxObserver::reset() {
-  psi_.setZero();
-  mean_.setZero();
-  mean_integral_.setZero();
-  i_prev_.setZero();
-  first_ = true;
-  omega_ = 0.0;
-  a_eff_ = 0.0;
-}
-
-AlphaBeta StatorFluxObserver::voltage_offset() const { return a_eff_ * a_eff_ / 3.0 * mean_integral_; }
-
-const AlphaBeta& StatorFluxObserver::step(const AlphaBeta& v, const AlphaBeta& i, double dt) {
-  if (first_) {
-    i_prev_ = i;
-    first_ = false;
-  }
-  const AlphaBeta prev = psi_;
-  AlphaBeta correction = AlphaBeta::Zero();
-  if (a_ > 0.0 && std::abs(omega_) > min_rotation_) {
-    a_eff_ = std::min(a_, 0.1 * std::abs(omega_));
-    correction = a_eff_ * mean_ + a_eff_ * a_eff_ / 3.0 * mean_integral_;
-  }
-  psi_ += dt * (v - 0.5 * rs_ * (i + i_prev_) - correction);
-  i_prev_ = i;
-  if (a_eff_ > 0.0 && std::abs(omega_) > min_rotation_) {
-    mean_ += std::min(1.0, 3.0 * a_eff_ * dt) * (psi_ - mean_);
-    mean_integral_ += dt * mean_;
-  }
-  // Rotation speed of the flux vector, low-passed at 200 rad/s (gating,
-  // field weakening and display only).
-  if (prev.squaredNorm() > 1e-6 && psi_.squaredNorm() > 1e-6) {
-    const double dtheta = std::atan2(cross(prev, psi_), prev.dot(psi_));
-    omega_ += std::min(1.0, 200.0 * dt) * (dtheta / dt - omega_);
-  }
-  return psi_;
-}
-
 // ----------------------------------------------------------- DTC controller
 namespace {
 void nonneg(const char* name, double v) { require_tunable(std::string("DtcConfig.") + name, v, 0.0, false); }
@@ -117,6 +78,11 @@ DtcController::DtcController(const ControllerConfig& config, const MotorParamete
   nonneg("magnetisation_time", cfg_.magnetisation_time);
   nonneg("offset_bandwidth", cfg_.offset_bandwidth);
   nonneg("feedback_notch_k", cfg_.feedback_notch_k);
+  nonneg("feedback_notch_min_frequency", cfg_.feedback_notch_min_frequency);
+  nonneg("gain_schedule_speed", cfg_.gain_schedule_speed);
+  require_tunable("DtcConfig.gain_schedule_min_scale", cfg_.gain_schedule_min_scale, 0.0, true);
+  if (cfg_.gain_schedule_min_scale > 1.0)
+    throw std::invalid_argument("DtcConfig.gain_schedule_min_scale must be <= 1 (got " + std::to_string(cfg_.gain_schedule_min_scale) + ")");
   require_tunable("DtcConfig.flux_band", cfg_.flux_band, 0.0, true);
   require_tunable("DtcConfig.torque_band", cfg_.torque_band, 0.0, true);
   require_tunable("ControllerConfig.max_current", config.max_current, 0.0, true);
@@ -193,12 +159,14 @@ ControllerOutput DtcController::step(const ControllerInput& in, double dt) {
     double feedback = in.speed_feedback;
     if (cfg_.feedback_notch_k > 0.0) {
       // The notch runs on every step (no state jump when it engages) and is
-      // used above 5 Hz. Between 5 and 15 Hz it sits near the speed-loop
-      // crossover, yet on the sensorless 400 rpm hold it still cut the speed
-      // error from 13.8 % to 3.9 % (a 15 Hz threshold left it off there).
+      // used above feedback_notch_min_frequency.
       const double w_n = std::max(w_s, kTwoPi * 5.0);
       const double ripple = notch_.step(feedback, w_n, dt)[0];
-      if (w_s > kTwoPi * 5.0) feedback -= ripple;
+      if (w_s > cfg_.feedback_notch_min_frequency) feedback -= ripple;
+    }
+    if (cfg_.gain_schedule_speed > 0.0) {
+      const double s = std::clamp(std::abs(in.speed_reference) / cfg_.gain_schedule_speed, cfg_.gain_schedule_min_scale, 1.0);
+      speed_pi_.set_gains(cfg_.speed_kp * s, cfg_.speed_ki * s * s);
     }
     te_ref = speed_pi_.step(in.speed_reference - feedback, dt);
     const int s_phi = flux_hyst_.step(psi_ref - psi.norm());
@@ -218,7 +186,8 @@ ControllerOutput DtcController::step(const ControllerInput& in, double dt) {
 }
 
 std::vector<std::pair<std::string, double>> DtcController::parameters() const {
-  return {{"speed_kp", speed_pi_.config().kp}, {"speed_ki", speed_pi_.config().ki}, {"flux_band", cfg_.flux_band},
+  // The operator's gains; the gain schedule scales them at low speed.
+  return {{"speed_kp", cfg_.speed_kp}, {"speed_ki", cfg_.speed_ki}, {"flux_band", cfg_.flux_band},
           {"torque_band", cfg_.torque_band}};
 }
 
@@ -238,6 +207,7 @@ ParameterResult DtcController::set_parameter(const std::string& name, double val
     r.accepted = true;
   } else {
     speed_pi_.set_gain(name, "speed_kp", value);
+    (name == "speed_kp" ? cfg_.speed_kp : cfg_.speed_ki) = value;
     r.accepted = true;
   }
   return with_value_in_force(r, name);

@@ -70,14 +70,68 @@ StatorFluxOutput StatorFluxEstimator::step(const AlphaBeta& v_s, const AlphaBeta
 
 namespace drivebench::core {
 
+void StatorFluxObserver::reset() {
+  psi_.setZero();
+  mean_.setZero();
+  mean_integral_.setZero();
+  i_prev_.setZero();
+  first_ = true;
+  omega_ = 0.0;
+  a_eff_ = 0.0;
+}
+
+AlphaBeta StatorFluxObserver::voltage_offset() const { return a_eff_ * a_eff_ / 3.0 * mean_integral_; }
+
+const AlphaBeta& StatorFluxObserver::step(const AlphaBeta& v, const AlphaBeta& i, double dt) {
+  if (first_) {
+    i_prev_ = i;
+    first_ = false;
+  }
+  const AlphaBeta prev = psi_;
+  AlphaBeta correction = AlphaBeta::Zero();
+  if (a_ > 0.0 && std::abs(omega_) > min_rotation_) {
+    a_eff_ = std::min(a_, 0.1 * std::abs(omega_));
+    correction = a_eff_ * mean_ + a_eff_ * a_eff_ / 3.0 * mean_integral_;
+  }
+  psi_ += dt * (v - 0.5 * rs_ * (i + i_prev_) - correction);
+  i_prev_ = i;
+  if (a_eff_ > 0.0 && std::abs(omega_) > min_rotation_) {
+    mean_ += std::min(1.0, 3.0 * a_eff_ * dt) * (psi_ - mean_);
+    mean_integral_ += dt * mean_;
+  }
+  // Rotation speed of the flux vector, low-passed at 200 rad/s (gating,
+  // field weakening and display only).
+  if (prev.squaredNorm() > 1e-6 && psi_.squaredNorm() > 1e-6) {
+    const double dtheta = std::atan2(cross(prev, psi_), prev.dot(psi_));
+    omega_ += std::min(1.0, 200.0 * dt) * (dtheta / dt - omega_);
+  }
+  return psi_;
+}
+
+RotorFluxSpeed::RotorFluxSpeed(const MotorParameters& motor, const RotorFluxSpeedConfig& config)
+    : rs_(motor.Rs), rr_(motor.Rr), lr_m_(motor.Lr / motor.M), sigma_ls_(motor.sigma() * motor.Ls),
+      p_(motor.pole_pairs), config_(config) {
+  auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
+  if (!nonneg(config.tau) || !nonneg(config.prefilter_tau) || !nonneg(config.flux_dc_rejection))
+    throw std::invalid_argument("RotorFluxSpeed: tau, prefilter_tau and flux_dc_rejection must be finite and >= 0");
+  if (!(std::isfinite(config.omega_c) && config.omega_c > 0.0))
+    throw std::invalid_argument("RotorFluxSpeed: omega_c must be finite and > 0");
+  if (config.flux_dc_rejection > 0.0) {
+    DcRejectionConfig d;
+    d.omega_f_max = config.flux_dc_rejection;
+    dc_ = DcRejection(d);
+  }
+}
+
 void RotorFluxSpeed::reset() {
   psi_s_.setZero();
   hp_.setZero();
   psi_r_.setZero();
   i_prev_.setZero();
+  dc_.reset();
   first_ = true;
   valid_ = false;
-  omega_m_ = omega_psi_ = 0.0;
+  omega_m_ = omega_psi_ = pre_ = 0.0;
 }
 
 double RotorFluxSpeed::step(const AlphaBeta& v_s, const AlphaBeta& i_s, double dt) {
@@ -90,13 +144,16 @@ double RotorFluxSpeed::step(const AlphaBeta& v_s, const AlphaBeta& i_s, double d
   // and phase at the rotation speed w undone: H(jw) = jw / (jw + wc), so
   // psi = psi_hp (1 + wc / (j w)) = psi_hp - j (wc / w) psi_hp.
   const double w_abs = std::abs(omega_psi_);
-  const double wc = std::clamp(0.1 * w_abs, 0.5, omega_c_);
+  const double wc = std::clamp(0.1 * w_abs, 0.5, config_.omega_c);
   hp_ = (hp_ + dt * (v_s - 0.5 * rs_ * (i_s + i_prev_))) / (1.0 + wc * dt);
   i_prev_ = i_s;
   const double ratio = std::copysign(wc / std::max(w_abs, 10.0 * wc), omega_psi_);
   psi_s_ = hp_ + ratio * AlphaBeta(hp_[1], -hp_[0]);
   const AlphaBeta prev = psi_r_;
   psi_r_ = lr_m_ * (psi_s_ - sigma_ls_ * i_s);
+  // The DC estimate learns only while the flux turns (DcRejection holds it
+  // below 2 Hz): a magnetising flux at rest is DC on purpose.
+  if (config_.flux_dc_rejection > 0.0) psi_r_ = dc_.step({psi_r_, omega_psi_, valid_}, dt).ac;
   const double r2 = psi_r_.squaredNorm();
   // 0.1 Wb: far below the ~0.9 Wb working flux, far above the integrator noise.
   valid_ = r2 > 0.01 && prev.squaredNorm() > 0.01;
@@ -104,9 +161,15 @@ double RotorFluxSpeed::step(const AlphaBeta& v_s, const AlphaBeta& i_s, double d
   const double w_psi = std::atan2(cross(prev, psi_r_), prev.dot(psi_r_)) / dt;
   const double te = 1.5 * p_ * cross(psi_s_, i_s);
   const double w_sl = rr_ * te / (1.5 * p_ * r2);
-  const double a = tau_ > 0.0 ? 1.0 - std::exp(-dt / tau_) : 1.0;
+  auto gain = [dt](double tau) { return tau > 0.0 ? 1.0 - std::exp(-dt / tau) : 1.0; };
+  const double a = gain(config_.tau);
+  double speed = (w_psi - w_sl) / p_;
+  if (config_.prefilter_tau > 0.0) {
+    pre_ += gain(config_.prefilter_tau) * (speed - pre_);
+    speed = pre_;
+  }
   omega_psi_ += a * (w_psi - omega_psi_);
-  omega_m_ += a * ((w_psi - w_sl) / p_ - omega_m_);
+  omega_m_ += a * (speed - omega_m_);
   return omega_m_;
 }
 

@@ -35,6 +35,9 @@ void validate_common(const EstimatorConfig& c, const MotorParameters& motor) {
   require(std::isfinite(c.direction_tau) && c.direction_tau > 0.0, "direction_tau must be > 0");
   require(std::isfinite(c.speed_blend_tau) && c.speed_blend_tau >= 0.0, "speed_blend_tau must be >= 0");
   require(std::isfinite(c.fast_speed_tau) && c.fast_speed_tau >= 0.0, "fast_speed_tau must be >= 0");
+  require(std::isfinite(c.fast_prefilter_tau) && c.fast_prefilter_tau >= 0.0, "fast_prefilter_tau must be >= 0");
+  require(std::isfinite(c.fast_flux_dc_rejection) && c.fast_flux_dc_rejection >= 0.0, "fast_flux_dc_rejection must be >= 0");
+  require(std::isfinite(c.speed_blend_gate) && c.speed_blend_gate >= 0.0, "speed_blend_gate must be >= 0");
   require(std::isfinite(c.offset_rejection) && c.offset_rejection >= 0.0, "offset_rejection must be >= 0");
 }
 
@@ -215,7 +218,7 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
         fll_(mesogi_fll_config(config)),
         flux_(motor, config.flux_k, config.omega_f),
         slip_(motor),
-        fast_(motor, config.fast_speed_tau),
+        fast_(motor, fast_config(config)),
         i_offset_(offset_config(config)) {
     reset();
   }
@@ -225,6 +228,7 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
     fast_.reset();
     i_offset_.reset();
     bias_ = far_time_ = 0.0;
+    fast_steady_ = thesis_steady_ = SteadyCheck{};
     lock_time_ = w_lock_ = 0.0;
     te_f_ = psi_f_ = 0.0;
     reset_base();
@@ -291,8 +295,29 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
       fll_.set_omega(w);
       far_time_ = 0.0;
     }
-    if (!far) bias_ += (1.0 - std::exp(-dt / config_.speed_blend_tau)) * (thesis - fast - bias_);
+    const bool steady = fast_steady_.step(fast, config_.speed_blend_gate, dt) &
+                        thesis_steady_.step(thesis, config_.speed_blend_gate, dt);
+    if (!far && steady) bias_ += (1.0 - std::exp(-dt / config_.speed_blend_tau)) * (thesis - fast - bias_);
     return fast + bias_;
+  }
+
+  /// The blend's steadiness gate (EstimatorConfig::speed_blend_gate): a
+  /// 10 ms and a 200 ms low-pass of one estimate agree within the band.
+  struct SteadyCheck {
+    double fast = 0.0, slow = 0.0;
+    bool step(double x, double gate, double dt) {
+      fast += (1.0 - std::exp(-dt / 0.01)) * (x - fast);
+      slow += (1.0 - std::exp(-dt / 0.2)) * (x - slow);
+      return gate <= 0.0 || std::abs(fast - slow) < gate * std::abs(slow) + 0.1;
+    }
+  };
+
+  static RotorFluxSpeedConfig fast_config(const EstimatorConfig& c) {
+    RotorFluxSpeedConfig r;
+    r.tau = c.fast_speed_tau;
+    r.prefilter_tau = c.fast_prefilter_tau;
+    r.flux_dc_rejection = c.fast_flux_dc_rejection;
+    return r;
   }
 
   static DcRejectionConfig offset_config(const EstimatorConfig& c) {
@@ -307,6 +332,7 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
   RotorFluxSpeed fast_;
   DcRejection i_offset_;
   double bias_ = 0.0, far_time_ = 0.0;
+  SteadyCheck fast_steady_, thesis_steady_;
   double w_lock_ = 0.0;     ///< rad/s, flux rotation averaged for the lock check
   double lock_time_ = 0.0;  ///< s the FLL has been within 5 % of the flux rotation (offset learning)
   double te_f_ = 0.0, psi_f_ = 0.0;

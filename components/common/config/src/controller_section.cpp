@@ -34,6 +34,10 @@ core::ControllerConfig parse_controller(const Node& n, Feedback& feedback) {
     d.offset_bandwidth = dtc->number("offset_bandwidth", d.offset_bandwidth, Range::non_negative());
     d.measured_voltage = dtc->boolean("measured_voltage", d.measured_voltage);
     d.feedback_notch_k = dtc->number("feedback_notch_k", d.feedback_notch_k, Range::non_negative());
+    d.feedback_notch_min_frequency = core::kTwoPi * dtc->number("feedback_notch_min_hz", d.feedback_notch_min_frequency / core::kTwoPi, Range::non_negative());
+    // rpm at the edge, mechanical rad/s inside.
+    d.gain_schedule_speed = dtc->number("gain_schedule_rpm", d.gain_schedule_speed * 30.0 / core::kPi, Range::non_negative()) * core::kPi / 30.0;
+    d.gain_schedule_min_scale = dtc->number("gain_schedule_min_scale", d.gain_schedule_min_scale, {0.0, 1.0, true, false});
     dtc->finish();
   }
   if (auto foc = n.optional_child("foc")) {

@@ -40,6 +40,9 @@ core::EstimatorConfig parse_estimator(const Node& n) {
   // MESOGI-FLL fast path for closed-loop sensorless use (0 = thesis estimate only).
   c.speed_blend_tau = n.number("speed_blend_tau", c.speed_blend_tau, Range::non_negative());
   c.fast_speed_tau = n.number("fast_speed_tau", c.fast_speed_tau, Range::non_negative());
+  c.fast_prefilter_tau = n.number("fast_prefilter_tau", c.fast_prefilter_tau, Range::non_negative());
+  c.fast_flux_dc_rejection = core::kTwoPi * n.number("fast_dc_rejection_hz", c.fast_flux_dc_rejection / core::kTwoPi, Range::non_negative());
+  c.speed_blend_gate = n.number("speed_blend_gate", c.speed_blend_gate, Range::non_negative());
   // MESOGI-FLL: current/voltage offset rejection before the flux and torque (0 = off).
   c.offset_rejection = core::kTwoPi * n.number("offset_rejection_hz", c.offset_rejection / core::kTwoPi, Range::non_negative());
   n.finish();

@@ -93,8 +93,23 @@ struct DtcConfig {
   /// band-pass of damping k, subtracted), >= 0; 0 = off. A current-sensor
   /// offset makes a sensorless speed estimate ripple at the stator frequency
   /// (a DC error of the flux vector turns with it); the speed PI would turn
-  /// that ripple into torque and speed ripple. Active above 5 Hz.
+  /// that ripple into torque and speed ripple. Active above
+  /// feedback_notch_min_frequency.
   double feedback_notch_k = 0.0;
+  /// Electrical rad/s, >= 0: the notch acts only while |w_s| exceeds this.
+  /// Near the speed-loop crossover (about 14 Hz with kp 0.2 on the thesis
+  /// rotor) its phase lag makes the loop oscillate: 5 Hz lost sensorless
+  /// 300 rpm at 1.9 N m; 20 Hz (~600 rpm) with the fast path's flux DC
+  /// rejection holds 250 rpm (docs/estimators.md, "Low-speed sensorless DTC").
+  double feedback_notch_min_frequency = 2.0 * 3.14159265358979323846 * 5.0;
+  /// Mechanical rad/s, >= 0 (0 = off): below this |speed reference| the speed
+  /// PI gains shrink, kp x s and ki x s^2 with s = max(|ref| / this,
+  /// gain_schedule_min_scale): the crossover falls with the stator frequency,
+  /// and the PI zero with it. Sensorless at low speed the feedback carries
+  /// the estimator's ripple near the stator frequency, which a loop crossing
+  /// over above it turns into speed ripple.
+  double gain_schedule_speed = 0.0;
+  double gain_schedule_min_scale = 0.5;  ///< (0, 1]
 };
 
 /// Indirect rotor-flux-oriented control (foc.hpp). Gains tuned on the thesis

@@ -11,6 +11,7 @@
 #include <cstdint>
 
 #include "drivebench/core/drive_controller.hpp"
+#include "drivebench/core/flux_estimator.hpp"
 #include "drivebench/core/pi_controller.hpp"
 #include "drivebench/core/sogi.hpp"
 #include "drivebench/core/types.hpp"
@@ -74,42 +75,6 @@ class TorqueHysteresis {
  private:
   double band_;
   int state_ = 0;
-};
-
-/// Voltage-model stator flux psi_s = integral(v_s - Rs i_s) (eq. 4.9).
-/// Discretisation: forward Euler with the voltage applied over the last
-/// period (exact for piecewise-constant switching states) and the Rs drop by
-/// the trapezoid rule on the currents at both ends of the period.
-/// Drift-free form: a rotating flux has no true mean, so the mean m of the
-/// estimate (low-pass 3a) is driven to zero by a PI correction
-///   psi' = v - Rs i - (a m + a^2/3 integral(m)),   m' = 3a (psi - m),
-/// whose three poles sit at -a; the integral part cancels a constant
-/// voltage/current-sensor offset exactly (a pure integrator would drift).
-/// a = min(offset_bandwidth, |omega_s|/10) and the loop runs only while the
-/// flux rotates faster than min_rotation (at standstill magnetisation the
-/// flux is DC on purpose, and a slow flux would be distorted).
-class StatorFluxObserver {
- public:
-  StatorFluxObserver() = default;
-  StatorFluxObserver(double rs, double offset_bandwidth, double min_rotation = kTwoPi * 2.0)
-      : rs_(rs), a_(offset_bandwidth), min_rotation_(min_rotation) {}
-  void reset();
-  /// v_applied: mean stator voltage over the period just ended; i_now: current at its end.
-  const AlphaBeta& step(const AlphaBeta& v_applied, const AlphaBeta& i_now, double dt);
-  const AlphaBeta& psi() const { return psi_; }
-  double omega_s() const { return omega_; }  ///< filtered rotation speed of psi, elec rad/s
-  const AlphaBeta& mean() const { return mean_; }  ///< low-passed mean of the estimate, Wb
-  AlphaBeta voltage_offset() const;                 ///< integral correction, V (estimated offset)
-
- private:
-  double rs_ = 0.0, a_ = 0.0, min_rotation_ = 0.0;
-  double a_eff_ = 0.0;
-  AlphaBeta psi_ = AlphaBeta::Zero();
-  AlphaBeta mean_ = AlphaBeta::Zero();
-  AlphaBeta mean_integral_ = AlphaBeta::Zero();
-  AlphaBeta i_prev_ = AlphaBeta::Zero();
-  bool first_ = true;
-  double omega_ = 0.0;
 };
 
 /// Speed-controlled DTC: speed PI -> torque reference (clamped to the torque

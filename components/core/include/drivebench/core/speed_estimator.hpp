@@ -66,6 +66,16 @@ struct EstimatorConfig {
   // rest, lost lock through zero speed).
   double speed_blend_tau = 0.0;    ///< s, >= 0; 0 = thesis estimate only
   double fast_speed_tau = 0.002;   ///< s, >= 0, low-pass of the fast rotor-flux speed
+  double fast_prefilter_tau = 0.0; ///< s, >= 0, first low-pass stage of the fast speed (RotorFluxSpeedConfig; 0 = off)
+  double fast_flux_dc_rejection = 0.0;  ///< rad/s, >= 0, DC rejection of the fast path's rotor flux (RotorFluxSpeedConfig; 0 = off)
+  // Steadiness gate of the blend (0 = off, the bias always learns). After a
+  // speed step the MESOGI-FLL estimate converges in about a second at
+  // 200 rpm (SOGI settling ~2 / (k w) grows as the frequency falls), while
+  // the fast path follows in ms; a bias learnt meanwhile carries the FLL's
+  // transient error into the output for seconds (a 7 rpm sag at 200 rpm).
+  // With a gate g > 0 the bias learns only while both estimates are steady:
+  // |LPF_10ms(x) - LPF_200ms(x)| < g |LPF_200ms(x)| + 0.1 rad/s for each.
+  double speed_blend_gate = 0.0;   ///< >= 0, relative band (0.005 in dtc-low-speed-sweep)
   // Kind::MesogiFll only: DC rejection of the measured i_s before the
   // flux, torque and fast-path speed (dc_rejection.hpp), tuned to the FLL
   // pulsation and learnt only after 0.5 s of FLL lock on the flux rotation
