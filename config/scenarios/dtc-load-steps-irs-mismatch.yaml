@@ -10,6 +10,8 @@
 # measured, realistic sensors below + feedback notch + kp 0.4/ki 16 (drivebench sim, 2-core dev VM):
 #   PASS, max 1.83 %, mean 0.52 %, estimator 1.41 % (the IRS slip law biases the estimate +0.8 %
 #   at 2 N m; the load-step dips reached 2.52 % with kp 0.2/ki 6, 2.08 % with kp 0.4/ki 10).
+#   with the fast-path DC rejection, prefilter and blend gate: max 1.83 %, estimator 0.58 %
+#   (1.60-1.86 % over four noise seeds)
 name: dtc-load-steps-irs-mismatch
 description: As dtc-load-steps, controller and estimator given the IRS parameter set (Table 2.4), plant the classic one
 duration: 12.0
@@ -41,7 +43,14 @@ estimator:
   # the MESOGI-FLL estimate for the steady state (Gamma-limited FLL lag alone
   # left the speed loop ~no phase margin: +-120 rpm swings).
   speed_blend_tau: 0.2
-  fast_speed_tau: 0.001
+  # Low-noise, offset-free fast path and a bias that learns only in steady
+  # state (speed_estimator.hpp, flux_estimator.hpp; docs/estimators.md,
+  # "Low-speed sensorless DTC"): two low-pass stages of 1 + 2 ms, the rotor
+  # flux's DC removed, the blend gated on both estimates being steady.
+  fast_speed_tau: 0.002
+  fast_prefilter_tau: 0.001
+  fast_dc_rejection_hz: 2.0
+  speed_blend_gate: 0.005
 
 controller:
   type: dtc

@@ -11,6 +11,8 @@
 #   1 % after 0.047 / 0.028 s (< 0.5 s), the 0.5 -> 1 N m step stays within 0.88 %.
 #   (kp 0.4/ki 10: 0.92 % over the whole run; kp 0.2/ki 6: 1.77 %.) The criterion below stays the
 #   2 % band judged over the whole run, dips included.
+# measured with the fast-path DC rejection, prefilter and blend gate: PASS, max 1.06 %, estimator
+#   0.21 %, torque ripple 1.71 N m p-p (was 2.6); the dips reach 0.89-1.05 % over four noise seeds.
 name: dtc-load-steps
 description: Sensorless DTC at 1200 rpm, brake 0.5/1/1.5/2 N m (thesis Fig 4.14), MESOGI-FLL feedback
 duration: 12.0
@@ -42,7 +44,14 @@ estimator:
   # the MESOGI-FLL estimate for the steady state (Gamma-limited FLL lag alone
   # left the speed loop ~no phase margin: +-120 rpm swings).
   speed_blend_tau: 0.2
-  fast_speed_tau: 0.001
+  # Low-noise, offset-free fast path and a bias that learns only in steady
+  # state (speed_estimator.hpp, flux_estimator.hpp; docs/estimators.md,
+  # "Low-speed sensorless DTC"): two low-pass stages of 1 + 2 ms, the rotor
+  # flux's DC removed, the blend gated on both estimates being steady.
+  fast_speed_tau: 0.002
+  fast_prefilter_tau: 0.001
+  fast_dc_rejection_hz: 2.0
+  speed_blend_gate: 0.005
 
 controller:
   type: dtc

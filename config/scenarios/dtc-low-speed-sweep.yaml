@@ -2,17 +2,19 @@
 # Fig 4.13, and reports its estimator failing at very low speed): MESOGI-FLL
 # feedback, realistic sensors, 50 % of rated torque on the powder brake
 # (rated 0.55 kW / 1390 rpm = 3.78 N m -> 1.9 N m), reference stepping down
-# 800 -> 600 -> 500 -> 400 -> 300 -> 250 -> 200 rpm every 3 s. Each hold is
+# 800 -> 600 -> 500 -> 400 -> 300 -> 250 -> 200 -> 150 rpm every 3 s. Each hold is
 # judged after 1 s in the 2 % band; the lowest speed held is read from the
 # per-window table that `sim` prints. The issue's target is a hold below
 # 200 rpm, so this scenario fails until the estimator gets there. Only the
 # speed band is judged (the estimator error is printed per hold).
-# measured (drivebench sim, 2-core dev VM, 4.8 s wall): lowest speed held = 400 rpm.
-#   800 0.89 %, 600 1.08 %, 500 1.76 %, 400 1.76 %, 300 15.2 %, 250 19.2 %, 200 lost (263 %);
-#   estimator error 1.9 / 2.8 / 5.6 / 4.1 / 6.3 / 9.6 / 273 %
+# measured (drivebench sim, 2-core dev VM, 7.7 s wall): lowest speed held = 200 rpm with this seed,
+#   250 rpm over four noise seeds (docs/estimators.md, "Low-speed sensorless DTC: the changes").
+#   800 0.67 %, 600 0.65 %, 500 0.76 %, 400 0.97 %, 300 1.35 %, 250 1.23 %, 200 1.78 %, 150 6.0 %;
+#   estimator error 0.5 / 0.3 / 0.6 / 0.7 / 0.9 / 1.2 / 1.4 / 3.7 %
+#   (before the low-speed settings: 400 rpm held, 300 rpm 15.2 %, 250 rpm 19.2 %, 200 rpm lost)
 name: dtc-low-speed-sweep
-description: Sensorless DTC at 50 % load stepping down 800 to 200 rpm, the lowest speed held within 2 %
-duration: 21.0
+description: Sensorless DTC at 50 % load stepping down 800 to 150 rpm, the lowest speed held within 2 %
+duration: 24.0
 control_period: 1.0e-4
 motor: ../motors/thesis-classic.yaml
 
@@ -25,8 +27,7 @@ plant:
   # Realistic sensors (issue 6): 12-bit ADCs, white noise, and a current
   # offset of 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase,
   # signs alternating so that Clarke does not cancel it. (0.5 % of the 20 A
-  # full scale, 0.1 A, is not yet held: the estimator's rotor-flux fast path
-  # ripples +-25 % at the stator frequency; see README.)
+  # full scale, 0.1 A, is not held: 5.6-5.9 % at 800 rpm, 3.1-3.4 % at 250 rpm.)
   sensors:
     current: {offset: [0.01, -0.01, 0.01], noise_rms: 0.02, adc_bits: 12, adc_range: 20}
     voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 800}
@@ -40,18 +41,27 @@ estimator:
   # Fast path (speed_estimator.hpp): rotor-flux rotation speed for transients,
   # the MESOGI-FLL estimate for the steady state (Gamma-limited FLL lag alone
   # left the speed loop ~no phase margin: +-120 rpm swings).
-  speed_blend_tau: 0.2
-  fast_speed_tau: 0.001
+  speed_blend_tau: 0.5
+  # Low-noise, offset-free fast path and a bias that learns only in steady
+  # state (speed_estimator.hpp, flux_estimator.hpp; docs/estimators.md,
+  # "Low-speed sensorless DTC"): two low-pass stages of 1 + 2 ms, the rotor
+  # flux's DC removed, the blend gated on both estimates being steady.
+  fast_speed_tau: 0.002
+  fast_prefilter_tau: 0.001
+  fast_dc_rejection_hz: 2.0
+  speed_blend_gate: 0.005
 
 controller:
   type: dtc
   feedback: estimator
   max_current: 6
   # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
-  dtc: {speed_kp: 0.2, speed_ki: 6.0, feedback_notch_k: 0.5}
+  # Below 500 rpm the speed PI gains shrink (kp x s, ki x s^2, s >= 0.5) and
+  # the feedback notch acts only above 20 Hz (drive_controller.hpp, DtcConfig).
+  dtc: {speed_kp: 0.2, speed_ki: 6.0, feedback_notch_k: 0.5, feedback_notch_min_hz: 20, gain_schedule_rpm: 500, gain_schedule_min_scale: 0.5}
 
 reference:
-  speed_rpm: {type: steps, points: [[0, 800], [3, 600], [6, 500], [9, 400], [12, 300], [15, 250], [18, 200]]}
+  speed_rpm: {type: steps, points: [[0, 800], [3, 600], [6, 500], [9, 400], [12, 300], [15, 250], [18, 200], [21, 150]]}
 
 load:
   torque: {type: constant, value: 1.9}

@@ -6,6 +6,7 @@
 # measured (fast path + kp 0.2/ki 6): PASS, 1.50 / 1.69 / 1.58 % max per hold (was FAIL)
 # measured, realistic sensors below + feedback notch (drivebench sim, 2-core dev VM, 36 s wall):
 #   PASS, max 0.78 / 0.83 / 0.74 % at 1200 / -1200 / 1200 rpm, estimator 1.33-1.35 %
+#   with the fast-path DC rejection, prefilter and blend gate: 0.69 / 0.73 / 0.91 %, estimator 0.18 %
 name: dtc-reverse
 description: Sensorless DTC reversal 1200 -> -1200 rpm at 22 s and back at 52 s (thesis Fig 4.15), MESOGI-FLL feedback
 duration: 70.0
@@ -36,8 +37,15 @@ estimator:
   # Fast path (speed_estimator.hpp): rotor-flux rotation speed for transients,
   # the MESOGI-FLL estimate for the steady state (Gamma-limited FLL lag alone
   # left the speed loop ~no phase margin: +-120 rpm swings).
-  speed_blend_tau: 0.2
-  fast_speed_tau: 0.001
+  speed_blend_tau: 0.5
+  # Low-noise, offset-free fast path and a bias that learns only in steady
+  # state (speed_estimator.hpp, flux_estimator.hpp; docs/estimators.md,
+  # "Low-speed sensorless DTC"): two low-pass stages of 1 + 2 ms, the rotor
+  # flux's DC removed, the blend gated on both estimates being steady.
+  fast_speed_tau: 0.002
+  fast_prefilter_tau: 0.001
+  fast_dc_rejection_hz: 2.0
+  speed_blend_gate: 0.005
 
 controller:
   type: dtc

@@ -9,6 +9,9 @@
 # measured, realistic sensors below + feedback notch from 5 Hz (drivebench sim, 2-core dev VM):
 #   1200 0.78 %, 800 0.67 %, 400 3.86 %, 200 64.7 %, 1200 0.77 % (FAIL at 400 and 200: the estimate
 #   is 4.4 % / 25 % off; notch from 15 Hz: 400 13.8 %, 200 126 %; kp 0.15/ki 4 or notch k 1.0: worse)
+# measured with the low-speed settings of dtc-low-speed-sweep (fast-path DC rejection, prefilter,
+#   blend gate, gain schedule, notch from 20 Hz): 1200 0.57 %, 800 0.49 %, 400 1.83 %, 200 5.9 %
+#   (estimate 4.1 % off), 1200 0.54 % (FAIL at 200; 400 is 1.65-2.23 % over four noise seeds)
 name: dtc-sensorless-steps
 description: Sensorless DTC speed steps 1200/800/400/200/1200 rpm (thesis Fig 4.13), MESOGI-FLL feedback, 0.5 N m brake
 duration: 15.0
@@ -39,15 +42,24 @@ estimator:
   # Fast path (speed_estimator.hpp): rotor-flux rotation speed for transients,
   # the MESOGI-FLL estimate for the steady state (Gamma-limited FLL lag alone
   # left the speed loop ~no phase margin: +-120 rpm swings).
-  speed_blend_tau: 0.2
-  fast_speed_tau: 0.001
+  speed_blend_tau: 0.5
+  # Low-noise, offset-free fast path and a bias that learns only in steady
+  # state (speed_estimator.hpp, flux_estimator.hpp; docs/estimators.md,
+  # "Low-speed sensorless DTC"): two low-pass stages of 1 + 2 ms, the rotor
+  # flux's DC removed, the blend gated on both estimates being steady.
+  fast_speed_tau: 0.002
+  fast_prefilter_tau: 0.001
+  fast_dc_rejection_hz: 2.0
+  speed_blend_gate: 0.005
 
 controller:
   type: dtc
   feedback: estimator
   max_current: 6
   # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
-  dtc: {speed_kp: 0.2, speed_ki: 6.0, feedback_notch_k: 0.5}
+  # Below 500 rpm the speed PI gains shrink (kp x s, ki x s^2, s >= 0.5) and
+  # the feedback notch acts only above 20 Hz (drive_controller.hpp, DtcConfig).
+  dtc: {speed_kp: 0.2, speed_ki: 6.0, feedback_notch_k: 0.5, feedback_notch_min_hz: 20, gain_schedule_rpm: 500, gain_schedule_min_scale: 0.5}
 
 reference:
   speed_rpm: {type: steps, points: [[0, 1200], [3, 800], [6, 400], [9, 200], [12, 1200]]}
