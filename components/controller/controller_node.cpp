@@ -13,6 +13,8 @@
 
 #include "controller_node.hpp"
 
+#include "drivebench/core/drive_inputs.hpp"
+
 using namespace drivebench;
 using namespace drivebench::dds;
 using namespace std::chrono_literals;
@@ -182,7 +184,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
     const auto fr = reaction.step({k, m.faults(), have_estimate, estimate_seq});
     report(fr, k);
     const double feedback = fr.use_estimate ? estimate.omega_m : meas.encoder_speed;
-    auto in = controller_input(meas, speed_reference, feedback);
+    auto in = core::controller_input(meas, speed_reference, feedback);
     in.run = fr.run;
     in.feedback_estimated = fr.use_estimate;
     const auto out = controller->step(in, dt);

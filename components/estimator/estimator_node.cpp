@@ -7,6 +7,8 @@
 
 #include "estimator_node.hpp"
 
+#include "drivebench/core/drive_inputs.hpp"
+
 using namespace drivebench;
 using namespace drivebench::dds;
 using namespace std::chrono_literals;
@@ -50,7 +52,7 @@ int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
     } else {
       ref_r.take_latest(ref);  // keep-all readers must be drained even when unused
     }
-    const auto out = estimator->step(estimator_input(from_msg(m), speed_reference), dt);
+    const auto out = estimator->step(core::estimator_input(from_msg(m), speed_reference), dt);
     auto e = to_msg(out, make_header(k, k, m.header().sim_time()));
     e.header().publish_time_ns(monotonic_ns());
     est_w.write(e);

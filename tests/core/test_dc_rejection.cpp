@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/dc_rejection.hpp"
 
 using namespace drivebench::core;
@@ -90,10 +91,7 @@ Ripple fast_path_ripple(double offset_rejection) {
   double theta = 0.0, lo = 1e9, hi = -1e9, truth = 0.0, last = 0.0;
   for (int k = 0; k < 35000; ++k) {
     const PlantMeasurement m = plant.measure();
-    EstimatorInput ei;
-    ei.i_abc = m.i_abc;
-    ei.v_abc = m.v_abc;
-    ei.v_dc = m.v_dc;
+    const EstimatorInput ei = estimator_input(m);
     const double e = est->step(ei, dt).omega_m;
     const double ramp = std::min(1.0, k * dt / 0.5);
     PlantInput pin;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/dtc.hpp"
 #include "drivebench/core/plant.hpp"
 
@@ -139,11 +140,7 @@ DtcRun run_dtc(double ref_rpm_1, double ref_rpm_2, double t_switch, double t_end
   const int n = static_cast<int>(std::lround(t_end / dt));
   for (int k = 0; k < n; ++k) {
     const PlantMeasurement m = plant.measure();
-    ControllerInput in;
-    in.speed_reference = rpm_to_rad_s(k * dt < t_switch ? ref_rpm_1 : ref_rpm_2);
-    in.speed_feedback = m.encoder_speed;
-    in.i_abc = m.i_abc;
-    in.v_dc = m.v_dc;
+    const ControllerInput in = controller_input(m, rpm_to_rad_s(k * dt < t_switch ? ref_rpm_1 : ref_rpm_2), m.encoder_speed);
     const ControllerOutput out = ctrl.step(in, dt);
     EXPECT_EQ(out.command.kind, InverterCommand::Kind::Switching);
     const PlantTruth before = plant.truth();
@@ -221,11 +218,7 @@ double speed_swing_with_feedback_ripple(double notch_k, double ripple) {
   for (int k = 0; k < 20000; ++k) {
     const PlantMeasurement m = plant.measure();
     const PlantTruth tr = plant.truth();
-    ControllerInput in;
-    in.speed_reference = rpm_to_rad_s(1200.0);
-    in.speed_feedback = m.encoder_speed + ripple * std::sin(std::atan2(tr.psi_s[1], tr.psi_s[0]));
-    in.i_abc = m.i_abc;
-    in.v_dc = m.v_dc;
+    const ControllerInput in = controller_input(m, rpm_to_rad_s(1200.0), m.encoder_speed + ripple * std::sin(std::atan2(tr.psi_s[1], tr.psi_s[0])));
     PlantInput pin;
     pin.inverter = ctrl.step(in, dt).command;
     pin.load_torque = 1.0;

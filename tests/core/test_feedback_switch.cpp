@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 
+#include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/feedback_switch.hpp"
 #include "drivebench/core/plant.hpp"
 
@@ -127,12 +128,7 @@ SwitchRun run_switch(ControllerConfig cc, bool bumpless, double t_end = 2.5) {
       }
       switched = now = true;
     }
-    ControllerInput in;
-    in.speed_reference = rpm_to_rad_s(1000.0);
-    in.speed_feedback = sw.feedback(s);
-    in.i_abc = m.i_abc;
-    in.v_abc = m.v_abc;
-    in.v_dc = m.v_dc;
+    const ControllerInput in = controller_input(m, rpm_to_rad_s(1000.0), sw.feedback(s));
     const ControllerOutput out = ctrl->step(in, dt);
     const double command = vf ? out.omega_s : out.torque_reference;
     if (now) r.command_jump = std::abs(command - prev);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/mesogi_fll.hpp"
 #include "drivebench/core/plant.hpp"
@@ -151,10 +152,7 @@ TEST(FllGate, SogiFllEstimatorTracksAFocStartWithDcMagnetisation) {
   const int n_total = 20000;  // 2 s
   for (int k = 0; k < n_total; ++k) {
     const PlantMeasurement m = plant.measure();
-    EstimatorInput ein;
-    ein.i_abc = m.i_abc;
-    ein.v_abc = m.v_abc;
-    ein.v_dc = m.v_dc;
+    const EstimatorInput ein = estimator_input(m);
     const EstimatorOutput e = est->step(ein, kDt);
     const double w = plant.truth().omega_m;
     // Before the rotor moves (DC magnetisation with current flowing) the estimate is not valid.
@@ -163,12 +161,7 @@ TEST(FllGate, SogiFllEstimatorTracksAFocStartWithDcMagnetisation) {
       sum_err += e.omega_m - w;
       sum_true += w;
     }
-    ControllerInput cin;
-    cin.speed_reference = rpm_to_rad_s(1200.0);
-    cin.speed_feedback = m.encoder_speed;
-    cin.i_abc = m.i_abc;
-    cin.v_abc = m.v_abc;
-    cin.v_dc = m.v_dc;
+    const ControllerInput cin = controller_input(m, rpm_to_rad_s(1200.0), m.encoder_speed);
     PlantInput pin;
     pin.inverter = ctrl->step(cin, kDt).command;
     pin.load_torque = 1.0;

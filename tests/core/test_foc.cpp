@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/foc.hpp"
 #include "drivebench/core/plant.hpp"
@@ -45,12 +46,7 @@ struct FocBench {
     for (int k = 0; k < n; ++k) {
       const double t = k * kDt;
       const PlantMeasurement m = p.measure();
-      ControllerInput in;
-      in.speed_reference = rpm_to_rad_s(ref_rpm(t));
-      in.speed_feedback = m.encoder_speed;
-      in.i_abc = m.i_abc;
-      in.v_abc = m.v_abc;
-      in.v_dc = m.v_dc;
+      const ControllerInput in = controller_input(m, rpm_to_rad_s(ref_rpm(t)), m.encoder_speed);
       const ControllerOutput out = c.step(in, kDt);
       PlantInput pin;
       pin.inverter = out.command;
@@ -440,11 +436,7 @@ TEST(FocClosedLoop, MismatchedMotorParametersStillTrackSpeed) {
   for (int k = 0; k < 18000; ++k) {
     const double t = k * kDt;
     const PlantMeasurement meas = plant.measure();
-    ControllerInput in;
-    in.speed_reference = rpm_to_rad_s(r.ref_rpm(t));
-    in.speed_feedback = meas.encoder_speed;
-    in.i_abc = meas.i_abc;
-    in.v_dc = meas.v_dc;
+    const ControllerInput in = controller_input(meas, rpm_to_rad_s(r.ref_rpm(t)), meas.encoder_speed);
     PlantInput pin;
     pin.inverter = c.step(in, kDt).command;
     pin.load_torque = 1.0;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <functional>
 
+#include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/dtc.hpp"
 #include "drivebench/core/flux_estimator.hpp"
@@ -151,10 +152,7 @@ double blend_error_after_a_step(double gate, double t0, double t1) {
   auto est = make_speed_estimator(ec, pc.motor);
   double worst = 0.0;
   vf_run(pc, t1, [](double t) { return t < 3.0 ? 10.0 : 7.5; }, [&](double t, const PlantMeasurement& m, double truth) {
-    EstimatorInput in;
-    in.i_abc = m.i_abc;
-    in.v_abc = m.v_abc;
-    in.v_dc = m.v_dc;
+    const EstimatorInput in = estimator_input(m);
     const double e = est->step(in, 1e-4).omega_m - truth;
     if (t >= t0) worst = std::max(worst, std::abs(e));
   });

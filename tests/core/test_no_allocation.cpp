@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/plant.hpp"
 #include "drivebench/core/scenario_player.hpp"
@@ -75,20 +76,10 @@ long allocations_in_loop(const Loop& l, int steps) {
   double reference = 0.0, load = 0.0;
   auto step = [&](int k) {
     const PlantMeasurement m = plant.measure();
-    EstimatorInput ei;
-    ei.i_abc = m.i_abc;
-    ei.v_abc = m.v_abc;
-    ei.v_dc = m.v_dc;
-    ei.speed_reference = reference;
+    const EstimatorInput ei = estimator_input(m, reference);
     const EstimatorOutput e = estimator->step(ei, dt);
     const ScenarioOutput s = player.step({k * dt, m.encoder_speed}, dt);
-    ControllerInput ci;
-    ci.speed_reference = reference;
-    ci.speed_feedback = l.estimator == EstimatorConfig::Kind::Mras ? e.omega_m : m.encoder_speed;
-    ci.i_abc = m.i_abc;
-    ci.v_abc = m.v_abc;
-    ci.v_dc = m.v_dc;
-    ci.run = true;
+    const ControllerInput ci = controller_input(m, reference, l.estimator == EstimatorConfig::Kind::Mras ? e.omega_m : m.encoder_speed);
     const ControllerOutput c = controller->step(ci, dt);
     PlantInput pi;
     pi.inverter = c.command;

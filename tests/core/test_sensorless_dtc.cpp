@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/flux_estimator.hpp"
 #include "drivebench/core/plant.hpp"
@@ -50,17 +51,9 @@ SensorlessRun run(double blend_tau, double t_load_step, double t_end, double t_c
   for (int k = 0; k < n; ++k) {
     const double t = k * dt;
     const PlantMeasurement m = plant.measure();
-    EstimatorInput ei;
-    ei.i_abc = m.i_abc;
-    ei.v_abc = m.v_abc;
-    ei.v_dc = m.v_dc;
+    const EstimatorInput ei = estimator_input(m);
     const EstimatorOutput e = est->step(ei, dt);
-    ControllerInput in;
-    in.speed_reference = ref;
-    in.speed_feedback = prev.omega_m;
-    in.i_abc = m.i_abc;
-    in.v_abc = m.v_abc;
-    in.v_dc = m.v_dc;
+    const ControllerInput in = controller_input(m, ref, prev.omega_m);
     PlantInput pin;
     pin.inverter = ctrl->step(in, dt).command;
     pin.load_torque = load_prev;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 
+#include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/plant.hpp"
 #include "drivebench/core/speed_estimator.hpp"
@@ -38,12 +39,7 @@ RunResult run_vf(const std::function<double(double)>& ref_rpm, double t_end, dou
   for (int k = 0; k < n; ++k) {
     const double t = k * dt;
     const PlantMeasurement m = plant.measure();
-    ControllerInput in;
-    in.speed_reference = rpm_to_rad_s(ref_rpm(t));
-    in.speed_feedback = m.encoder_speed;
-    in.i_abc = m.i_abc;
-    in.v_abc = m.v_abc;
-    in.v_dc = m.v_dc;
+    const ControllerInput in = controller_input(m, rpm_to_rad_s(ref_rpm(t)), m.encoder_speed);
     PlantInput pin;
     pin.inverter = ctrl->step(in, dt).command;
     pin.load_torque = brake_nm;
@@ -159,10 +155,7 @@ TEST(SogiFllSlipLaw, TorqueFluxFollowsTheSpeedWhereTheFixedSlipDoesNot) {
     int n = 0;
     for (int k = 0; k < 40000; ++k) {
       const PlantMeasurement m = plant.measure();
-      EstimatorInput ei;
-      ei.i_abc = m.i_abc;
-      ei.v_abc = m.v_abc;
-      ei.v_dc = m.v_dc;
+      const EstimatorInput ei = estimator_input(m);
       const auto e = est->step(ei, 1e-4);
       ControllerInput in;
       in.speed_reference = rpm_to_rad_s(300.0);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <optional>
 
+#include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/fault_reaction.hpp"
 #include "drivebench/dds/participant.hpp"
 #include "drivebench/dds/recording.hpp"
@@ -57,7 +58,7 @@ SimulationResult simulate(const config::ScenarioConfig& scenario, const std::str
 
     // Estimator process.
     const double est_ref = (estimator_needs_reference && k > 0) ? reference_prev : 0.0;
-    auto e = dds::to_msg(estimator->step(dds::estimator_input(meas, est_ref), dt), h);
+    auto e = dds::to_msg(estimator->step(core::estimator_input(meas, est_ref), dt), h);
     // Load generator process.
     const auto scen = player.step({m.header().sim_time(), m.encoder_speed()}, dt);
     auto ref = dds::reference_to_msg(scen.speed_reference, h);
@@ -67,7 +68,7 @@ SimulationResult simulate(const config::ScenarioConfig& scenario, const std::str
     if (auto change = feedback_switch.step(t, sources, *controller); change && change->changed)
       reaction.select_feedback(feedback_switch.active() == core::SpeedFeedback::Estimator);
     const auto fr = reaction.step({k, m.faults(), k > 0, k > 0 ? k - 1 : 0});
-    auto in = dds::controller_input(meas, reference_prev, fr.use_estimate ? estimate_prev.omega_m : meas.encoder_speed);
+    auto in = core::controller_input(meas, reference_prev, fr.use_estimate ? estimate_prev.omega_m : meas.encoder_speed);
     in.run = fr.run;
     in.feedback_estimated = fr.use_estimate;
     auto cmd = dds::to_msg(controller->step(in, dt), in, h);

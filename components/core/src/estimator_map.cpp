@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/equivalent_circuit.hpp"
 #include "drivebench/core/inverter.hpp"
 #include "drivebench/core/plant.hpp"
@@ -124,10 +125,7 @@ EstimatorMapPoint run_estimator_point(const EstimatorMapConfig& c, double speed_
   double sum_load = 0.0, sum_true_psi = 0.0;
   for (long k = 0; k < n_settle + n_window; ++k) {
     const PlantMeasurement m = plant.measure();
-    EstimatorInput ein;
-    ein.i_abc = m.i_abc;
-    ein.v_abc = m.v_abc;
-    ein.v_dc = m.v_dc;
+    const EstimatorInput ein = estimator_input(m);
     const bool scoring = k >= n_settle;
     const PlantTruth truth = plant.truth();
     for (std::size_t e = 0; e < ne; ++e) {

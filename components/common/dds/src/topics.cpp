@@ -207,24 +207,4 @@ msg::Telemetry to_msg(const core::TelemetryFrame& f, std::uint64_t window) {
   return t;
 }
 
-core::EstimatorInput estimator_input(const core::PlantMeasurement& m, double speed_reference) {
-  core::EstimatorInput in;
-  in.i_abc = m.i_abc;
-  in.v_abc = m.v_abc;
-  in.v_dc = m.v_dc;
-  in.speed_reference = speed_reference;
-  return in;
-}
-
-core::ControllerInput controller_input(const core::PlantMeasurement& m, double speed_reference, double speed_feedback) {
-  core::ControllerInput in;
-  in.speed_reference = speed_reference;
-  in.speed_feedback = speed_feedback;
-  in.i_abc = m.i_abc;
-  in.v_abc = m.v_abc;
-  in.v_dc = m.v_dc;
-  in.run = true;
-  return in;
-}
-
 }  // namespace drivebench::dds

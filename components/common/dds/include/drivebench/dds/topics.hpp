@@ -76,9 +76,5 @@ core::TelemetrySample telemetry_sample(const msg::Measurements& m, const msg::Pl
 /// One window of telemetry (publish_time_ns left 0 for the publisher to stamp).
 msg::Telemetry to_msg(const core::TelemetryFrame& f, std::uint64_t window);
 
-/// Estimator input from a measurement (same mapping in every process and in sim).
-core::EstimatorInput estimator_input(const core::PlantMeasurement& m, double speed_reference);
-/// Controller input from a measurement and the chosen speed feedback.
-core::ControllerInput controller_input(const core::PlantMeasurement& m, double speed_reference, double speed_feedback);
 
 }  // namespace drivebench::dds
