@@ -13,6 +13,10 @@
 #     stuck-at-f_min bug, est's fix) so the drive holds -1000 rpm open-loop for ~1 s and the
 #     estimator error over the window is 60 % (reproduce's estimator_error_percent fails).
 #   (Measured with the sim loop on core, a scratch driver: the CLI had not finished rebuilding.)
+#   now (drivebench sim, 2-core dev VM): speed PASS, 1000 rpm max 1.17 %, -1000 rpm max 1.17 %,
+#     estimator error 1.08 % in both windows. The FLL swept down to f_min at the zero crossing and
+#     its SOGI kept ringing there (decay k w_min / 2 = 0.6 1/s); it now decays at Gamma while the FLL
+#     sits on the clamp with the input out of band, and the FLL is back at 33 Hz 0.3 s after it.
 name: vf-reverse
 description: V/f reversal 1000 -> -1000 rpm at 3 s (thesis Fig 3.7), sensorless SOGI-FLL, 0.5 N m brake
 duration: 6.0

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/drive_controller.hpp"
@@ -133,6 +134,35 @@ TEST(FllGate, SogiFllRecoversFromFmaxTo5Hz) {
       EXPECT_LT(r.t_within_10pct, 1.0);
       EXPECT_NEAR(r.f_end, 5.0, 0.05);
     }
+}
+
+// vf-reverse: the phase current's frequency falls from 33 Hz through 0 and
+// rises again (a reversal seen on one phase), with the magnetising current
+// never vanishing. The FLL follows it down to f_min; the SOGI then holds the
+// energy caught on the way down and rings at f_min for seconds (decay
+// k w_min / 2), which kept e * beta from pulling it back up: in vf-reverse it
+// sat at 0.5-2 Hz for 1.7 s. The ringing now decays at Gamma while on the clamp.
+TEST(FllGate, SogiFllClimbsBackAfterTheInputPassedThroughZeroHz) {
+  for (const SogiFllConfig& c : {SogiFllConfig{}, SogiFllConfig::table_4_2()}) {
+    SCOPED_TRACE("k " + std::to_string(c.k));
+    SogiFllConfig cc = c;
+    cc.f_init = 33.0;
+    SogiFll fll(cc);
+    const double dt = 1e-4, f0 = 33.0;
+    double theta = 0.0, t_back = -1.0, f_end = 0.0;
+    for (int k = 0; k < 30000; ++k) {  // 3 s: 1 s at 33 Hz, 0.5 s ramp through 0 Hz, 1.5 s at 33 Hz
+      const double t = k * dt;
+      const double f = t < 1.0 ? f0 : (t < 1.5 ? f0 * (1.0 - 4.0 * (t - 1.0)) : -f0);
+      theta += kTwoPi * f * dt;
+      const auto o = fll.step(1.5 * std::cos(theta) + 0.01, dt);
+      if (t > 1.5 && t_back < 0.0 && std::abs(o.frequency - f0) < 0.02 * f0) t_back = t - 1.5;
+      f_end = o.frequency;
+    }
+    std::printf("k %.1f: back within 2 %% %.3f s after the input reached 33 Hz, f_end %.2f Hz\n", c.k, t_back, f_end);
+    EXPECT_GT(t_back, 0.0);
+    EXPECT_LT(t_back, 0.8);  // 0.62 s (k 0.4) and 0.28 s (k 0.8); 1.33 and 0.94 s before
+    EXPECT_NEAR(f_end, f0, 0.02 * f0);
+  }
 }
 
 // foc-speed-steps: FOC magnetises the motor with DC before it turns, with the

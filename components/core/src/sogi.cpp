@@ -82,6 +82,16 @@ SogiFllOutput SogiFll::step(double v, double dt) {
   const double amp2 = ab[0] * ab[0] + ab[1] * ab[1];
   const double amp = std::sqrt(amp2);
   const double out_of_band = gate_.step(e, std::min(config_.gate_cutoff, 0.25 * omega_), config_.gate_cutoff, dt);
+  // An FLL that swept down to its lower clamp (a reversal: the input passed
+  // through 0 Hz) keeps in its SOGI the energy caught on the way down. At
+  // f_min that ringing decays at k w_min / 2 = 0.6 1/s (k 0.4), and while it
+  // dominates alpha and beta, e * beta no longer correlates with the input:
+  // vf-reverse's FLL sat at 0.5-2 Hz for 1.7 s with a 33 Hz input. So while
+  // on the clamp with the input mostly out of band, the output decays at
+  // Gamma as well.
+  if (omega_ <= kTwoPi * config_.f_min * (1.0 + 1e-9) && out_of_band > 3.0 * amp2) {
+    sogi_.scale_state(std::exp(-config_.gamma * dt));
+  }
   const double beta_ac = ab[1] - sogi_.k() * gate_.dc();  // beta without the DC that a DC input leaves in it
   const double ac = std::sqrt(ab[0] * ab[0] + beta_ac * beta_ac + out_of_band);
   // Freeze while the input carries too little signal: its AC content plus

@@ -59,6 +59,11 @@ class Sogi {
   double alpha() const { return alpha_; }
   double beta() const { return beta_; }
   double previous_input() const { return v_prev_; }
+  /// Multiplies the state (alpha, beta) by s: an extra decay of the output.
+  void scale_state(double s) {
+    alpha_ *= s;
+    beta_ *= s;
+  }
 
  private:
   double k_;
