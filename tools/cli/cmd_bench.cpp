@@ -557,7 +557,10 @@ void run_bench(BenchOptions o) {
   // (3) Real time at 10 and 20 kHz.
   if (o.part("realtime")) {
     for (double period : {1e-4, 5e-5}) {
-      const auto r = realtime_run(o, dir, period, o.quick ? 2.0 : 10.0);
+      // --quick: 10 000 steps at each rate (1 s at 10 kHz, 0.5 s at 20 kHz). On
+      // the 2-core VM the five processes run the 20 kHz loop at about a third
+      // of real time, so 2 s at 20 kHz alone took about 13 s of the quick run.
+      const auto r = realtime_run(o, dir, period, o.quick ? 10000.0 * period : 10.0);
       const double late = r.steps > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.steps) : 0.0;
       std::printf("  (3) real time %.0f kHz (%llu steps): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
                   r.rate_hz / 1000.0, static_cast<unsigned long long>(r.steps), r.p50_us, r.p99_us, r.p999_us, r.max_us, late);
