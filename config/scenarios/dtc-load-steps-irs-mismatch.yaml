@@ -10,8 +10,8 @@
 # measured, realistic sensors below + feedback notch + kp 0.4/ki 16 (drivebench sim, 2-core dev VM):
 #   PASS, max 1.83 %, mean 0.52 %, estimator 1.41 % (the IRS slip law biases the estimate +0.8 %
 #   at 2 N m; the load-step dips reached 2.52 % with kp 0.2/ki 6, 2.08 % with kp 0.4/ki 10).
-#   with the fast-path DC rejection, prefilter and blend gate: max 1.83 %, estimator 0.58 %
-#   (1.60-1.86 % over four noise seeds)
+#   with the fast-path DC rejection, prefilter, blend gate and the DTC observer fix: max 1.87 %,
+#   estimator 0.58 % (1.62-1.87 % over four noise seeds)
 name: dtc-load-steps-irs-mismatch
 description: As dtc-load-steps, controller and estimator given the IRS parameter set (Table 2.4), plant the classic one
 duration: 12.0

@@ -11,8 +11,9 @@
 #   1 % after 0.047 / 0.028 s (< 0.5 s), the 0.5 -> 1 N m step stays within 0.88 %.
 #   (kp 0.4/ki 10: 0.92 % over the whole run; kp 0.2/ki 6: 1.77 %.) The criterion below stays the
 #   2 % band judged over the whole run, dips included.
-# measured with the fast-path DC rejection, prefilter and blend gate: PASS, max 1.06 %, estimator
-#   0.21 %, torque ripple 1.71 N m p-p (was 2.6); the dips reach 0.89-1.05 % over four noise seeds.
+# measured with the fast-path DC rejection, prefilter, blend gate and the DTC observer fix: PASS,
+#   max 0.91 %, estimator 0.21 %, torque ripple 1.71 N m p-p (was 2.6); the dips reach 0.91-1.17 %
+#   over four noise seeds.
 name: dtc-load-steps
 description: Sensorless DTC at 1200 rpm, brake 0.5/1/1.5/2 N m (thesis Fig 4.14), MESOGI-FLL feedback
 duration: 12.0

@@ -7,10 +7,10 @@
 # per-window table that `sim` prints. The issue's target is a hold below
 # 200 rpm, so this scenario fails until the estimator gets there. Only the
 # speed band is judged (the estimator error is printed per hold).
-# measured (drivebench sim, 2-core dev VM, 7.7 s wall): lowest speed held = 200 rpm with this seed,
-#   250 rpm over four noise seeds (docs/estimators.md, "Low-speed sensorless DTC: the changes").
-#   800 0.67 %, 600 0.65 %, 500 0.76 %, 400 0.97 %, 300 1.35 %, 250 1.23 %, 200 1.78 %, 150 6.0 %;
-#   estimator error 0.5 / 0.3 / 0.6 / 0.7 / 0.9 / 1.2 / 1.4 / 3.7 %
+# measured (drivebench sim, 2-core dev VM, 7.7 s wall): lowest speed held = 200 rpm, on all four
+#   noise seeds tried (docs/estimators.md, "Low-speed sensorless DTC: the changes").
+#   800 0.80 %, 600 0.79 %, 500 0.77 %, 400 0.83 %, 300 1.31 %, 250 1.17 %, 200 1.52 %, 150 2.71 %;
+#   estimator error 0.4 / 0.4 / 0.5 / 0.6 / 0.8 / 1.1 / 1.4 / 2.7 %
 #   (before the low-speed settings: 400 rpm held, 300 rpm 15.2 %, 250 rpm 19.2 %, 200 rpm lost)
 name: dtc-low-speed-sweep
 description: Sensorless DTC at 50 % load stepping down 800 to 150 rpm, the lowest speed held within 2 %

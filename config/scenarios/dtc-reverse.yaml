@@ -6,7 +6,8 @@
 # measured (fast path + kp 0.2/ki 6): PASS, 1.50 / 1.69 / 1.58 % max per hold (was FAIL)
 # measured, realistic sensors below + feedback notch (drivebench sim, 2-core dev VM, 36 s wall):
 #   PASS, max 0.78 / 0.83 / 0.74 % at 1200 / -1200 / 1200 rpm, estimator 1.33-1.35 %
-#   with the fast-path DC rejection, prefilter and blend gate: 0.69 / 0.73 / 0.91 %, estimator 0.18 %
+#   with the fast-path DC rejection, prefilter, blend gate and the DTC observer fix: 0.66 / 0.76 /
+#   0.64 %, estimator 0.18 %
 name: dtc-reverse
 description: Sensorless DTC reversal 1200 -> -1200 rpm at 22 s and back at 52 s (thesis Fig 4.15), MESOGI-FLL feedback
 duration: 70.0

@@ -10,8 +10,9 @@
 #   1200 0.78 %, 800 0.67 %, 400 3.86 %, 200 64.7 %, 1200 0.77 % (FAIL at 400 and 200: the estimate
 #   is 4.4 % / 25 % off; notch from 15 Hz: 400 13.8 %, 200 126 %; kp 0.15/ki 4 or notch k 1.0: worse)
 # measured with the low-speed settings of dtc-low-speed-sweep (fast-path DC rejection, prefilter,
-#   blend gate, gain schedule, notch from 20 Hz): 1200 0.57 %, 800 0.49 %, 400 1.83 %, 200 5.9 %
-#   (estimate 4.1 % off), 1200 0.54 % (FAIL at 200; 400 is 1.65-2.23 % over four noise seeds)
+#   blend gate, gain schedule, notch from 20 Hz) and the DTC observer fix: 1200 0.56 %, 800 0.56 %,
+#   400 1.63 %, 200 3.1 % (estimate 2.3 % off), 1200 0.60 % (FAIL at 200; over four noise seeds
+#   400 is 1.55-2.11 % and 200 is 2.9-3.6 %)
 name: dtc-sensorless-steps
 description: Sensorless DTC speed steps 1200/800/400/200/1200 rpm (thesis Fig 4.13), MESOGI-FLL feedback, 0.5 N m brake
 duration: 15.0

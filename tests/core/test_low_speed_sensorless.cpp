@@ -266,3 +266,36 @@ TEST(DtcFeedbackNotch, ActsOnlyAboveItsMinimumFrequency) {
   EXPECT_EQ(torque_trace(0.5, 1000.0), plain);
   EXPECT_NE(torque_trace(0.5, 5.0), plain);
 }
+
+TEST(StatorFluxObserver, DriftLoopOnTheSmoothedRotationHoldsLowSpeedDtc) {
+  // DTC with the encoder and ideal sensors at 174 rpm (dtc-nedc-encoder's
+  // 15 km/h holds) and 1.46 N m. The drift loop had been gated and scaled on
+  // the jerky flux rotation of DTC (active vectors ~390 rad/s, zero vectors
+  // 0): the estimate rippled at the stator frequency and the speed swung
+  // +-15 %. A pure integrator (exact here, no sensor offsets) holds within
+  // about 1 %; the drift-free observer must hold within 1.5 % once settled.
+  PlantConfig pc;
+  pc.inverter.model = InverterConfig::Model::Switching;
+  pc.protection.max_current = 12.0;
+  Plant plant(pc);
+  ControllerConfig cc;
+  cc.kind = ControllerConfig::Kind::Dtc;
+  cc.max_current = 6.0;
+  auto ctrl = make_drive_controller(cc, pc.motor);
+  const double dt = 1e-4, ref = rpm_to_rad_s(174.0);
+  double lo = 1e9, hi = -1e9;
+  for (int k = 0; k < 50000; ++k) {
+    const PlantMeasurement m = plant.measure();
+    PlantInput pin;
+    pin.inverter = ctrl->step(controller_input(m, ref, m.encoder_speed), dt).command;
+    pin.load_torque = 1.46;
+    plant.step(pin, dt);
+    if (k * dt >= 3.0) {
+      lo = std::min(lo, plant.truth().omega_m);
+      hi = std::max(hi, plant.truth().omega_m);
+    }
+  }
+  std::printf("174 rpm: %.1f .. %.1f rpm\n", rad_s_to_rpm(lo), rad_s_to_rpm(hi));
+  EXPECT_GT(lo, 0.985 * ref);
+  EXPECT_LT(hi, 1.015 * ref);
+}

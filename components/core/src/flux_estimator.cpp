@@ -76,7 +76,7 @@ void StatorFluxObserver::reset() {
   mean_integral_.setZero();
   i_prev_.setZero();
   first_ = true;
-  omega_ = 0.0;
+  omega_ = rotation_ = 0.0;
   a_eff_ = 0.0;
 }
 
@@ -89,13 +89,24 @@ const AlphaBeta& StatorFluxObserver::step(const AlphaBeta& v, const AlphaBeta& i
   }
   const AlphaBeta prev = psi_;
   AlphaBeta correction = AlphaBeta::Zero();
-  if (a_ > 0.0 && std::abs(omega_) > min_rotation_) {
-    a_eff_ = std::min(a_, 0.1 * std::abs(omega_));
+  // The drift loop is gated and scaled on the flux rotation low-passed at
+  // 50 rad/s, not on omega_: under DTC at low speed the flux moves in jerks
+  // (active vectors turn it at ~2 Vdc / (3 |psi|), ~390 rad/s; zero vectors
+  // stop it), so omega_ swung across min_rotation and 10 a within each
+  // switching pattern, the loop ran intermittently in a sector-dependent
+  // way, and the estimate rippled at the stator frequency: 174 rpm with the
+  // encoder and ideal sensors swung +-15 % (dtc-nedc-encoder's 15 km/h
+  // holds), against 1 % with a pure integrator and 2.5 % (decaying to 1 %
+  // in 1.5 s) with this filter.
+  rotation_ += std::min(1.0, 50.0 * dt) * (omega_ - rotation_);
+  const bool turning = std::abs(rotation_) > min_rotation_;
+  if (a_ > 0.0 && turning) {
+    a_eff_ = std::min(a_, 0.1 * std::abs(rotation_));
     correction = a_eff_ * mean_ + a_eff_ * a_eff_ / 3.0 * mean_integral_;
   }
   psi_ += dt * (v - 0.5 * rs_ * (i + i_prev_) - correction);
   i_prev_ = i;
-  if (a_eff_ > 0.0 && std::abs(omega_) > min_rotation_) {
+  if (a_eff_ > 0.0 && turning) {
     mean_ += std::min(1.0, 3.0 * a_eff_ * dt) * (psi_ - mean_);
     mean_integral_ += dt * mean_;
   }

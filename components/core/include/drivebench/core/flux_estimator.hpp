@@ -77,7 +77,7 @@ namespace drivebench::core {
 ///   psi' = v - Rs i - (a m + a^2/3 integral(m)),   m' = 3a (psi - m),
 /// whose three poles sit at -a; the integral part cancels a constant
 /// voltage/current-sensor offset exactly (a pure integrator would drift).
-/// a = min(offset_bandwidth, |omega_s|/10) and the loop runs only while the
+/// a = min(offset_bandwidth, |omega_s|/10) (omega_s low-passed at 50 rad/s) and the loop runs only while the
 /// flux rotates faster than min_rotation (at standstill magnetisation the
 /// flux is DC on purpose, and a slow flux would be distorted).
 class StatorFluxObserver {
@@ -102,6 +102,7 @@ class StatorFluxObserver {
   AlphaBeta i_prev_ = AlphaBeta::Zero();
   bool first_ = true;
   double omega_ = 0.0;
+  double rotation_ = 0.0;  ///< omega_ low-passed at 50 rad/s: gates and scales the drift loop
 };
 
 /// Fast rotor speed from the rotation of the rotor flux (voltage model),
