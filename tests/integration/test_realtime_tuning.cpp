@@ -12,8 +12,14 @@ using namespace drivebench::testing;
 
 TEST(RealtimeTuning, ComponentsApplyOrExplainPriorityMemoryLockAndAffinity) {
   const std::string dir = temp_dir("rt-tuning");
-  const std::string scenario = scenario_variant(dir, "rt", {{"duration: 6.0", "duration: 1.0"},
-                                                            {"criteria:", "realtime:\n  priority: 1\n  lock_memory: true\n  cpus: {plant: [0], controller: [0]}\n\ncriteria:"}});
+  // Plant and controller on different CPUs where there are two: both
+  // SCHED_FIFO on CPU 0, a plant that cannot keep up with real time (this
+  // VM runs the loop at about a third of it) never sleeps and starves the
+  // controller's DDS threads; once discovery failed within 20 s that way.
+  const std::string controller_cpu = sysconf(_SC_NPROCESSORS_ONLN) > 1 ? "1" : "0";
+  const std::string scenario = scenario_variant(
+      dir, "rt", {{"duration: 6.0", "duration: 1.0"},
+                  {"criteria:", "realtime:\n  priority: 1\n  lock_memory: true\n  cpus: {plant: [0], controller: [" + controller_cpu + "]}\n\ncriteria:"}});
   const auto r = run_process({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--out", dir + "/run.h5", "--domain", "72",
                               "--report-only"});
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -23,7 +29,8 @@ TEST(RealtimeTuning, ComponentsApplyOrExplainPriorityMemoryLockAndAffinity) {
     const bool refused = log.find("realtime.priority 1: SCHED_FIFO not permitted") != std::string::npos;
     EXPECT_TRUE(fifo != refused) << node << ":\n" << log;  // exactly one of the two outcomes is reported
     EXPECT_TRUE(log.find("memory locked") != std::string::npos || log.find("mlockall not permitted") != std::string::npos) << node << ":\n" << log;
-    const bool pinned = log.find("pinned to CPU 0") != std::string::npos;
+    const std::string cpu = std::string(node) == "controller" ? controller_cpu : "0";
+    const bool pinned = log.find("pinned to CPU " + cpu) != std::string::npos;
     EXPECT_EQ(pinned, std::string(node) != "estimator") << node << ":\n" << log;  // only the components named in cpus
   }
 }
