@@ -79,10 +79,7 @@ Ripple fast_path_ripple(double offset_rejection) {
   pc.sensors.current[1].offset = -0.1;
   pc.sensors.current[2].offset = 0.1;
   Plant plant(pc);
-  EstimatorConfig ec;
-  ec.kind = EstimatorConfig::Kind::MesogiFll;
-  ec.k = 0.8;
-  ec.gamma = 50.0;
+  EstimatorConfig ec = EstimatorConfig::table_4_2();
   ec.speed_blend_tau = 0.2;
   ec.fast_speed_tau = 0.001;
   ec.offset_rejection = offset_rejection;

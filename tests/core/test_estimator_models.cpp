@@ -154,10 +154,7 @@ namespace {
 /// Full chain through make_speed_estimator on synthetic three-phase signals.
 EstimatorOutput run_chain(EstimatorConfig::Kind kind, const SteadyState& st, double seconds, double dc_offset = 0.0) {
   MotorParameters m;
-  EstimatorConfig c;
-  c.kind = kind;
-  c.k = 0.8;
-  c.gamma = 50.0;
+  EstimatorConfig c = EstimatorConfig::table_4_2(kind);
   auto est = make_speed_estimator(c, m);
   EstimatorOutput o;
   const int n_total = static_cast<int>(std::lround(seconds / kDt));

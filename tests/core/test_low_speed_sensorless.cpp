@@ -142,10 +142,7 @@ namespace {
 /// path over [t0, t1), on a V/f run whose frequency steps 10 -> 7.5 Hz at 3 s.
 double blend_error_after_a_step(double gate, double t0, double t1) {
   const PlantConfig pc = offset_plant(0.0);
-  EstimatorConfig ec;
-  ec.kind = EstimatorConfig::Kind::MesogiFll;
-  ec.k = 0.8;
-  ec.gamma = 50.0;
+  EstimatorConfig ec = EstimatorConfig::table_4_2();
   ec.speed_blend_tau = 0.5;
   ec.fast_speed_tau = 0.002;
   ec.speed_blend_gate = gate;

@@ -30,10 +30,7 @@ SensorlessRun run(double blend_tau, double t_load_step, double t_end, double t_c
   pc.inverter.model = InverterConfig::Model::Switching;
   pc.protection.max_current = 12.0;
   Plant plant(pc);
-  EstimatorConfig ec;
-  ec.kind = EstimatorConfig::Kind::MesogiFll;
-  ec.k = 0.8;
-  ec.gamma = 50.0;
+  EstimatorConfig ec = EstimatorConfig::table_4_2();
   ec.speed_blend_tau = blend_tau;
   ec.fast_speed_tau = 0.001;
   auto est = make_speed_estimator(ec, pc.motor);

@@ -134,11 +134,7 @@ TEST(SogiFll, InvalidConfigThrows) {
 
 namespace {
 EstimatorConfig sogi_estimator_config() {
-  EstimatorConfig c;
-  c.kind = EstimatorConfig::Kind::SogiFll;
-  c.k = 0.8;
-  c.gamma = 50.0;
-  return c;
+  return EstimatorConfig::table_4_2(EstimatorConfig::Kind::SogiFll);
 }
 
 /// Balanced set of peak amp at f (Hz); sequence +1 = a-b-c (forward), -1 = a-c-b.

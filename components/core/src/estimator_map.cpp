@@ -80,12 +80,9 @@ const char* estimator_kind_name(EstimatorConfig::Kind kind) {
 }
 
 EstimatorConfig estimator_map_settings(EstimatorConfig::Kind kind) {
+  if (kind == EstimatorConfig::Kind::MesogiFll) return EstimatorConfig::table_4_2();
   EstimatorConfig c;
   c.kind = kind;
-  if (kind == EstimatorConfig::Kind::MesogiFll) {  // Table 4.2
-    c.k = 0.8;
-    c.gamma = 50.0;
-  }
   return c;
 }
 

@@ -4,15 +4,13 @@
 namespace drivebench::config {
 
 core::EstimatorConfig parse_estimator(const Node& n) {
-  core::EstimatorConfig c;
   const auto type = n.choice("type", "sogi_fll", {"sogi_fll", "mesogi_fll", "mras"});
-  c.kind = type == "sogi_fll"     ? core::EstimatorConfig::Kind::SogiFll
-           : type == "mesogi_fll" ? core::EstimatorConfig::Kind::MesogiFll
-                                  : core::EstimatorConfig::Kind::Mras;
-  if (c.kind == core::EstimatorConfig::Kind::MesogiFll) {  // Table 4.2 defaults
-    c.k = 0.8;
-    c.gamma = 50.0;
-  }
+  const auto kind = type == "sogi_fll"     ? core::EstimatorConfig::Kind::SogiFll
+                    : type == "mesogi_fll" ? core::EstimatorConfig::Kind::MesogiFll
+                                           : core::EstimatorConfig::Kind::Mras;
+  core::EstimatorConfig c;
+  if (kind == core::EstimatorConfig::Kind::MesogiFll) c = core::EstimatorConfig::table_4_2();  // Table 4.2 defaults
+  c.kind = kind;
   const auto phase = n.choice("phase", "a", {"a", "b", "c"});
   c.phase = phase[0] - 'a';
   c.k = n.number("k", c.k, Range::positive());

@@ -85,6 +85,15 @@ struct EstimatorConfig {
   // 0 = off (the thesis path: the ESOGI flux is DC-immune, but the torque and
   // the fast path are not).
   double offset_rejection = 0.0;   ///< rad/s, >= 0
+
+  /// Chapter 4's FLL gains (Table 4.2: k 0.8, Gamma 50 1/s) for `kind`, everything else as above.
+  static EstimatorConfig table_4_2(Kind kind = Kind::MesogiFll) {
+    EstimatorConfig c;
+    c.kind = kind;
+    c.k = 0.8;
+    c.gamma = 50.0;
+    return c;
+  }
 };
 
 class SpeedEstimator {
