@@ -295,8 +295,9 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
       fll_.set_omega(w);
       far_time_ = 0.0;
     }
-    const bool steady = fast_steady_.step(fast, config_.speed_blend_gate, dt) &
-                        thesis_steady_.step(thesis, config_.speed_blend_gate, dt);
+    // Both checks step every sample (no short circuit): their filters must stay current.
+    const double gate = config_.speed_blend_gate;
+    const bool steady = gate <= 0.0 || (fast_steady_.step(fast, gate, dt) & thesis_steady_.step(thesis, gate, dt));
     if (!far && steady) bias_ += (1.0 - std::exp(-dt / config_.speed_blend_tau)) * (thesis - fast - bias_);
     return fast + bias_;
   }
@@ -308,7 +309,7 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
     bool step(double x, double gate, double dt) {
       fast += (1.0 - std::exp(-dt / 0.01)) * (x - fast);
       slow += (1.0 - std::exp(-dt / 0.2)) * (x - slow);
-      return gate <= 0.0 || std::abs(fast - slow) < gate * std::abs(slow) + 0.1;
+      return std::abs(fast - slow) < gate * std::abs(slow) + 0.1;
     }
   };
 
