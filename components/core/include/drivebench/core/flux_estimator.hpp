@@ -77,9 +77,10 @@ namespace drivebench::core {
 ///   psi' = v - Rs i - (a m + a^2/3 integral(m)),   m' = 3a (psi - m),
 /// whose three poles sit at -a; the integral part cancels a constant
 /// voltage/current-sensor offset exactly (a pure integrator would drift).
-/// a = min(offset_bandwidth, |omega_s|/10) (omega_s low-passed at 50 rad/s) and the loop runs only while the
-/// flux rotates faster than min_rotation (at standstill magnetisation the
-/// flux is DC on purpose, and a slow flux would be distorted).
+/// a = min(offset_bandwidth, |omega_s|/10), with omega_s low-passed at
+/// 50 rad/s, and the loop runs only while that rotation exceeds min_rotation
+/// (at standstill magnetisation the flux is DC on purpose, and a slow flux
+/// would be distorted).
 class StatorFluxObserver {
  public:
   StatorFluxObserver() = default;
