@@ -78,8 +78,9 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   status.publish(msg::ComponentState::READY);
   const auto peer_list = lockstep_peers();
   if (!peers.wait_ready(peer_list, timeout)) {
-    spdlog::error("peers not ready within {} s", args.ready_timeout);
-    status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "peers not ready");
+    const std::string missing = peers.not_ready(peer_list);
+    spdlog::error("peers not ready within {} s: {}", args.ready_timeout, missing);
+    status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "peers not ready: " + missing);
     return kExitTimeout;
   }
   status.publish(msg::ComponentState::RUNNING);

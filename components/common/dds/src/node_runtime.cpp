@@ -195,16 +195,21 @@ int PeerWatch::drive_readers(const std::string& topic_suffix, const std::vector<
   return n;
 }
 
+std::string PeerWatch::not_ready(const std::vector<std::string>& nodes) {
+  poll();
+  std::string out;
+  for (const auto& n : nodes) {
+    auto it = latest_.find(n);
+    if (it != latest_.end() && it->second.state() != msg::ComponentState::STARTING) continue;
+    out += (out.empty() ? "" : ", ") + n + (it == latest_.end() ? " (no status)" : " (STARTING)");
+  }
+  return out;
+}
+
 bool PeerWatch::wait_ready(const std::vector<std::string>& nodes, std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
-    poll();
-    bool all = true;
-    for (const auto& n : nodes) {
-      auto it = latest_.find(n);
-      if (it == latest_.end() || it->second.state() == msg::ComponentState::STARTING) all = false;
-    }
-    if (all) return true;
+    if (not_ready(nodes).empty()) return true;
     if (std::chrono::steady_clock::now() >= deadline || stop_requested()) return false;
     reader_.wait(std::chrono::milliseconds(20));
   }

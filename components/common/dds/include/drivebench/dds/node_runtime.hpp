@@ -83,6 +83,9 @@ class PeerWatch {
   const std::map<std::string, msg::Status>& poll();
   /// Waits until every node in `nodes` reported READY (or later states).
   bool wait_ready(const std::vector<std::string>& nodes, std::chrono::milliseconds timeout);
+  /// The nodes of `nodes` not yet past STARTING, each with what was heard of
+  /// it ("logger (STARTING)", "estimator (no status)"); empty when all are ready.
+  std::string not_ready(const std::vector<std::string>& nodes);
   /// The plant's final seq once it reported FINISHED (or STOPPED/FAULT).
   std::optional<std::uint64_t> plant_finished();
   /// How many of a writer's `matched` readers belong to present nodes of the
