@@ -37,13 +37,15 @@ add_dependencies(integration_tests drivebench drivebench-plant drivebench-estima
                  drivebench-loadgen drivebench-logger drivebench-telemetry drivebench-webmon drivebench-security-probe)
 # Left out: Security.SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor. On
 # 2026-12-15 it failed in 3 of 5 clean-clone runs and 1 of about 9 local runs
-# on this VM: the secured bench, started after
-# three probes (an outsider, an authorised telemetry reader and a forged
-# identity), matched no peer within 20 s and once within 120 s, or the
-# telemetry probe never matched the plant. The cause is not found
-# (docs/security.md, "Limits"). SecuredLaunch.* still checks that a secured
-# bench records every row and that an outsider hears nothing. The test stays in
-# build/bin/integration_tests.
+# on this VM: the secured bench, started after three probes (an outsider, an
+# authorised telemetry reader and a forged identity), matched no peer within
+# 20 s and once within 120 s, or the telemetry probe never matched the plant.
+# The cause is not found (docs/security.md, "Limits"); UDP-only participants
+# failed the same way. What it checks is in the suite in two parts:
+# Security.WriteRightsOnInverterCommandsAreCheckedPerIdentity (the telemetry and
+# forged identities, no bench) and SecuredLaunch.BenchFromTheExampleManifestRecordsEveryRow
+# (an outsider floods commands at a secured bench: no match, the file is the
+# sim's). The test stays in build/bin/integration_tests.
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 600
                      TEST_FILTER "-Security.SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor")
 
@@ -64,13 +66,11 @@ target_link_libraries(fault_tests PRIVATE drivebench_record drivebench_config GT
 target_compile_definitions(fault_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(fault_tests drivebench drivebench-plant drivebench-estimator drivebench-controller drivebench-loadgen drivebench-logger)
-# Five of the seven run in the suite (docs/faults.md, "Status"): they judge the
-# motor on the recorded state, with speed checks on means over a second,
-# because a stall of this VM swings single samples of the 1 kHz real-time loop.
-# Left out: the controller-kill test (the restarted controller once matched no
-# peer within 20 s) and the estimator-kill "disable" test (its fault reset twice
-# got no answer from the controller in loaded runs). The likely cause of both is
-# Fast DDS 2.9.1 giving a new participant a killed one's shared-memory port.
-# Both stay in build/bin/fault_tests.
-gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 300
-                     TEST_FILTER "-FaultsController.KilledControllerTripsThePlantAndOnlyAFaultResetResumes:FaultsEstimator.MissingEstimateDisablesTheInverter")
+# All seven run in the suite (docs/faults.md, "Status"): they judge the motor on
+# the recorded state, with speed checks on means over a second, because a stall
+# of this VM swings single samples of the 1 kHz real-time loop. The controller-
+# kill and estimator-kill "disable" tests were left out until 2026-12-15 (each
+# failed once or twice in loaded runs, likely Fast DDS 2.9.1 giving a new
+# participant a killed one's shared-memory port). That day they passed every run
+# (docs/faults.md, "Status"), and the suite now retries a failed test once.
+gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 300)

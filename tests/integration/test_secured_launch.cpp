@@ -48,13 +48,15 @@ std::string secured_manifest(const std::string& dir, const std::string& domain, 
 // The shipped secured manifest (PKI made by make-pki.sh, loop-open): launch
 // completes, every component exits 0, and the logger's file holds every step of
 // every loop table, bit for bit the simulation's, with a zero-gap report. An
-// unauthenticated participant on the same domain hears nothing (security was on).
+// unauthenticated participant on the same domain hears nothing, and the inverter
+// commands it floods match no reader (security was on).
 TEST(SecuredLaunch, BenchFromTheExampleManifestRecordsEveryRow) {
   const std::string dir = temp_dir("secured-launch");
   const std::string scen = short_scenario(dir, "0.3");
   const std::string m = secured_manifest(dir, "120", scen, pki());
+  // The outsider also floods inverter commands (enable, full duty on phase a) the whole time.
   Background outsider({bin("drivebench-security-probe"), "--domain", "120", "--identity", "none", "--security-dir", pki(), "--qos",
-                       source("config/qos/drivebench.xml"), "--read"},
+                       source("config/qos/drivebench.xml"), "--read", "--write"},
                       dir + "/outsider.log");
   for (int i = 0; i < 600 && outsider.output().find("ready") == std::string::npos && kill(outsider.pid, 0) == 0; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -83,9 +85,12 @@ TEST(SecuredLaunch, BenchFromTheExampleManifestRecordsEveryRow) {
 
   std::smatch n;
   const std::string probe = outsider.output();
-  ASSERT_TRUE(std::regex_search(probe, n, std::regex(R"(probe: received=(\d+) reader_matched_max=(\d+))"))) << probe;
+  ASSERT_TRUE(std::regex_search(probe, n, std::regex(R"(probe: received=(\d+) reader_matched_max=(\d+) writer_matched_max=(\d+) written=(\d+))"))) << probe;
   EXPECT_EQ(n[1].str(), "0") << probe;
   EXPECT_EQ(n[2].str(), "0") << probe;
+  // Its commands reached nobody: no reader matched its writer (and the file is the sim's, above).
+  EXPECT_EQ(n[3].str(), "0") << probe;
+  EXPECT_GT(std::stol(n[4].str()), 0) << probe;
 }
 
 // deploy systemd of the secured manifest: every unit carries the directory and

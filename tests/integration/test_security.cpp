@@ -61,7 +61,48 @@ struct Probe {
   }
 };
 
+/// A forged identity "forged" in <dir>/forged-pki: telemetry's certificate and
+/// key with the controller's signed permissions (which name another subject).
+std::string forged_pki(const std::string& dir) {
+  const std::string forged = dir + "/forged-pki";
+  fs::create_directories(forged);
+  for (const char* f : {"ca.cert.pem", "governance-loop-sign.p7s"}) fs::copy_file(pki() + "/" + f, forged + "/" + f);
+  fs::copy_file(pki() + "/telemetry.cert.pem", forged + "/forged.cert.pem");
+  fs::copy_file(pki() + "/telemetry.key.pem", forged + "/forged.key.pem");
+  fs::copy_file(pki() + "/controller.permissions.p7s", forged + "/forged.permissions.p7s");
+  return forged;
+}
+
 }  // namespace
+
+// Domain 108 (no bench): access control acts when an entity is created. The
+// telemetry identity (valid certificate) may read the measurements but gets no
+// inverter-command writer; the controller identity, the control, gets one; a
+// forged identity (telemetry's certificate with the controller's permissions)
+// gets no participant at all. The unauthenticated outsider's commands reaching
+// nobody while a secured bench runs is SecuredLaunch.BenchFromTheExampleManifestRecordsEveryRow.
+TEST(Security, WriteRightsOnInverterCommandsAreCheckedPerIdentity) {
+  const std::string dir = temp_dir("command-rights");
+  const std::string forged = forged_pki(dir);
+  for (const auto& [identity, allowed] : std::vector<std::pair<std::string, bool>>{{"telemetry", false}, {"controller", true}}) {
+    Background probe({bin("drivebench-security-probe"), "--domain", "108", "--identity", identity, "--security-dir", pki(), "--governance",
+                      "loop-sign", "--qos", source("config/qos/drivebench.xml"), "--read", "--write"},
+                     dir + "/" + identity + ".log");
+    for (int i = 0; i < 600 && probe.output().find("ready") == std::string::npos && kill(probe.pid, 0) == 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    kill(probe.pid, SIGTERM);
+    EXPECT_EQ(probe.wait(30), 0) << identity << "\n" << probe.output();
+    EXPECT_NE(probe.output().find("reader measurements: created"), std::string::npos) << identity << "\n" << probe.output();
+    const std::string want = allowed ? "writer inverter_command: created" : "writer inverter_command: refused";
+    EXPECT_NE(probe.output().find(want), std::string::npos) << identity << "\n" << probe.output();
+  }
+  Background impostor({bin("drivebench-security-probe"), "--domain", "108", "--identity", "forged", "--security-dir", forged, "--governance",
+                       "loop-sign", "--qos", source("config/qos/drivebench.xml"), "--read", "--write"},
+                      dir + "/impostor.log");
+  EXPECT_NE(impostor.wait(60), 0) << impostor.output();
+  EXPECT_NE(impostor.output().find("participant: refused"), std::string::npos) << impostor.output();
+  EXPECT_EQ(impostor.output().find("writer inverter_command: created"), std::string::npos) << impostor.output();
+}
 
 // The secured five-process lockstep run equals the simulation bit for bit while
 // an unauthenticated participant reads the measurements and floods inverter
@@ -71,13 +112,7 @@ struct Probe {
 TEST(Security, SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor) {
   const std::string scenario = secured_scenario("secured", "loop-sign");
   const std::string dir = temp_dir("secured");
-  // A forged identity: telemetry's certificate with the controller's permissions.
-  const std::string forged = dir + "/forged-pki";
-  fs::create_directories(forged);
-  for (const char* f : {"ca.cert.pem", "governance-loop-sign.p7s"}) fs::copy_file(pki() + "/" + f, forged + "/" + f);
-  fs::copy_file(pki() + "/telemetry.cert.pem", forged + "/forged.cert.pem");
-  fs::copy_file(pki() + "/telemetry.key.pem", forged + "/forged.key.pem");
-  fs::copy_file(pki() + "/controller.permissions.p7s", forged + "/forged.permissions.p7s");
+  const std::string forged = forged_pki(dir);
 
   Probe outsider(dir + "/outsider.log", "105", "none", pki(), true);
   Probe telemetry(dir + "/telemetry.log", "105", "telemetry", pki(), true);
