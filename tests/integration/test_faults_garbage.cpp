@@ -28,11 +28,23 @@ TEST(FaultsGarbage, GarbageCommandsAreRejectedCountedAndTheMotorStaysSafe) {
   // Two kinds at a time (a tool's participant takes seconds to discover the
   // bench here): first the seq kinds, which must not trip the plant, then the
   // invalid contents, which must.
+  // A tool that found no bench (exit 4) runs once more, as an operator would:
+  // in two of the last five full suite runs, one of two tools started together
+  // matched nothing in 60 s (docs/fastdds-findings.md); the tool's discovery
+  // is not what this test judges, the plant's screening is.
+  auto tool = [&](const std::string& kind, int attempt) {
+    return std::make_unique<Background>(
+        std::vector<std::string>{bin("drivebench"), "inject", "command", kind, "--count", "20", "--domain", domain, "--timeout", "40"},
+        dir + "/inject-" + kind + (attempt ? "-again" : "") + ".log");
+  };
   auto inject = [&](const std::string& a, const std::string& c) {
-    Background ia({bin("drivebench"), "inject", "command", a, "--count", "20", "--domain", domain, "--timeout", "60"}, dir + "/inject-" + a + ".log");
-    Background ic({bin("drivebench"), "inject", "command", c, "--count", "20", "--domain", domain, "--timeout", "60"}, dir + "/inject-" + c + ".log");
-    ASSERT_EQ(ia.wait(120), 0) << ia.output();
-    ASSERT_EQ(ic.wait(120), 0) << ic.output();
+    auto ia = tool(a, 0);
+    auto ic = tool(c, 0);
+    int ra = ia->wait(120), rc = ic->wait(120);
+    if (ra == 4) ra = (ia = tool(a, 1))->wait(120);
+    if (rc == 4) rc = (ic = tool(c, 1))->wait(120);
+    ASSERT_EQ(ra, 0) << ia->output();
+    ASSERT_EQ(rc, 0) << ic->output();
     for (const auto& kind : {a, c})
       ASSERT_TRUE(wait_for_text(*events, "text: rejected inverter command \\(" + kind + "\\)")) << events->output() << b.logs();
   };
