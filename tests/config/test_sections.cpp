@@ -133,7 +133,7 @@ plant: {inverter: {model: switching}}
 estimator: {type: mesogi_fll, speed_blend_tau: 0.5, fast_prefilter_tau: 0.001, fast_dc_rejection_hz: 2, speed_blend_gate: 0.005}
 controller:
   type: dtc
-  dtc: {feedback_notch_k: 0.5, feedback_notch_min_hz: 20, gain_schedule_rpm: 500, gain_schedule_min_scale: 0.5}
+  dtc: {feedback_notch_k: 0.5, feedback_notch_min_hz: 20, gain_schedule_rpm: 500, gain_schedule_min_scale: 0.5, offset_ratio: 0.2, offset_notch: true}
 )");
   EXPECT_DOUBLE_EQ(s.estimator.fast_prefilter_tau, 0.001);
   EXPECT_DOUBLE_EQ(s.estimator.fast_flux_dc_rejection, core::kTwoPi * 2.0);  // Hz at the edge, rad/s inside
@@ -142,11 +142,17 @@ controller:
   EXPECT_DOUBLE_EQ(d.feedback_notch_min_frequency, core::kTwoPi * 20.0);
   EXPECT_DOUBLE_EQ(d.gain_schedule_speed, 500.0 * core::kPi / 30.0);  // rpm at the edge, mech rad/s inside
   EXPECT_DOUBLE_EQ(d.gain_schedule_min_scale, 0.5);
+  EXPECT_DOUBLE_EQ(d.offset_ratio, 0.2);
+  EXPECT_TRUE(d.offset_notch);
   // Defaults: the thesis behaviour (no gate, no schedule, notch from 5 Hz).
   const auto def = load("estimator: {type: mesogi_fll}\n");
   EXPECT_EQ(def.estimator.speed_blend_gate, 0.0);
   EXPECT_EQ(def.controller.dtc.gain_schedule_speed, 0.0);
   EXPECT_DOUBLE_EQ(def.controller.dtc.feedback_notch_min_frequency, core::kTwoPi * 5.0);
+  EXPECT_DOUBLE_EQ(def.controller.dtc.offset_ratio, 0.1);
+  EXPECT_FALSE(def.controller.dtc.offset_notch);
+  expect_error(error_of("plant: {inverter: {model: switching}}\ncontroller: {type: dtc, dtc: {offset_ratio: 0.6}}\n"), "controller.dtc.offset_ratio");
+  expect_error(error_of("plant: {inverter: {model: switching}}\ncontroller: {type: dtc, dtc: {offset_notch: maybe}}\n"), "controller.dtc.offset_notch");
   expect_error(error_of("estimator: {type: mesogi_fll, speed_blend_gate: -1}\n"), "estimator.speed_blend_gate");
   expect_error(error_of("estimator: {type: mesogi_fll, fast_dc_rejection_hz: -2}\n"), "estimator.fast_dc_rejection_hz");
   expect_error(error_of("plant: {inverter: {model: switching}}\ncontroller: {type: dtc, dtc: {gain_schedule_min_scale: 0}}\n"),

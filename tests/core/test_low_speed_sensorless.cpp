@@ -226,6 +226,16 @@ TEST(DtcGainSchedule, RefusesAMinimumScaleOutsideZeroToOne) {
   EXPECT_NO_THROW(make_drive_controller(cc, MotorParameters{}));
 }
 
+TEST(StatorFluxObserver, DtcRefusesAnOffsetRatioOutsideZeroToAHalf) {
+  ControllerConfig cc = dtc_config();
+  for (const double bad : {0.0, 0.6, std::nan("")}) {
+    cc.dtc.offset_ratio = bad;
+    EXPECT_THROW(make_drive_controller(cc, MotorParameters{}), std::invalid_argument) << bad;
+  }
+  cc.dtc.offset_ratio = 0.5;
+  EXPECT_NO_THROW(make_drive_controller(cc, MotorParameters{}));
+}
+
 TEST(DtcFeedbackNotch, ActsOnlyAboveItsMinimumFrequency) {
   // The same DTC with and without the notch, fed a feedback that ripples at
   // 10 Hz while its flux turns at 8-10 Hz: with a threshold above every
@@ -295,4 +305,40 @@ TEST(StatorFluxObserver, DriftLoopOnTheSmoothedRotationHoldsLowSpeedDtc) {
   std::printf("174 rpm: %.1f .. %.1f rpm\n", rad_s_to_rpm(lo), rad_s_to_rpm(hi));
   EXPECT_GT(lo, 0.985 * ref);
   EXPECT_LT(hi, 1.015 * ref);
+}
+
+TEST(StatorFluxObserver, NotchedMeanRemovesAFluxOffsetFasterWithoutBendingTheCircle) {
+  // A 0.9 Wb stator flux turning at 7 Hz (200 rpm on the thesis motor), no
+  // current, so v = d psi / dt. The observer starts at zero, i.e. with a DC
+  // error of -psi(0) that the drift loop must remove. Its mean is a low-pass
+  // of the rotating flux: at a = 0.2 |w| the loop also pulls on the rotating
+  // part and the estimated circle comes out bent (amplitude and phase off by
+  // about 3 a^2 / w^2). With the notch the mean carries no rotation, the
+  // circle is exact and the faster loop removes the offset sooner than the
+  // shipped a = min(5, 0.1 |w|).
+  const double dt = 1e-4, w = kTwoPi * 7.0, psi0 = 0.9;
+  struct Result {
+    double settle = 0.0, steady = 0.0;
+  };
+  auto run = [&](const StatorFluxObserverConfig& c) {
+    StatorFluxObserver obs(12.5, c);
+    Result r;
+    for (int k = 1; k <= 60000; ++k) {
+      const double t = k * dt, tm = t - 0.5 * dt;  // the period-mean voltage
+      const AlphaBeta v = w * psi0 * AlphaBeta(-std::sin(w * tm), std::cos(w * tm)) * (std::sin(0.5 * w * dt) / (0.5 * w * dt));
+      const AlphaBeta psi = obs.step(v, AlphaBeta::Zero(), dt);
+      const double err = (psi - psi0 * AlphaBeta(std::cos(w * t), std::sin(w * t))).norm() / psi0;
+      if (err > 0.05) r.settle = t;
+      if (t >= 5.0) r.steady = std::max(r.steady, err);
+    }
+    return r;
+  };
+  const Result shipped = run({5.0, 0.1, false});
+  const Result fast_plain = run({10.0, 0.2, false});
+  const Result fast_notch = run({10.0, 0.2, true});
+  std::printf("shipped: settle %.2f s, steady %.2f %%; a = 0.2|w| plain: %.2f s, %.2f %%; with notch: %.2f s, %.3f %%\n", shipped.settle,
+              100 * shipped.steady, fast_plain.settle, 100 * fast_plain.steady, fast_notch.settle, 100 * fast_notch.steady);
+  EXPECT_LT(fast_notch.steady, 0.005);
+  EXPECT_GT(fast_plain.steady, 3.0 * shipped.steady);
+  EXPECT_LT(fast_notch.settle, 0.7 * shipped.settle);
 }

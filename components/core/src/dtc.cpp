@@ -83,6 +83,8 @@ DtcController::DtcController(const ControllerConfig& config, const MotorParamete
   require_tunable("DtcConfig.gain_schedule_min_scale", cfg_.gain_schedule_min_scale, 0.0, true);
   if (cfg_.gain_schedule_min_scale > 1.0)
     throw std::invalid_argument("DtcConfig.gain_schedule_min_scale must be <= 1 (got " + std::to_string(cfg_.gain_schedule_min_scale) + ")");
+  if (!(std::isfinite(cfg_.offset_ratio) && cfg_.offset_ratio > 0.0 && cfg_.offset_ratio <= 0.5))
+    throw std::invalid_argument("DtcConfig.offset_ratio must be in (0, 0.5] (got " + std::to_string(cfg_.offset_ratio) + ")");
   require_tunable("DtcConfig.flux_band", cfg_.flux_band, 0.0, true);
   require_tunable("DtcConfig.torque_band", cfg_.torque_band, 0.0, true);
   require_tunable("ControllerConfig.max_current", config.max_current, 0.0, true);
@@ -100,7 +102,7 @@ DtcController::DtcController(const ControllerConfig& config, const MotorParamete
   pc.out_min = -torque_limit_;
   pc.out_max = torque_limit_;
   speed_pi_ = PiController(pc);
-  observer_ = StatorFluxObserver(motor.Rs, cfg_.offset_bandwidth);
+  observer_ = StatorFluxObserver(motor.Rs, StatorFluxObserverConfig{cfg_.offset_bandwidth, cfg_.offset_ratio, cfg_.offset_notch});
   flux_hyst_ = FluxHysteresis(cfg_.flux_band);
   torque_hyst_ = TorqueHysteresis(cfg_.torque_band);
   notch_ = Sogi(cfg_.feedback_notch_k);

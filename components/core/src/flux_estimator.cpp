@@ -78,6 +78,8 @@ void StatorFluxObserver::reset() {
   first_ = true;
   omega_ = rotation_ = 0.0;
   a_eff_ = 0.0;
+  notch_alpha_.reset();
+  notch_beta_.reset();
 }
 
 AlphaBeta StatorFluxObserver::voltage_offset() const { return a_eff_ * a_eff_ / 3.0 * mean_integral_; }
@@ -101,13 +103,18 @@ const AlphaBeta& StatorFluxObserver::step(const AlphaBeta& v, const AlphaBeta& i
   rotation_ += std::min(1.0, 50.0 * dt) * (omega_ - rotation_);
   const bool turning = std::abs(rotation_) > min_rotation_;
   if (a_ > 0.0 && turning) {
-    a_eff_ = std::min(a_, 0.1 * std::abs(rotation_));
+    a_eff_ = std::min(a_, ratio_ * std::abs(rotation_));
     correction = a_eff_ * mean_ + a_eff_ * a_eff_ / 3.0 * mean_integral_;
   }
   psi_ += dt * (v - 0.5 * rs_ * (i + i_prev_) - correction);
   i_prev_ = i;
+  AlphaBeta x = psi_;
+  if (notch_) {  // runs every sample, so that it is settled when the loop starts
+    const auto c = notch_alpha_.coefficients(std::max(std::abs(rotation_), std::max(min_rotation_, 1.0)), dt);
+    x -= AlphaBeta(notch_alpha_.step(psi_[0], c)[0], notch_beta_.step(psi_[1], c)[0]);
+  }
   if (a_eff_ > 0.0 && turning) {
-    mean_ += std::min(1.0, 3.0 * a_eff_ * dt) * (psi_ - mean_);
+    mean_ += std::min(1.0, 3.0 * a_eff_ * dt) * (x - mean_);
     mean_integral_ += dt * mean_;
   }
   // Rotation speed of the flux vector, low-passed at 200 rad/s (gating,

@@ -88,6 +88,11 @@ struct DtcConfig {
   double max_torque = 0.0;       ///< N m; 0 = 2 x rated torque; also capped by ControllerConfig::max_current
   double magnetisation_time = 0.2;  ///< s of flux build-up (reference ramp) before any torque, >= 0
   double offset_bandwidth = 5.0; ///< rad/s, drift-removal loop of the flux integrator (0 = pure integrator), >= 0
+  /// The drift loop's bandwidth is min(offset_bandwidth, offset_ratio |w_s|), (0, 0.5].
+  double offset_ratio = 0.1;
+  /// The drift loop's mean leaves out the flux's rotation (a SOGI notch at
+  /// w_s), which lets offset_ratio grow (StatorFluxObserver, flux_estimator.hpp).
+  bool offset_notch = false;
   bool measured_voltage = false; ///< flux from ControllerInput::v_abc instead of the applied switching states
   /// Adaptive notch on the speed feedback at the stator pulsation (SOGI
   /// band-pass of damping k, subtracted), >= 0; 0 = off. A current-sensor

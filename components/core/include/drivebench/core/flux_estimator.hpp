@@ -77,15 +77,30 @@ namespace drivebench::core {
 ///   psi' = v - Rs i - (a m + a^2/3 integral(m)),   m' = 3a (psi - m),
 /// whose three poles sit at -a; the integral part cancels a constant
 /// voltage/current-sensor offset exactly (a pure integrator would drift).
-/// a = min(offset_bandwidth, |omega_s|/10), with omega_s low-passed at
-/// 50 rad/s, and the loop runs only while that rotation exceeds min_rotation
-/// (at standstill magnetisation the flux is DC on purpose, and a slow flux
-/// would be distorted).
+/// a = min(offset_bandwidth, offset_ratio |omega_s|), with omega_s low-passed
+/// at 50 rad/s, and the loop runs only while that rotation exceeds
+/// min_rotation (at standstill magnetisation the flux is DC on purpose, and a
+/// slow flux would be distorted).
+/// The mean is a plain low-pass of the rotating flux, so 3a must stay well
+/// below |omega_s| (ratio 0.1: a rotating residual of 30 %). With offset_notch
+/// the flux first passes a SOGI notch (k = 1) at the rotation, which takes the
+/// fundamental out of the mean, so that a larger ratio can be used: a flux DC
+/// left by a transient then decays faster at low speed.
+struct StatorFluxObserverConfig {
+  double offset_bandwidth = 5.0;        ///< rad/s, cap of a (0 = pure integrator), >= 0
+  double offset_ratio = 0.1;            ///< a / |omega_s|, (0, 0.5]
+  bool offset_notch = false;            ///< notch the rotation out of the mean
+  double min_rotation = kTwoPi * 2.0;   ///< rad/s, >= 0: below it the loop holds
+};
+
 class StatorFluxObserver {
  public:
   StatorFluxObserver() = default;
   StatorFluxObserver(double rs, double offset_bandwidth, double min_rotation = kTwoPi * 2.0)
-      : rs_(rs), a_(offset_bandwidth), min_rotation_(min_rotation) {}
+      : StatorFluxObserver(rs, StatorFluxObserverConfig{offset_bandwidth, 0.1, false, min_rotation}) {}
+  StatorFluxObserver(double rs, const StatorFluxObserverConfig& config)
+      : rs_(rs), a_(config.offset_bandwidth), ratio_(config.offset_ratio), min_rotation_(config.min_rotation),
+        notch_(config.offset_notch) {}
   void reset();
   /// v_applied: mean stator voltage over the period just ended; i_now: current at its end.
   const AlphaBeta& step(const AlphaBeta& v_applied, const AlphaBeta& i_now, double dt);
@@ -95,7 +110,9 @@ class StatorFluxObserver {
   AlphaBeta voltage_offset() const;                 ///< integral correction, V (estimated offset)
 
  private:
-  double rs_ = 0.0, a_ = 0.0, min_rotation_ = 0.0;
+  double rs_ = 0.0, a_ = 0.0, ratio_ = 0.1, min_rotation_ = 0.0;
+  bool notch_ = false;
+  Sogi notch_alpha_{1.0}, notch_beta_{1.0};
   double a_eff_ = 0.0;
   AlphaBeta psi_ = AlphaBeta::Zero();
   AlphaBeta mean_ = AlphaBeta::Zero();
