@@ -71,6 +71,8 @@ add_dependencies(fault_tests drivebench drivebench-plant drivebench-estimator dr
 # of this VM swings single samples of the 1 kHz real-time loop. The controller-
 # kill and estimator-kill "disable" tests were left out until 2026-12-15 (each
 # failed once or twice in loaded runs, likely Fast DDS 2.9.1 giving a new
-# participant a killed one's shared-memory port). That day they passed every run
-# (docs/faults.md, "Status"), and the suite now retries a failed test once.
+# participant a killed one's shared-memory port). That day they passed every
+# targeted run; in two of three full clean-clone runs the estimator-disable
+# test failed its first attempt and passed on the retry that the suite now
+# makes (docs/faults.md, "Status").
 gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 300)
