@@ -151,14 +151,14 @@ controller:
   EXPECT_DOUBLE_EQ(def.controller.dtc.feedback_notch_min_frequency, core::kTwoPi * 5.0);
   EXPECT_DOUBLE_EQ(def.controller.dtc.offset_ratio, 0.1);
   EXPECT_FALSE(def.controller.dtc.offset_notch);
-  expect_error(error_of("plant: {inverter: {model: switching}}\ncontroller: {type: dtc, dtc: {offset_ratio: 0.6}}\n"), "controller.dtc.offset_ratio");
-  expect_error(error_of("plant: {inverter: {model: switching}}\ncontroller: {type: dtc, dtc: {offset_notch: maybe}}\n"), "controller.dtc.offset_notch");
   expect_error(error_of("estimator: {type: mesogi_fll, speed_blend_gate: -1}\n"), "estimator.speed_blend_gate");
   expect_error(error_of("estimator: {type: mesogi_fll, fast_dc_rejection_hz: -2}\n"), "estimator.fast_dc_rejection_hz");
-  expect_error(error_of("plant: {inverter: {model: switching}}\ncontroller: {type: dtc, dtc: {gain_schedule_min_scale: 0}}\n"),
-               "controller.dtc.gain_schedule_min_scale");
-  expect_error(error_of("plant: {inverter: {model: switching}}\ncontroller: {type: dtc, dtc: {gain_schedule_min_scale: 1.5}}\n"),
-               "controller.dtc.gain_schedule_min_scale");
+  // A DTC scenario whose controller.dtc holds only `keys`.
+  auto dtc = [](const std::string& keys) { return "plant: {inverter: {model: switching}}\ncontroller: {type: dtc, dtc: {" + keys + "}}\n"; };
+  expect_error(error_of(dtc("offset_ratio: 0.6")), "controller.dtc.offset_ratio");
+  expect_error(error_of(dtc("offset_notch: maybe")), "controller.dtc.offset_notch");
+  expect_error(error_of(dtc("gain_schedule_min_scale: 0")), "controller.dtc.gain_schedule_min_scale");
+  expect_error(error_of(dtc("gain_schedule_min_scale: 1.5")), "controller.dtc.gain_schedule_min_scale");
 }
 
 TEST_F(Sections, ControllerVfAndDtcParse) {

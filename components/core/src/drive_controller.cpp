@@ -33,6 +33,11 @@ void require_tunable(const std::string& name, double value, double min, bool str
   if (auto why = check_tunable(name, value, min, strict)) throw std::invalid_argument(*why);
 }
 
+void require_in_range(const std::string& name, double value, double min, double max) {
+  if (!(std::isfinite(value) && value > min && value <= max))
+    throw std::invalid_argument(name + " must be in (" + std::to_string(min) + ", " + std::to_string(max) + "] (got " + std::to_string(value) + ")");
+}
+
 ParameterResult DriveController::with_value_in_force(ParameterResult r, const std::string& name) const {
   for (const auto& [n, v] : parameters())
     if (n == name) r.value = v;

@@ -80,11 +80,8 @@ DtcController::DtcController(const ControllerConfig& config, const MotorParamete
   nonneg("feedback_notch_k", cfg_.feedback_notch_k);
   nonneg("feedback_notch_min_frequency", cfg_.feedback_notch_min_frequency);
   nonneg("gain_schedule_speed", cfg_.gain_schedule_speed);
-  require_tunable("DtcConfig.gain_schedule_min_scale", cfg_.gain_schedule_min_scale, 0.0, true);
-  if (cfg_.gain_schedule_min_scale > 1.0)
-    throw std::invalid_argument("DtcConfig.gain_schedule_min_scale must be <= 1 (got " + std::to_string(cfg_.gain_schedule_min_scale) + ")");
-  if (!(std::isfinite(cfg_.offset_ratio) && cfg_.offset_ratio > 0.0 && cfg_.offset_ratio <= 0.5))
-    throw std::invalid_argument("DtcConfig.offset_ratio must be in (0, 0.5] (got " + std::to_string(cfg_.offset_ratio) + ")");
+  require_in_range("DtcConfig.gain_schedule_min_scale", cfg_.gain_schedule_min_scale, 0.0, 1.0);
+  require_in_range("DtcConfig.offset_ratio", cfg_.offset_ratio, 0.0, 0.5);
   require_tunable("DtcConfig.flux_band", cfg_.flux_band, 0.0, true);
   require_tunable("DtcConfig.torque_band", cfg_.torque_band, 0.0, true);
   require_tunable("ControllerConfig.max_current", config.max_current, 0.0, true);

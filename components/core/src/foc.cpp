@@ -27,8 +27,7 @@ FocController::FocController(const ControllerConfig& config, const MotorParamete
   nonneg("magnetisation_time", cfg_.magnetisation_time);
   nonneg("max_voltage", cfg_.max_voltage);
   require_tunable("FocConfig.current_bandwidth", cfg_.current_bandwidth, 0.0, true);
-  if (!(cfg_.voltage_margin > 0.0 && cfg_.voltage_margin <= 1.0))
-    throw std::invalid_argument("FocConfig.voltage_margin must be in (0, 1]");
+  require_in_range("FocConfig.voltage_margin", cfg_.voltage_margin, 0.0, 1.0);
   require_tunable("ControllerConfig.max_current", config.max_current, 0.0, true);
 
   tau_r_ = motor.Lr / motor.Rr;

@@ -172,6 +172,9 @@ struct ParameterResult {
 std::optional<std::string> check_tunable(const std::string& name, double value, double min, bool strict);
 /// The same check for configuration: throws std::invalid_argument with the reason.
 void require_tunable(const std::string& name, double value, double min, bool strict);
+/// Configuration check of a bounded setting: finite and in (min, max], or
+/// std::invalid_argument naming it.
+void require_in_range(const std::string& name, double value, double min, double max);
 
 class DriveController {
  public:
