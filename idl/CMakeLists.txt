@@ -23,8 +23,10 @@ foreach(name IN LISTS IDL_FILES)
     COMMAND ${CMAKE_COMMAND} -E make_directory ${own_dir} ${tmp_dir}
     COMMAND ${FASTDDSGEN} -t ${tmp_dir} -replace -typeobject -I ${CMAKE_CURRENT_SOURCE_DIR} -d ${own_dir}
             ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl > ${GEN_DIR}/${name}.log
+    COMMAND ${CMAKE_COMMAND} -DFILE=${own_dir}/${name}.cxx -P ${CMAKE_CURRENT_SOURCE_DIR}/strip_constructor_registration.cmake
     COMMAND ${CMAKE_COMMAND} -E copy ${own_files} ${GEN_DIR}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl ${CMAKE_CURRENT_SOURCE_DIR}/Header.idl
+            ${CMAKE_CURRENT_SOURCE_DIR}/strip_constructor_registration.cmake
     COMMENT "fastddsgen ${name}.idl"
     VERBATIM)
   list(APPEND GEN_SOURCES ${GEN_DIR}/${name}.cxx ${GEN_DIR}/${name}PubSubTypes.cxx ${GEN_DIR}/${name}TypeObject.cxx)

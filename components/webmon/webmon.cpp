@@ -135,7 +135,6 @@ std::string answer_json(bool ok, const std::string& text, double value = std::na
 class Server {
  public:
   explicit Server(const WebmonOptions& o) : o_(o) {
-    dds::register_type_objects();
     p_ = std::make_unique<dds::Participant>(dds::tool_participant(o.drive + "/webmon", o.domain, dds::find_qos_file(o.qos), "webmon"));
     telemetry_ = p_->reader<msg::Telemetry>(dds::topic_name<msg::Telemetry>(o.drive), dds::TopicClass::Event);
     status_ = p_->reader<msg::Status>(dds::topic_name<msg::Status>(o.drive), dds::TopicClass::State);

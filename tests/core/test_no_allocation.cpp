@@ -1,44 +1,14 @@
 // Real-time practice (issue 9): after construction and a warm-up, one control
 // step of every loop algorithm -- plant, estimators, controllers, scenario
-// player -- performs no heap allocation. Counted by replacing the global
-// operator new of this test binary; only allocations inside the measured
-// window are counted (gtest itself allocates freely outside it).
+// player -- performs no heap allocation (tests/common/allocation_counter.hpp).
 #include <gtest/gtest.h>
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "drivebench/core/drive_inputs.hpp"
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/plant.hpp"
 #include "drivebench/core/scenario_player.hpp"
 #include "drivebench/core/speed_estimator.hpp"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-void* counted(std::size_t n, std::size_t align) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  void* p = align > alignof(std::max_align_t) ? std::aligned_alloc(align, (n + align - 1) / align * align) : std::malloc(n ? n : 1);
-  if (!p) throw std::bad_alloc();
-  return p;
-}
-}  // namespace
-
-void* operator new(std::size_t n) { return counted(n, 0); }
-void* operator new[](std::size_t n) { return counted(n, 0); }
-void* operator new(std::size_t n, std::align_val_t a) { return counted(n, static_cast<std::size_t>(a)); }
-void* operator new[](std::size_t n, std::align_val_t a) { return counted(n, static_cast<std::size_t>(a)); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#include "../common/allocation_counter.hpp"
 
 using namespace drivebench::core;
 
@@ -89,23 +59,18 @@ long allocations_in_loop(const Loop& l, int steps) {
     load = s.load_torque;
   };
   for (int k = 0; k < 200; ++k) step(k);
-  g_allocations = 0;
-  g_counting = true;
-  for (int k = 200; k < 200 + steps; ++k) step(k);
-  g_counting = false;
-  return g_allocations.load();
+  return drivebench::test::allocations_in([&] {
+    for (int k = 200; k < 200 + steps; ++k) step(k);
+  });
 }
 
 }  // namespace
 
 TEST(NoAllocation, CounterSeesAnAllocation) {
   // The hook works: a deliberate allocation inside the window is counted.
-  g_allocations = 0;
-  g_counting = true;
-  auto* p = new int(3);
-  g_counting = false;
+  int* p = nullptr;
+  EXPECT_EQ(drivebench::test::allocations_in([&] { p = new int(3); }), 1);
   delete p;
-  EXPECT_EQ(g_allocations.load(), 1);
 }
 
 TEST(NoAllocation, VfWithSogiFllOnTheAveragedInverter) {

@@ -52,7 +52,6 @@ msg::InverterCommand garbage(const std::string& kind, std::uint64_t k, std::uint
 }
 
 void inject(const InjectOptions& o) {
-  dds::register_type_objects();
   auto popts = dds::tool_participant(o.drive + "/inject", o.domain, dds::find_qos_file(o.qos), "operator");
   popts.qos.loop_writer = "loop.writer";     // real time: best effort, never blocks
   popts.qos.loop_reader = popts.qos.monitor_reader;

@@ -59,7 +59,6 @@ int report(const ParamOptions& o, const dds::ParameterClient& client, const std:
 }
 
 dds::Participant operator_participant(const ParamOptions& o) {
-  dds::register_type_objects();
   return dds::Participant(dds::tool_participant(o.drive + "/param", o.domain, dds::find_qos_file(o.qos), "operator"));
 }
 std::chrono::milliseconds timeout_of(const ParamOptions& o) { return std::chrono::milliseconds(static_cast<long>(o.timeout * 1000)); }

@@ -34,7 +34,6 @@ int ref_speed(const RefOptions& o) {
   if (!std::isfinite(o.speed_rpm)) throw CommandFailure(2, "ref speed: the speed must be a number of rpm");
   if (!(o.ramp >= 0.0)) throw CommandFailure(2, "--ramp must be >= 0 rpm/s");
   if (!(o.timeout > 0.0)) throw CommandFailure(2, "--timeout must be > 0 s");
-  dds::register_type_objects();
   dds::Participant p(dds::tool_participant(o.drive + "/ref", o.domain, dds::find_qos_file(o.qos), "operator"));
   dds::ParameterClient client(p, o.drive);
   const auto a = dds::request_speed(client, core::rpm_to_rad_s(o.speed_rpm), core::rpm_to_rad_s(o.ramp),

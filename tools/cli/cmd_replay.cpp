@@ -140,7 +140,6 @@ void replay(const ReplayOptions& o) {
   s.qos.file = dds::find_qos_file(!o.qos.empty() ? o.qos : (!recorded_qos.empty() && fs::exists(recorded_qos)) ? recorded_qos : "");
   if (s.qos.file.empty()) throw CommandFailure(2, "replay: no QoS profile file (use --qos or set DRIVEBENCH_QOS)");
   s.qos.loop_writer = "lockstep.writer";
-  dds::register_type_objects();
   dds::Participant p(dds::participant_options(s, "plant"));
   dds::StatusReporter status(p, s, "plant");
   dds::PeerWatch peers(p, s);

@@ -82,7 +82,6 @@ std::string cell_text(const record::FieldSpec& f, const record::Cell& c) {
 }
 
 std::unique_ptr<dds::Participant> monitor_participant(const TopicOptions& o, const std::string& what) {
-  dds::register_type_objects();
   return std::make_unique<dds::Participant>(dds::tool_participant(o.drive + "/topic-" + what, o.domain, dds::find_qos_file(o.qos), "monitor"));
 }
 

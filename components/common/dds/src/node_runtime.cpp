@@ -98,7 +98,6 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
     // discovery of the host come from a generated profiles file, not from the scenario.
     if (const char* f = std::getenv("DRIVEBENCH_QOS_FILE"); f && *f) s.qos.file = f;
     if (const char* q = std::getenv("DRIVEBENCH_QOS_PARTICIPANT"); q && *q) s.qos.participant = q;
-    register_type_objects();
     if (s.mode == config::TimingMode::Realtime) apply_realtime_settings(node, s);
     return body(s, args);
   } catch (const config::ConfigError& e) {

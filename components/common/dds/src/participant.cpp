@@ -1,5 +1,7 @@
 #include "drivebench/dds/participant.hpp"
 
+#include "drivebench/dds/topics.hpp"
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
@@ -68,6 +70,11 @@ std::int64_t monotonic_ns() {
 }
 
 Participant::Participant(const ParticipantOptions& options) : options_(options) {
+  // Discovery announces the TypeObjects that are in the factory (content
+  // filters and dynamic tools need them). The generated constructors no longer
+  // register them (idl/strip_constructor_registration.cmake): done here, once,
+  // before this process's first participant starts discovery.
+  register_type_objects();
   load_profiles_once(options_.qos.file);
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos pqos;

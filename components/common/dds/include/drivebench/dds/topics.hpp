@@ -51,7 +51,8 @@ std::string topic_name(const std::string& drive) {
   return drive + "/" + TopicType<Msg>::suffix;
 }
 
-/// Registers the TypeObjects (needed by content filters and dynamic tools).
+/// Registers the TypeObjects (needed by content filters and dynamic tools);
+/// the Participant constructor calls it, so nobody else has to. Idempotent.
 void register_type_objects();
 
 // --- core <-> message conversions (exact copies of doubles) ---------------
