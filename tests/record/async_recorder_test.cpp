@@ -107,5 +107,29 @@ TEST(AsyncRecorder, BadRowsAreRejectedAndPushAfterStopIsADrop) {
   EXPECT_EQ(s.dropped, (std::vector<std::uint64_t>{0, 1}));
 }
 
+TEST(AsyncRecorder, PushWaitOnATinyQueueLosesNothing) {
+  // The in-process sim's producer: it may wait for the writer thread, never drop.
+  test::ScratchDir dir;
+  const std::string path = dir.file("wait.h5");
+  constexpr std::uint64_t kRows = 5000;
+  AsyncRecorder rec(two_table_writer(path), 4);
+  for (std::uint64_t i = 0; i < kRows; ++i) {
+    const Cell row[] = {u64(3), u64(i), f64(double(i) * 0.5)};
+    ASSERT_TRUE(rec.push_wait(0, row));
+  }
+  const Cell one[] = {i64(1)};
+  EXPECT_FALSE(rec.push_wait(0, one));  // a bad row is refused at once, not waited on
+  rec.stop();
+  EXPECT_FALSE(rec.push_wait(1, one));  // stopped: refused, counted as a drop
+  const auto s = rec.stats();
+  EXPECT_EQ(s.written, (std::vector<std::uint64_t>{kRows, 0}));
+  EXPECT_EQ(s.dropped, (std::vector<std::uint64_t>{0, 1}));
+  EXPECT_EQ(s.rejected, 1u);
+  H5Reader r(path);
+  ASSERT_EQ(r.rows("a"), kRows);
+  const auto idx = r.read_u64("a", "i");
+  for (std::uint64_t k = 0; k < kRows; ++k) ASSERT_EQ(idx[k], k);
+}
+
 }  // namespace
 }  // namespace drivebench::record

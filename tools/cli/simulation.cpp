@@ -1,5 +1,6 @@
 #include "simulation.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <optional>
@@ -8,6 +9,7 @@
 #include "drivebench/core/fault_reaction.hpp"
 #include "drivebench/dds/participant.hpp"
 #include "drivebench/dds/recording.hpp"
+#include "drivebench/record/async_recorder.hpp"
 
 namespace drivebench::cli {
 
@@ -27,75 +29,81 @@ SimulationResult simulate(const config::ScenarioConfig& scenario, const std::str
   core::FeedbackSwitch feedback_switch(config::feedback_switch_config(s));
   const bool estimator_needs_reference = s.estimator.direction == core::EstimatorConfig::Direction::FromReference;
 
-  std::optional<record::H5Writer> file;
-  if (record_file) {
-    file.emplace(dds::create_run_file(out, s, "drivebench sim", /*swmr=*/false));
-    file->start();
-  }
+  // Compression runs on the recorder's thread, beside the loop (on two cores it
+  // was a third of the NEDC's wall time); push_wait() never drops a row.
+  std::optional<record::AsyncRecorder> file;
+  if (record_file) file.emplace(dds::create_run_file(out, s, "drivebench sim", /*swmr=*/false), 1 << 16, std::chrono::seconds(10));
   std::vector<record::Cell> cells;
   std::array<std::uint32_t, static_cast<int>(LoopTopic::Count)> decimation{};
   for (int t = 0; t < static_cast<int>(LoopTopic::Count); ++t) decimation[t] = dds::record_decimation(s, static_cast<LoopTopic>(t));
-  auto rec = [&](LoopTopic t, const auto& m) {
-    if (!dds::recorded_step(m.header().seq(), decimation[static_cast<int>(t)])) return;
+  bool file_ok = true;
+  auto recorded = [&](LoopTopic t, std::uint64_t k) { return record_file && dds::recorded_step(k, decimation[static_cast<int>(t)]); };
+  auto rec = [&](LoopTopic t, auto&& m, std::int64_t stamp) {
+    m.header().publish_time_ns(stamp);
     dds::record_cells(m, cells);
-    file->append(static_cast<int>(t), cells);
+    file_ok = file_ok && file->push_wait(static_cast<int>(t), cells);
   };
 
+  // The processes exchange core structs here, not messages: to_msg/from_msg
+  // copy every field exactly (MessagePath.CoreStructsSurviveTheirMessages), so
+  // the result is the DDS loop's. Messages are built only for recorded steps;
+  // building six per step was a sixth of the NEDC's time.
   core::EstimatorOutput estimate_prev;   // estimate of step k-1 as the controller receives it
   double reference_prev = 0.0;           // reference of step k-1
   double load_prev = 0.0;                // load command of step k-1
   double load_speed_prev = 0.0;          // dynamometer speed demand of step k-1
   const std::uint64_t steps = s.steps();
   const auto wall0 = std::chrono::steady_clock::now();
-  for (std::uint64_t k = 0; k < steps; ++k) {
+  for (std::uint64_t k = 0; k < steps && file_ok; ++k) {
     const double t = static_cast<double>(k) * dt;
-    const auto h = dds::make_header(k, k, t);
-    auto m = dds::to_msg(plant.measure(), h);
-    auto tr = dds::to_msg(plant.truth(), h);
-    m.header().publish_time_ns(dds::monotonic_ns());
-    tr.header().publish_time_ns(m.header().publish_time_ns());
-    const auto meas = dds::from_msg(m);
+    const core::PlantMeasurement meas = plant.measure();
+    const bool truth_recorded = recorded(LoopTopic::PlantTruth, k);
+    const core::PlantTruth truth = truth_recorded ? plant.truth() : core::PlantTruth{};
+    // Stamps only matter in the file: a clock read costs as much as a MESOGI harmonic.
+    const bool stamped = record_file && std::any_of(decimation.begin(), decimation.end(), [k](std::uint32_t d) { return dds::recorded_step(k, d); });
+    const std::int64_t measured_at = stamped ? dds::monotonic_ns() : 0;
 
     // Estimator process.
     const double est_ref = (estimator_needs_reference && k > 0) ? reference_prev : 0.0;
-    auto e = dds::to_msg(estimator->step(core::estimator_input(meas, est_ref), dt), h);
+    const core::EstimatorOutput estimate = estimator->step(core::estimator_input(meas, est_ref), dt);
     // Load generator process.
-    const auto scen = player.step({m.header().sim_time(), m.encoder_speed()}, dt);
-    auto ref = dds::reference_to_msg(scen.speed_reference, h);
-    auto load = dds::load_to_msg(scen.load_torque, h, scen.load_speed);
+    const auto scen = player.step({t, meas.encoder_speed}, dt);
     // Controller process: measurement k, estimate and reference of step k-1.
     core::FeedbackSources sources{meas.encoder_speed, estimate_prev.omega_m, true, k > 0, estimate_prev.valid, k > 0 ? 1u : 0u};
     if (auto change = feedback_switch.step(t, sources, *controller); change && change->changed)
       reaction.select_feedback(feedback_switch.active() == core::SpeedFeedback::Estimator);
-    const auto fr = reaction.step({k, m.faults(), k > 0, k > 0 ? k - 1 : 0});
+    const auto fr = reaction.step({k, meas.faults, k > 0, k > 0 ? k - 1 : 0});
     auto in = core::controller_input(meas, reference_prev, fr.use_estimate ? estimate_prev.omega_m : meas.encoder_speed);
     in.run = fr.run;
     in.feedback_estimated = fr.use_estimate;
-    auto cmd = dds::to_msg(controller->step(in, dt), in, h);
+    const core::ControllerOutput command = controller->step(in, dt);
     // Plant process.
     core::PlantInput pin;
-    pin.inverter = dds::from_msg(cmd);
+    pin.inverter = command.command;
     pin.load_torque = load_prev;  // the brake follows the load command of step k-1
     pin.imposed_speed = load_speed_prev;  // so does the dynamometer
     plant.step(pin, dt);
 
-    const std::int64_t now = dds::monotonic_ns();
-    for (auto* hdr : {&e.header(), &ref.header(), &load.header(), &cmd.header()}) hdr->publish_time_ns(now);
-    if (record_file) {
-      rec(LoopTopic::Measurements, m);
-      rec(LoopTopic::PlantTruth, tr);
-      rec(LoopTopic::Estimate, e);
-      rec(LoopTopic::InverterCommand, cmd);
-      rec(LoopTopic::LoadCommand, load);
-      rec(LoopTopic::Reference, ref);
+    if (stamped) {
+      const auto h = dds::make_header(k, k, t);
+      const std::int64_t now = dds::monotonic_ns();
+      if (recorded(LoopTopic::Measurements, k)) rec(LoopTopic::Measurements, dds::to_msg(meas, h), measured_at);
+      if (truth_recorded) rec(LoopTopic::PlantTruth, dds::to_msg(truth, h), measured_at);
+      if (recorded(LoopTopic::Estimate, k)) rec(LoopTopic::Estimate, dds::to_msg(estimate, h), now);
+      if (recorded(LoopTopic::InverterCommand, k)) rec(LoopTopic::InverterCommand, dds::to_msg(command, in, h), now);
+      if (recorded(LoopTopic::LoadCommand, k)) rec(LoopTopic::LoadCommand, dds::load_to_msg(scen.load_torque, h, scen.load_speed), now);
+      if (recorded(LoopTopic::Reference, k)) rec(LoopTopic::Reference, dds::reference_to_msg(scen.speed_reference, h), now);
     }
-    estimate_prev = dds::from_msg(e);
-    reference_prev = ref.speed();
-    load_prev = load.torque();
-    load_speed_prev = load.speed();
+    estimate_prev = estimate;
+    reference_prev = scen.speed_reference;
+    load_prev = scen.load_torque;
+    load_speed_prev = scen.load_speed;
+  }
+  if (file) {
+    file->stop();  // drains the queue and closes the file; throws the writer's error
+    if (!file_ok) throw record::RecordError(out + ": the recorder refused a row (its width does not match the table)");
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  if (file) file->close();
   return {steps, wall};
 }
 

@@ -36,8 +36,10 @@ struct AsyncRecorder::Impl {
   std::unique_ptr<std::atomic<std::uint64_t>[]> dropped;
   std::atomic<std::uint64_t> rejected{0};
 
-  std::atomic<bool> accepting{true};
-  std::atomic<int> active_producers{0};
+  // Written by every push: a line of its own, so the consumer's reads of
+  // `failed` and the slots do not bounce it between cores.
+  alignas(64) std::atomic<int> active_producers{0};
+  alignas(64) std::atomic<bool> accepting{true};
   std::atomic<bool> failed{false};
   mutable std::mutex error_mutex;
   std::string error;
@@ -150,21 +152,19 @@ AsyncRecorder::~AsyncRecorder() {
   }
 }
 
-bool AsyncRecorder::push(int table, std::span<const Cell> row) noexcept {
+AsyncRecorder::Claim AsyncRecorder::try_push(int table, std::span<const Cell> row) noexcept {
   Impl& r = *impl_;
   if (table < 0 || static_cast<std::size_t>(table) >= r.table_width.size() ||
       row.size() != r.table_width[static_cast<std::size_t>(table)]) {
     r.rejected.fetch_add(1, std::memory_order_relaxed);
-    return false;
+    return Claim::Rejected;
   }
-  const auto t = static_cast<std::size_t>(table);
   // Announce ourselves before checking `accepting`, so stop() can wait until no producer
   // is between the check and the publication of its row.
   r.active_producers.fetch_add(1, std::memory_order_seq_cst);
   if (!r.accepting.load(std::memory_order_seq_cst) || r.failed.load(std::memory_order_acquire)) {
     r.active_producers.fetch_sub(1, std::memory_order_release);
-    r.dropped[t].fetch_add(1, std::memory_order_relaxed);
-    return false;
+    return Claim::Closed;
   }
   std::size_t pos = r.enqueue_pos.load(std::memory_order_relaxed);
   Slot* slot = nullptr;
@@ -176,8 +176,7 @@ bool AsyncRecorder::push(int table, std::span<const Cell> row) noexcept {
       if (r.enqueue_pos.compare_exchange_weak(pos, pos + 1, std::memory_order_relaxed)) break;
     } else if (diff < 0) {  // the consumer has not freed this slot yet: full
       r.active_producers.fetch_sub(1, std::memory_order_release);
-      r.dropped[t].fetch_add(1, std::memory_order_relaxed);
-      return false;
+      return Claim::Full;
     } else {
       pos = r.enqueue_pos.load(std::memory_order_relaxed);
     }
@@ -185,8 +184,30 @@ bool AsyncRecorder::push(int table, std::span<const Cell> row) noexcept {
   slot->table = table;
   std::copy(row.begin(), row.end(), &r.cells[(pos % r.capacity) * r.width]);
   slot->seq.store(pos + 1, std::memory_order_release);
+  // A big queue is cold memory: fetch the next row's lines now, so that the
+  // next push does not stall on them (a tenth of the sim's loop thread).
+  const Cell* next = &r.cells[((pos + 1) % r.capacity) * r.width];
+  for (std::size_t c = 0; c < r.width; c += 64 / sizeof(Cell)) __builtin_prefetch(next + c, 1);
   r.active_producers.fetch_sub(1, std::memory_order_release);
-  return true;
+  return Claim::Queued;
+}
+
+bool AsyncRecorder::push(int table, std::span<const Cell> row) noexcept {
+  const Claim c = try_push(table, row);
+  if (c == Claim::Full || c == Claim::Closed) impl_->dropped[static_cast<std::size_t>(table)].fetch_add(1, std::memory_order_relaxed);
+  return c == Claim::Queued;
+}
+
+bool AsyncRecorder::push_wait(int table, std::span<const Cell> row) noexcept {
+  for (;;) {
+    const Claim c = try_push(table, row);
+    if (c != Claim::Full) {
+      if (c == Claim::Closed) impl_->dropped[static_cast<std::size_t>(table)].fetch_add(1, std::memory_order_relaxed);
+      return c == Claim::Queued;
+    }
+    // The writer thread frees slots as it compresses; give it the core.
+    std::this_thread::sleep_for(std::chrono::microseconds(50));
+  }
 }
 
 AsyncRecorder::Stats AsyncRecorder::stats() const {

@@ -1,7 +1,10 @@
 #include "drivebench/record/h5_writer.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <filesystem>
+#include <mutex>
 #include <set>
 #include <system_error>
 
@@ -14,6 +17,21 @@ using detail::check_id;
 using detail::Handle;
 
 namespace {
+
+/// HDF5's deflate filter runs zlib's compress2() once per chunk: ~256 KiB of
+/// state allocated and freed each time. With glibc's default thresholds that
+/// memory went back to the kernel after every chunk (heap trim, or munmap
+/// with a TLB shoot-down on every core) and was faulted in again for the
+/// next: a tenth of the NEDC sim's time. Raised thresholds keep it in the
+/// process (real-time practice anyway: a locked heap should not shrink).
+/// Process-wide, set once by the first writer.
+void keep_freed_memory_in_the_heap() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_TRIM_THRESHOLD, 64 << 20);
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  });
+}
 
 /// Fixed-length NUL-padded C string type of `size` bytes (the caller closes it).
 Handle string_type(std::size_t size, const std::string& what) {
@@ -129,6 +147,7 @@ struct H5Writer::Impl {
 H5Writer::H5Writer(const std::string& path,
                    const std::map<std::string, std::string>& file_attributes, Options opts)
     : impl_(std::make_unique<Impl>()) {
+  keep_freed_memory_in_the_heap();
   impl_->path = path;
   impl_->opts = opts;
   const std::string ctx = impl_->context();

@@ -1,7 +1,7 @@
 #pragma once
 // AsyncRecorder: lets DDS callbacks (several threads) hand rows to one H5Writer without ever
 // blocking: push() copies the row into a bounded lock-free queue (Vyukov MPMC ring) or, when the
-// queue is full, counts a drop and returns false. One writer thread drains the queue into the
+// queue is full, counts a drop and returns false (push_wait() waits instead). One writer thread drains the queue into the
 // H5Writer and flushes every flush_interval, so a SIGKILL loses at most the last interval.
 #include <chrono>
 #include <cstddef>
@@ -29,6 +29,10 @@ class AsyncRecorder {
   /// or the writer failed; false (counted in `rejected`) for a bad table index or row width.
   /// Lock-free, safe from several producer threads.
   bool push(int table, std::span<const Cell> row) noexcept;
+  /// As push(), but waits while the queue is full instead of dropping: for a producer
+  /// that may slow down but must not lose a row (the in-process sim). False only for a
+  /// bad row, or once the recorder is stopped or the writer failed (stop() says why).
+  bool push_wait(int table, std::span<const Cell> row) noexcept;
 
   struct Stats {
     std::vector<std::uint64_t> written;  ///< per table: rows handed to the H5Writer
@@ -43,6 +47,8 @@ class AsyncRecorder {
   void stop();
 
  private:
+  enum class Claim { Queued, Full, Closed, Rejected };
+  Claim try_push(int table, std::span<const Cell> row) noexcept;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

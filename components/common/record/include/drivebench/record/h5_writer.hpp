@@ -19,7 +19,7 @@ class H5Writer {
  public:
   struct Options {
     std::size_t chunk_rows = 4096;  ///< rows per chunk and per buffered write (>= 1)
-    int deflate_level = 4;          ///< 0 = no compression, 1..9 gzip level
+    int deflate_level = 1;          ///< 0 = no compression, 1..9 gzip level
     bool swmr = true;               ///< switch to SWMR write mode in start()
     bool shuffle = true;            ///< byte-shuffle filter before deflate (much better ratio on doubles)
     bool overwrite = false;         ///< replace an existing file; otherwise an existing path is an error
