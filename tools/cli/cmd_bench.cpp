@@ -49,7 +49,7 @@ struct BenchOptions {
   /// controller and feedback) of `sensorless_scenario`.
   std::string nedc_scenario = "config/scenarios/dtc-nedc-encoder.yaml";
   std::string sensorless_scenario = "config/scenarios/dtc-sensorless-steps.yaml";
-  double nedc_seconds = 0.0;  ///< simulated s of the NEDC; 0: the whole cycle (--quick: 10 s)
+  double nedc_seconds = 0.0;  ///< simulated s of the NEDC; 0: the whole cycle (--quick: 60 s: start-up and closing the file weigh too much in 10 s)
   int samples = 20000;
   int domain = 77;
   std::string profile = "lockstep";
@@ -582,7 +582,7 @@ void run_bench(BenchOptions o) {
     part_done("sim");
   }
   if (o.part("nedc")) {
-    const double seconds = o.nedc_seconds > 0 ? o.nedc_seconds : (o.quick ? 10.0 : 0.0);
+    const double seconds = o.nedc_seconds > 0 ? o.nedc_seconds : (o.quick ? 60.0 : 0.0);
     const auto n = nedc_sim(o, dir, seconds);
     const double projected = n.speed() > 0 ? 1180.0 / n.speed() : 0.0;
     std::printf("  (4) in-process sim, NEDC with sensorless DTC (%.0f s of the cycle, recording every %u steps): %.1f s wall = %.1f simulated s per wall s,"
@@ -671,7 +671,7 @@ const bool registered = register_command(
        app.add_option("--with", o->with, "with --compare: compare this earlier result instead of measuring now")->check(CLI::ExistingFile);
        app.add_option("--hops-from", o->hops_from, "print the per-hop latencies of a lockstep run file and exit")->check(CLI::ExistingFile);
        app.add_option("--only", o->only, "run only these parts: pingpong, loop, realtime, sim, nedc, steps, logger, protocol")->delimiter(',');
-       app.add_option("--nedc-seconds", o->nedc_seconds, "simulated seconds of the NEDC part (default: the whole cycle; --quick: 10)");
+       app.add_option("--nedc-seconds", o->nedc_seconds, "simulated seconds of the NEDC part (default: the whole cycle; --quick: 60)");
        app.add_flag("--quick", o->quick, "a reduced version of every part (under a minute)");
        app.add_option("--security", o->security, "DDS Security for every participant: off or a governance (docs/security.md)")
            ->check(CLI::IsMember({"off", "loop-open", "loop-sign", "encrypt-all"}));
