@@ -73,15 +73,10 @@ target_link_libraries(fault_tests PRIVATE drivebench_record drivebench_config GT
 target_compile_definitions(fault_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 add_dependencies(fault_tests drivebench drivebench-plant drivebench-estimator drivebench-controller drivebench-loadgen drivebench-logger)
-# Six of the seven run in the suite (docs/faults.md, "Status"): they judge the
-# motor on the recorded state, with speed checks on means over a second,
-# because a stall of this VM swings single samples of the 1 kHz real-time loop.
-# The controller-kill test is back in since 2026-12-15 (it passed every
-# targeted run and all four full clean-clone runs that day). Left out: the
-# estimator-kill "disable" test. It failed its first attempt in two of those
-# four full runs: the controller accepted the fault reset, but its answer
-# never reached the tool, likely because the tool took the killed estimator's
-# participant id and shared-memory port (Fast DDS 2.9.1). It stays in
-# build/bin/fault_tests.
-gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 300
-                     TEST_FILTER "-FaultsEstimator.MissingEstimateDisablesTheInverter")
+# All seven run in the suite (docs/faults.md, "Status"): they judge the motor
+# on the recorded state, with speed checks on means over a second, because a
+# stall of this VM swings single samples of the 1 kHz real-time loop. The
+# estimator-kill "disable" test is back since 2026-12-15: its `fault reset`
+# tool used to take the killed estimator's participant id and shared-memory
+# port (Fast DDS 2.9.1); tools now use participant ids 60-99.
+gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 300)

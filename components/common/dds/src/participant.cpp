@@ -83,6 +83,7 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
       throw DdsError(options_.qos.file + ": no participant profile named '" + options_.qos.participant + "'");
   }
   pqos.name(options_.name);
+  if (options_.participant_id >= 0) pqos.wire_protocol().participant_id = options_.participant_id;
   options_.security = config::security_from_environment(options_.security);
   apply_security(pqos, options_.security, options_.identity);
   participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options_.domain), pqos);

@@ -481,6 +481,13 @@ ParticipantOptions tool_participant(const std::string& name, int domain, const s
   o.name = name;
   o.domain = domain;
   o.qos.file = qos_file;
+  // Tools come and go beside a running bench, often right after a component
+  // was killed (a fault test, an operator's `fault reset`). With the lowest
+  // free id a tool took the killed one's ports, and Fast DDS 2.9.1 then left
+  // the live peers writing into the dead participant's shared-memory segment
+  // (the answer to `fault reset` never arrived; docs/faults.md). Tools start
+  // from ids 60-99 instead, spread by pid; the components keep 0 upwards.
+  o.participant_id = 60 + static_cast<int>(getpid() % 40);
   return o;
 }
 

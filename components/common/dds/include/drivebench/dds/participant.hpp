@@ -176,6 +176,9 @@ struct ParticipantOptions {
   /// (config::security_from_environment) is applied over it at creation.
   config::SecurityConfig security;
   std::string identity;        ///< security identity (certificate name): the component or tool role
+  /// RTPS participant id, which fixes the participant's ports (Fast DDS moves
+  /// on to the next free one). -1: the lowest free, as the components use.
+  int participant_id = -1;
 };
 
 /// Adds the dds.sec.* properties of `identity` to `q` when `security` is enabled
