@@ -64,22 +64,19 @@ TEST(MessagePath, TenThousandStepsOfConversionAndSerialisationAllocateNothing) {
   core::PlantTruth pt;
   bool ok = true;
   double sum = 0.0;
-  // first use outside the window: the type supports are built once, at start
-  round_trip(bus::to_msg(pm, bus::make_header(0, 0, 0.0)), payload, m_in);
-  round_trip(bus::to_msg(pt, bus::make_header(0, 0, 0.0)), payload, t_in);
-  round_trip(bus::to_msg(eo, bus::make_header(0, 0, 0.0)), payload, e_in);
-  round_trip(bus::to_msg(co, ci, bus::make_header(0, 0, 0.0)), payload, c_in);
-  round_trip(bus::load_to_msg(0.5, bus::make_header(0, 0, 0.0)), payload, l_in);
-  round_trip(bus::reference_to_msg(100.0, bus::make_header(0, 0, 0.0)), payload, r_in);
+  auto step = [&](std::uint64_t k) {
+    const msg::LoopHeader h = bus::make_header(k, k, 1e-4 * static_cast<double>(k));
+    ok &= round_trip(bus::to_msg(pm, h), payload, m_in);
+    ok &= round_trip(bus::to_msg(pt, h), payload, t_in);
+    ok &= round_trip(bus::to_msg(eo, h), payload, e_in);
+    ok &= round_trip(bus::to_msg(co, ci, h), payload, c_in);
+    ok &= round_trip(bus::load_to_msg(0.5, h), payload, l_in);
+    ok &= round_trip(bus::reference_to_msg(100.0, h), payload, r_in);
+  };
+  step(0);  // first use outside the window: the type supports are built once, at start
   const long n = allocations_in([&] {
     for (std::uint64_t k = 0; k < 10000; ++k) {
-      const msg::LoopHeader h = bus::make_header(k, k, 1e-4 * static_cast<double>(k));
-      ok &= round_trip(bus::to_msg(pm, h), payload, m_in);
-      ok &= round_trip(bus::to_msg(pt, h), payload, t_in);
-      ok &= round_trip(bus::to_msg(eo, h), payload, e_in);
-      ok &= round_trip(bus::to_msg(co, ci, h), payload, c_in);
-      ok &= round_trip(bus::load_to_msg(0.5, h), payload, l_in);
-      ok &= round_trip(bus::reference_to_msg(100.0, h), payload, r_in);
+      step(k);
       sum += bus::from_msg(m_in).i_abc[0] + bus::from_msg(e_in).omega_m + bus::from_msg(c_in).duty[0];
     }
   });

@@ -212,7 +212,7 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* t, TopicClass cls) {
   // A recorder takes every loop topic: over data-sharing each sample woke one
   // listener thread per reader (six per step). Over the shared-memory
   // transport one receive thread drains them together. Measured in lockstep,
-  // 2-core VM: the logger's CPU fell from 3.7-4.2 s to 2.3-2.6 s per 20 000
+  // 2-core VM: the logger's CPU fell from 3.7-4.2 s to 2.3-2.8 s per 20 000
   // steps (docs/performance.md). The real-time record profile is off already.
   if (cls == TopicClass::Record) q.data_sharing().off();
   fdds::DataReader* r = subscriber_->create_datareader(t, q);

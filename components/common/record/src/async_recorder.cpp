@@ -192,22 +192,18 @@ AsyncRecorder::Claim AsyncRecorder::try_push(int table, std::span<const Cell> ro
   return Claim::Queued;
 }
 
-bool AsyncRecorder::push(int table, std::span<const Cell> row) noexcept {
-  const Claim c = try_push(table, row);
+bool AsyncRecorder::settle(int table, Claim c) noexcept {
   if (c == Claim::Full || c == Claim::Closed) impl_->dropped[static_cast<std::size_t>(table)].fetch_add(1, std::memory_order_relaxed);
   return c == Claim::Queued;
 }
 
+bool AsyncRecorder::push(int table, std::span<const Cell> row) noexcept { return settle(table, try_push(table, row)); }
+
 bool AsyncRecorder::push_wait(int table, std::span<const Cell> row) noexcept {
-  for (;;) {
-    const Claim c = try_push(table, row);
-    if (c != Claim::Full) {
-      if (c == Claim::Closed) impl_->dropped[static_cast<std::size_t>(table)].fetch_add(1, std::memory_order_relaxed);
-      return c == Claim::Queued;
-    }
-    // The writer thread frees slots as it compresses; give it the core.
-    std::this_thread::sleep_for(std::chrono::microseconds(50));
-  }
+  Claim c;
+  // The writer thread frees slots as it compresses; give it the core.
+  while ((c = try_push(table, row)) == Claim::Full) std::this_thread::sleep_for(std::chrono::microseconds(50));
+  return settle(table, c);
 }
 
 AsyncRecorder::Stats AsyncRecorder::stats() const {

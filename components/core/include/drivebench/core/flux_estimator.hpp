@@ -96,8 +96,8 @@ struct StatorFluxObserverConfig {
 class StatorFluxObserver {
  public:
   StatorFluxObserver() = default;
-  StatorFluxObserver(double rs, double offset_bandwidth, double min_rotation = kTwoPi * 2.0)
-      : StatorFluxObserver(rs, StatorFluxObserverConfig{offset_bandwidth, 0.1, false, min_rotation}) {}
+  StatorFluxObserver(double rs, double offset_bandwidth)
+      : StatorFluxObserver(rs, StatorFluxObserverConfig{.offset_bandwidth = offset_bandwidth}) {}
   StatorFluxObserver(double rs, const StatorFluxObserverConfig& config)
       : rs_(rs), a_(config.offset_bandwidth), ratio_(config.offset_ratio), min_rotation_(config.min_rotation),
         notch_(config.offset_notch) {}

@@ -49,6 +49,8 @@ class AsyncRecorder {
  private:
   enum class Claim { Queued, Full, Closed, Rejected };
   Claim try_push(int table, std::span<const Cell> row) noexcept;
+  /// Counts a refused row (full or closed) as a drop; true if it was queued.
+  bool settle(int table, Claim c) noexcept;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
