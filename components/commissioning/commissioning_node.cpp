@@ -35,10 +35,9 @@ CommissioningOutcome run_commissioning(const config::ScenarioConfig& s, const co
   }
   status.publish(msg::ComponentState::READY);
 
-  msg::Measurements m;
   core::ControllerOutput command;
   core::ControllerInput logged;
-  MeasurementFollower follow(meas_r, peers, status, lockstep);
+  MeasurementFollower follow(p, meas_r, peers, status, lockstep);
   core::CommissioningStage reported = run.stage();
   msg::ParameterRequest end_run;
   end_run.request_id(std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32));
@@ -46,7 +45,8 @@ CommissioningOutcome run_commissioning(const config::ScenarioConfig& s, const co
   end_run.name("end_run");
   end_run.value(1.0);
   std::optional<std::chrono::steady_clock::time_point> next_end_request;
-  while (follow.next(m)) {
+  MeasurementFollower::Loop loop;
+  loop.step = [&](msg::Measurements& m) {
     const std::uint64_t k = m.header().seq();
     const core::PlantMeasurement pm = from_msg(m);
     core::CommissioningInput in;
@@ -72,7 +72,6 @@ CommissioningOutcome run_commissioning(const config::ScenarioConfig& s, const co
     const auto h = make_header(k, k, in.t);
     cmd_w.write(to_msg(command, logged, h));
     load_w.write(load_to_msg(o.load_torque, h));
-    follow.done();
     if (run.finished()) {
       // Resent every 0.5 s until the plant stops (the plant applies a repeated request id once).
       const auto now = std::chrono::steady_clock::now();
@@ -81,7 +80,9 @@ CommissioningOutcome run_commissioning(const config::ScenarioConfig& s, const co
         next_end_request = now + 500ms;
       }
     }
-  }
+    return true;
+  };
+  follow.run(loop);
   if (!run.finished()) {
     if (stop_requested()) {
       out.abort_reason = "interrupted before the identification finished";

@@ -57,7 +57,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
   double speed_reference = 0.0;
   core::EstimatorOutput estimate;
   int exit_code = kExitOk;
-  MeasurementFollower follow(meas_r, peers, status, lockstep);
+  MeasurementFollower follow(p, meas_r, peers, status, lockstep);
   bool have_estimate = false;
   std::uint64_t estimate_seq = 0;
   const long timeout_ns = static_cast<long>(static_cast<double>(s.fault_reaction.measurement_timeout_steps) * dt * 1e9);
@@ -105,26 +105,45 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
       status.publish(fr.run ? msg::ComponentState::RUNNING : msg::ComponentState::FAULT, k, follow.processed(), 0, reaction.latched() ? 1 : 0,
                      fr.run ? (fr.use_estimate || !s.fault_reaction.estimator_feedback ? "running" : "running on encoder fallback") : "inverter disabled");
   };
-  while (follow.next(m)) {
+  // Lockstep: whenever an estimator runs (not only on estimator feedback),
+  // step k waits for its estimate k-1, so that a run-time switch to it finds
+  // one on every step; and for the reference k-1 of a load generator.
+  const bool loadgen_present = node_present("loadgen");
+  MeasurementFollower::Loop loop;
+  loop.stall_after = args.peer_timeout_ms();
+  loop.inputs_ready = [&](std::uint64_t k) {
+    return k == 0 || ((!estimator_present || est_r.seq_at_hand(k - 1)) && (!loadgen_present || ref_r.seq_at_hand(k - 1)));
+  };
+  auto missing_input = [&](std::uint64_t k, std::uint32_t code, const char* what, const std::string& why) {
+    status.event(msg::Severity::FATAL, code, k, std::string("lockstep: ") + what + " of step " + std::to_string(k - 1) + " " + why);
+    exit_code = kExitTimeout;
+  };
+  loop.on_stall = [&](std::uint64_t k) {
+    const std::string why = "missing after " + std::to_string(static_cast<long>(args.peer_timeout)) + " s";
+    if (estimator_present && !est_r.seq_at_hand(k - 1)) missing_input(k, 10, "estimate", why);
+    else missing_input(k, 11, "reference", why);
+  };
+  if (lockstep) {
+    follow.wake_on(est_r);
+    follow.wake_on(ref_r);
+  }
+  loop.step = [&](msg::Measurements& sample) {
+    m = sample;  // also read by the fault reports and the silence watch
     const std::uint64_t k = m.header().seq();
     if (lockstep) {
-      // Whenever an estimator runs (not only on estimator feedback), so that a
-      // run-time switch to it finds estimate k-1 on every step.
       if (k > 0 && estimator_present) {
-        if (!est_r.take_seq(k - 1, e, args.peer_timeout_ms())) {
-          status.event(msg::Severity::FATAL, 10, k, "lockstep: estimate of step " + std::to_string(k - 1) + " missing");
-          exit_code = kExitTimeout;
-          break;
+        if (!est_r.take_seq(k - 1, e, std::chrono::nanoseconds(0))) {
+          missing_input(k, 10, "estimate", "lost (a newer one arrived)");
+          return false;
         }
         estimate = from_msg(e);
         have_estimate = true;
         estimate_seq = e.header().seq();
       }
-      if (k > 0 && node_present("loadgen")) {
-        if (!ref_r.take_seq(k - 1, r, args.peer_timeout_ms())) {
-          status.event(msg::Severity::FATAL, 11, k, "lockstep: reference of step " + std::to_string(k - 1) + " missing");
-          exit_code = kExitTimeout;
-          break;
+      if (k > 0 && loadgen_present) {
+        if (!ref_r.take_seq(k - 1, r, std::chrono::nanoseconds(0))) {
+          missing_input(k, 11, "reference", "lost (a newer one arrived)");
+          return false;
         }
         speed_reference = r.speed();
       }
@@ -191,8 +210,9 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
     auto c = to_msg(out, in, make_header(k, k, m.header().sim_time()));
     c.header().publish_time_ns(monotonic_ns());
     cmd_w.write(c);
-    follow.done();
-  }
+    return true;
+  };
+  follow.run(loop);
   if (follow.plant_lost()) exit_code = follow.report_plant_lost("stopped commanding");
   follow.finish("controller", exit_code == kExitOk, [&] { cmd_w.wait_for_acknowledgments(5s); });
   return exit_code;

@@ -34,21 +34,29 @@ int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
   }
   status.publish(msg::ComponentState::READY);
 
-  msg::Measurements m;
   msg::Reference ref;
   double speed_reference = 0.0;
-  MeasurementFollower follow(meas_r, peers, status, lockstep);
+  MeasurementFollower follow(p, meas_r, peers, status, lockstep);
   // Real time: a plant silent for --peer-timeout is lost; the estimator stops
   // publishing, reports it and exits with code 5.
   if (!lockstep) follow.lose_plant_after(args.peer_timeout_ms());
-  while (follow.next(m)) {
+  const bool wait_reference = lockstep && needs_reference && node_present("loadgen");
+  MeasurementFollower::Loop loop;
+  loop.stall_after = args.peer_timeout_ms();
+  if (wait_reference) {
+    follow.wake_on(ref_r);
+    loop.inputs_ready = [&](std::uint64_t k) { return k == 0 || ref_r.seq_at_hand(k - 1); };
+    loop.on_stall = [&](std::uint64_t k) {
+      status.event(msg::Severity::FATAL, 12, k, "lockstep: reference of step " + std::to_string(k - 1) + " missing after " +
+                                                    std::to_string(static_cast<long>(args.peer_timeout)) + " s");
+    };
+  }
+  loop.step = [&](msg::Measurements& m) {
     const std::uint64_t k = m.header().seq();
-    if (needs_reference) {
-      if (lockstep) {
-        if (k > 0 && node_present("loadgen") && ref_r.take_seq(k - 1, ref, args.peer_timeout_ms())) speed_reference = ref.speed();
-      } else if (ref_r.take_latest(ref)) {
-        speed_reference = ref.speed();
-      }
+    if (wait_reference) {
+      if (k > 0 && ref_r.take_seq(k - 1, ref, std::chrono::nanoseconds(0))) speed_reference = ref.speed();
+    } else if (needs_reference && !lockstep) {
+      if (ref_r.take_latest(ref)) speed_reference = ref.speed();
     } else {
       ref_r.take_latest(ref);  // keep-all readers must be drained even when unused
     }
@@ -56,15 +64,16 @@ int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
     auto e = to_msg(out, make_header(k, k, m.header().sim_time()));
     e.header().publish_time_ns(monotonic_ns());
     est_w.write(e);
-    follow.done();
-  }
+    return true;
+  };
+  const bool ok = follow.run(loop);
   if (follow.plant_lost()) {
     const int code = follow.report_plant_lost("stopped estimating");
     follow.finish("estimator", false, [&] { est_w.wait_for_acknowledgments(1s); });
     return code;
   }
-  follow.finish("estimator", true, [&] { est_w.wait_for_acknowledgments(5s); });
-  return kExitOk;
+  follow.finish("estimator", ok, [&] { est_w.wait_for_acknowledgments(5s); });
+  return ok ? kExitOk : kExitTimeout;
 }
 
 }  // namespace drivebench::nodes

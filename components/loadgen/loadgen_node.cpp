@@ -41,12 +41,12 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
   }
   status.publish(msg::ComponentState::READY);
 
-  msg::Measurements m;
-  MeasurementFollower follow(meas_r, peers, status, lockstep);
+  MeasurementFollower follow(p, meas_r, peers, status, lockstep);
   // Real time: a plant silent for --peer-timeout is lost; the load generator
   // stops publishing, reports it and exits with code 5 (as controller and estimator).
   if (!lockstep) follow.lose_plant_after(args.peer_timeout_ms());
-  while (follow.next(m)) {
+  MeasurementFollower::Loop loop;
+  loop.step = [&](msg::Measurements& m) {
     const std::uint64_t k = m.header().seq();
     // Between two steps, like every runtime parameter: the step that first
     // carries the operator's reference is the one after the request arrived.
@@ -86,8 +86,9 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
     ref_w.write(r);
     l.header().publish_time_ns(monotonic_ns());
     load_w.write(l);
-    follow.done();
-  }
+    return true;
+  };
+  follow.run(loop);
   if (follow.plant_lost()) {
     const int code = follow.report_plant_lost("stopped publishing load and reference");
     follow.finish("loadgen", false, [&] {

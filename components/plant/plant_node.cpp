@@ -124,7 +124,8 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   const long period_ns = static_cast<long>(dt * 1e9);
   int exit_code = kExitOk;
   bool end_requested = false;
-  for (; k < steps && !stop_requested(); ++k) {
+  // Measurements and plant truth of step k.
+  auto publish = [&] {
     const double t = static_cast<double>(k) * dt;
     auto h = make_header(k, k, t);
     auto m = to_msg(plant.measure(), h);
@@ -133,56 +134,10 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
     meas_w.write(m);
     stamp(tr.header());
     truth_w.write(tr);
-    if (lockstep) {
-      // The load command of step k-1 applies over step k (the brake's torque
-      // control unit is one period behind, as on the bench); it was computed
-      // in parallel with step k-1, so only the controller is on the critical path.
-      bool gap = false;
-      const bool load_ok = k == 0 || !has_loadgen || load_r.take_seq(k - 1, load, args.peer_timeout_ms(), &gap);
-      if (!cmd_r.take_seq(k, cmd, args.peer_timeout_ms(), &gap) || !load_ok) {
-        if (stop_requested()) break;
-        status.event(msg::Severity::FATAL, 1, k, gap ? "lockstep: a command of step " + std::to_string(k) + " was lost"
-                                                     : "lockstep: no command for step " + std::to_string(k) + " within " + std::to_string(static_cast<long>(args.peer_timeout)) + " s");
-        exit_code = kExitTimeout;
-        break;
-      }
-      input.command_fresh = screen_command(cmd, k);
-      input.inverter = from_msg(cmd);
-      input.load_torque = k == 0 || !has_loadgen ? 0.0 : load.torque();
-      input.imposed_speed = k == 0 || !has_loadgen ? 0.0 : load.speed();  // dynamometer: same one-step lag
-    } else {
-      // The command computed from this step's measurement applies at the next period.
-      next.tv_nsec += period_ns;
-      while (next.tv_nsec >= 1000000000) { next.tv_nsec -= 1000000000; ++next.tv_sec; }
-      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
-      bool fresh = false, bad = false;
-      while (cmd_r.take(cmd)) {
-        if (!screen_command(cmd, k)) continue;
-        if (bad) continue;  // an invalid command this period wins: the plant trips on it
-        const auto c = from_msg(cmd);
-        if (!core::Inverter::valid(c)) {
-          bad = true;
-          input.inverter = c;
-          continue;
-        }
-        armed = true;
-        if (cmd.header().seq() == k) fresh = true;
-        input.inverter = c;
-      }
-      while (load_r.take(load)) {
-        input.load_torque = load.torque();
-        input.imposed_speed = load.speed();
-      }
-      // A missing command holds the last one; past plant.protection.command_timeout_steps
-      // the plant trips (inverter disabled, fault latched) -- see core::Plant.
-      // Before the first command (a controller still starting) the inverter is
-      // simply off: that is no command timeout.
-      input.command_fresh = fresh || bad || !armed;
-      if (fresh) last_fresh = k;
-      if (!fresh) ++late;
-      late_run = fresh ? 0 : late_run + 1;
-      max_late_run = std::max(max_late_run, late_run);
-    }
+  };
+  // After the commands of step k are in `input`: operator parameters, the
+  // plant's step over one period, its fault and rejection reports.
+  auto advance = [&] {
     // `drivebench fault reset` = parameter plant.fault_reset: clears the latched trip at this step.
     // plant.end_run = 1 ends the scenario after this step, as if its duration
     // were over (a commissioning run that finished early, an operator).
@@ -225,10 +180,90 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
       status_at = k + status_every;
       status.publish(msg::ComponentState::RUNNING, k, k + 1, late, faults, describe_counts(screen.counts()));
     }
-    if (end_requested) {
+  };
+  if (lockstep) {
+    // Step k runs on the receive thread that delivered the last of its two
+    // commands (dds::LockstepTrigger). The load command of step k-1 applies
+    // over step k (the brake's torque control unit is one period behind, as
+    // on the bench); it was computed in parallel with step k-1, so only the
+    // controller is on the critical path.
+    using Step = LockstepTrigger::Step;
+    if (steps > 0) publish();
+    LockstepTrigger trigger(p, [&] {
+      if (k >= steps) return Step::Finished;
+      const bool load_needed = k > 0 && has_loadgen;
+      if (!cmd_r.seq_at_hand(k) || (load_needed && !load_r.seq_at_hand(k - 1))) return Step::Waiting;
+      if (!cmd_r.take_seq(k, cmd, 0ns) || (load_needed && !load_r.take_seq(k - 1, load, 0ns))) {
+        status.event(msg::Severity::FATAL, 1, k, "lockstep: a command of step " + std::to_string(k) + " was lost");
+        exit_code = kExitTimeout;
+        return Step::Finished;
+      }
+      input.command_fresh = screen_command(cmd, k);
+      input.inverter = from_msg(cmd);
+      input.load_torque = load_needed ? load.torque() : 0.0;
+      input.imposed_speed = load_needed ? load.speed() : 0.0;  // dynamometer: same one-step lag
+      advance();
       ++k;
-      spdlog::info("run ended on request (plant.end_run) after step {}", k - 1);
-      break;
+      if (end_requested) {
+        spdlog::info("run ended on request (plant.end_run) after step {}", k - 1);
+        return Step::Finished;
+      }
+      if (k >= steps) return Step::Finished;
+      publish();
+      return Step::Stepped;
+    });
+    trigger.wake_on(cmd_r);
+    trigger.wake_on(load_r);
+    bool stalled = false;
+    trigger.run([&](std::chrono::nanoseconds idle) {
+      stalled = !stop_requested() && idle >= args.peer_timeout_ms();
+      return stalled || stop_requested();
+    });
+    if (stalled) {
+      status.event(msg::Severity::FATAL, 1, k, "lockstep: no command for step " + std::to_string(k) + " within " +
+                                                   std::to_string(static_cast<long>(args.peer_timeout)) + " s");
+      exit_code = kExitTimeout;
+    }
+  } else {
+    for (; k < steps && !stop_requested(); ++k) {
+      publish();
+      // The command computed from this step's measurement applies at the next period.
+      next.tv_nsec += period_ns;
+      while (next.tv_nsec >= 1000000000) { next.tv_nsec -= 1000000000; ++next.tv_sec; }
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+      bool fresh = false, bad = false;
+      while (cmd_r.take(cmd)) {
+        if (!screen_command(cmd, k)) continue;
+        if (bad) continue;  // an invalid command this period wins: the plant trips on it
+        const auto c = from_msg(cmd);
+        if (!core::Inverter::valid(c)) {
+          bad = true;
+          input.inverter = c;
+          continue;
+        }
+        armed = true;
+        if (cmd.header().seq() == k) fresh = true;
+        input.inverter = c;
+      }
+      while (load_r.take(load)) {
+        input.load_torque = load.torque();
+        input.imposed_speed = load.speed();
+      }
+      // A missing command holds the last one; past plant.protection.command_timeout_steps
+      // the plant trips (inverter disabled, fault latched) -- see core::Plant.
+      // Before the first command (a controller still starting) the inverter is
+      // simply off: that is no command timeout.
+      input.command_fresh = fresh || bad || !armed;
+      if (fresh) last_fresh = k;
+      if (!fresh) ++late;
+      late_run = fresh ? 0 : late_run + 1;
+      max_late_run = std::max(max_late_run, late_run);
+      advance();
+      if (end_requested) {
+        ++k;
+        spdlog::info("run ended on request (plant.end_run) after step {}", k - 1);
+        break;
+      }
     }
   }
   const std::uint64_t last = k == 0 ? 0 : k - 1;

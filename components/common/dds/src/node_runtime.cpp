@@ -260,14 +260,83 @@ void ParameterServer::poll(const Handler& handler, const Lister& lister) {
   }
 }
 
+MeasurementFollower::MeasurementFollower(Participant& participant, Reader<msg::Measurements>& reader, PeerWatch& peers,
+                                         StatusReporter& status, bool lockstep)
+    : reader_(reader), peers_(peers), status_(status), lockstep_(lockstep) {
+  if (lockstep_) {
+    trigger_ = std::make_unique<LockstepTrigger>(participant, [this] { return try_step(); });
+    trigger_->wake_on(reader_);
+  }
+}
+
+bool MeasurementFollower::run(const Loop& loop) {
+  if (!lockstep_) {
+    msg::Measurements m;
+    while (next(m)) {
+      if (!loop.step(m)) return false;
+      done();
+    }
+    return true;
+  }
+  loop_.store(&loop, std::memory_order_release);
+  bool stalled = false;
+  trigger_->run([&](std::chrono::nanoseconds idle) {
+    if (stop_requested()) return true;
+    if (final_seq_.load(std::memory_order_relaxed) == kNotFinished) {
+      if (const auto last = peers_.plant_finished()) final_seq_.store(*last, std::memory_order_relaxed);
+    }
+    // The plant's pace is not this component's to judge (the plant reports a
+    // lost step itself); a step whose other inputs stay missing is.
+    if (idle >= loop.stall_after && waiting_for_inputs_.load(std::memory_order_acquire)) {
+      stalled = true;
+      return true;
+    }
+    return false;
+  });
+  // No step runs any more (LockstepTrigger::run): the state is this thread's again.
+  loop_.store(nullptr, std::memory_order_release);
+  if (stalled && loop.on_stall) loop.on_stall(next_seq_);
+  return !failed_ && !stalled;
+}
+
+LockstepTrigger::Step MeasurementFollower::try_step() {
+  using Step = LockstepTrigger::Step;
+  const Loop* loop = loop_.load(std::memory_order_acquire);
+  if (!loop) return Step::Waiting;
+  const std::uint64_t last = final_seq_.load(std::memory_order_relaxed);
+  const bool plant_finished = last != kNotFinished;
+  if (plant_finished && processed_ > 0 && next_seq_ > last) return Step::Finished;
+  if (!reader_.seq_at_hand(next_seq_)) {
+    // A finished plant whose steps were all delivered (it waits for the
+    // acknowledgments before it reports FINISHED): nothing more comes.
+    return plant_finished ? Step::Finished : Step::Waiting;
+  }
+  if (loop->inputs_ready && !loop->inputs_ready(next_seq_)) {
+    waiting_for_inputs_.store(true, std::memory_order_release);
+    return Step::Waiting;
+  }
+  waiting_for_inputs_.store(false, std::memory_order_release);
+  bool gap = false;
+  if (!reader_.take_seq(next_seq_, m_, std::chrono::nanoseconds(0), &gap)) {
+    status_.event(msg::Severity::FATAL, 27, next_seq_, "lockstep: measurement of step " + std::to_string(next_seq_) + " lost (a newer one arrived)");
+    failed_ = true;
+    return Step::Finished;
+  }
+  if (!loop->step(m_)) {
+    failed_ = true;
+    return Step::Finished;
+  }
+  done();
+  return Step::Stepped;
+}
+
 bool MeasurementFollower::next(msg::Measurements& m) {
   using namespace std::chrono_literals;
   using Clock = std::chrono::steady_clock;
   while (!stop_requested()) {
-    if (final_seq_ && next_seq_ > *final_seq_ && processed_ > 0) return false;
-    // Real time: wake up in time for the silence and plant-lost deadlines.
+    // Wake up in time for the silence and plant-lost deadlines.
     std::chrono::nanoseconds wait_for = 200ms;
-    if (!lockstep_ && last_rx_) {
+    if (last_rx_) {
       const auto now = Clock::now();
       auto until = [&](std::chrono::nanoseconds after) {
         const auto left = *last_rx_ + after - now;
@@ -276,23 +345,21 @@ bool MeasurementFollower::next(msg::Measurements& m) {
       if (on_silence_ && !silence_reported_ && silence_after_.count() > 0) until(silence_after_);
       if (lost_after_.count() > 0) until(lost_after_);
     }
-    const bool got = lockstep_ ? reader_.take_seq(next_seq_, m, 200ms) : (reader_.wait(wait_for) && reader_.take_latest(m));
-    if (got) {
+    if (reader_.wait(wait_for) && reader_.take_latest(m)) {
       next_seq_ = m.header().seq();
       last_rx_ = Clock::now();
       silence_reported_ = false;
       return true;
     }
-    if (!final_seq_) final_seq_ = peers_.plant_finished();
-    if (final_seq_) {
-      // Real time: a finished plant and no sample for 200 ms end the run. The
-      // seq of the last step does not apply there: with several plants (plant
-      // swap) the one that finished may count its steps differently.
-      const bool ended = lockstep_ ? (processed_ == 0 || next_seq_ > *final_seq_)
-                                   : (!last_rx_ || Clock::now() - *last_rx_ >= 200ms);
-      if (ended) return false;
+    std::optional<std::uint64_t> last;
+    if (final_seq_.load() == kNotFinished && (last = peers_.plant_finished())) final_seq_.store(*last);
+    if (final_seq_.load() != kNotFinished) {
+      // A finished plant and no sample for 200 ms end the run. The seq of the
+      // last step does not apply here: with several plants (plant swap) the
+      // one that finished may count its steps differently.
+      if (!last_rx_ || Clock::now() - *last_rx_ >= 200ms) return false;
     }
-    if (!lockstep_ && last_rx_ && !final_seq_) {
+    if (last_rx_ && final_seq_.load() == kNotFinished) {
       const auto silent = Clock::now() - *last_rx_;
       if (on_silence_ && !silence_reported_ && silence_after_.count() > 0 && silent >= silence_after_) {
         silence_reported_ = true;
@@ -312,8 +379,6 @@ void MeasurementFollower::done() {
   ++processed_;
   if (processed_ == 1) status_.publish(msg::ComponentState::RUNNING, next_seq_, processed_);
   ++next_seq_;
-  // The plant's FINISHED status is polled now and then, not every step.
-  if ((processed_ & 0x3FF) == 0 && !final_seq_) final_seq_ = peers_.plant_finished();
 }
 
 int MeasurementFollower::report_plant_lost(const std::string& reaction) {

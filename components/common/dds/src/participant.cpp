@@ -1,5 +1,6 @@
 #include "drivebench/dds/participant.hpp"
 
+#include "drivebench/dds/reader_wakeup.hpp"
 #include "drivebench/dds/topics.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -102,10 +103,16 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
 }
 
 Participant::~Participant() {
+  for (auto& c : data_callbacks_) c->detach();
   if (participant_) {
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
+}
+
+DataCallback& Participant::on_data_available(fdds::DataReader* reader, std::function<void()> on_data) {
+  data_callbacks_.push_back(std::make_unique<DataCallback>(reader, std::move(on_data)));
+  return *data_callbacks_.back();
 }
 
 fdds::Topic* Participant::topic(const std::string& name, fdds::TypeSupport type) {

@@ -3,6 +3,7 @@
 // error reporting with exit codes, SIGINT/SIGTERM handling, status
 // publication and the lockstep start/finish handshake.
 #include <chrono>
+#include <atomic>
 #include <functional>
 #include <map>
 #include <memory>
@@ -13,6 +14,7 @@
 
 #include "drivebench/config/config.hpp"
 #include "drivebench/dds/participant.hpp"
+#include "drivebench/dds/reader_wakeup.hpp"
 #include "drivebench/dds/topics.hpp"
 
 namespace CLI { class App; }
@@ -142,18 +144,35 @@ class ParameterServer {
   std::map<std::uint64_t, msg::ParameterAck> answered_;
 };
 
-/// The measurement-driven loop shared by the estimator, controller and load
-/// generator: in lockstep it hands out measurement k in order, in real time
-/// the newest one; it ends once the plant has finished and its last step was
-/// processed (or on SIGINT/SIGTERM).
+/// The measurement-driven loop shared by the estimator, controller, load
+/// generator and commissioning: in lockstep it hands out measurement k in
+/// order, in real time the newest one; it ends once the plant has finished and
+/// its last step was processed (or on SIGINT/SIGTERM).
 class MeasurementFollower {
  public:
-  MeasurementFollower(Reader<msg::Measurements>& reader, PeerWatch& peers, StatusReporter& status, bool lockstep)
-      : reader_(reader), peers_(peers), status_(status), lockstep_(lockstep) {}
-  /// The next measurement to process; false when the run is over.
-  bool next(msg::Measurements& m);
-  /// Marks the current step done (publishes RUNNING after the first one).
-  void done();
+  MeasurementFollower(Participant& participant, Reader<msg::Measurements>& reader, PeerWatch& peers, StatusReporter& status, bool lockstep);
+  /// What a component does with measurement k (returns false to end the run
+  /// with an error it reported), and, in lockstep, what else step k waits for.
+  struct Loop {
+    std::function<bool(msg::Measurements& m)> step;
+    /// Lockstep: true once the other inputs of step k are at hand (see
+    /// Reader::seq_at_hand; never waits). Unset: measurement k alone.
+    std::function<bool(std::uint64_t k)> inputs_ready;
+    /// Lockstep: measurement k arrived but `inputs_ready(k)` stayed false for
+    /// the stall time; reports what is missing. The run then ends (false).
+    std::function<void(std::uint64_t k)> on_stall;
+    std::chrono::nanoseconds stall_after{std::chrono::seconds(30)};
+  };
+  /// Lockstep: the readers whose samples `inputs_ready` waits for.
+  template <class Msg>
+  void wake_on(Reader<Msg>& r) {
+    if (trigger_) trigger_->wake_on(r);
+  }
+  /// Runs `loop.step` on every measurement until the run is over. Lockstep:
+  /// step k runs on the Fast DDS receive thread that delivered its last
+  /// missing input (dds::LockstepTrigger) and this thread watches; real time:
+  /// on this thread. False when a step or a stall ended the run.
+  bool run(const Loop& loop);
   std::uint64_t processed() const { return processed_; }
   /// Last step processed (0 if none).
   std::uint64_t last_seq() const { return next_seq_ == 0 ? 0 : next_seq_ - 1; }
@@ -177,13 +196,28 @@ class MeasurementFollower {
   int report_plant_lost(const std::string& reaction);
 
  private:
+  /// Real time: the next measurement to process; false when the run is over.
+  bool next(msg::Measurements& m);
+  /// Marks the current step done (publishes RUNNING after the first one).
+  void done();
+  /// Lockstep: one step if measurement next_seq_ and its other inputs are at hand.
+  LockstepTrigger::Step try_step();
+
   Reader<msg::Measurements>& reader_;
   PeerWatch& peers_;
   StatusReporter& status_;
   bool lockstep_;
+  std::unique_ptr<LockstepTrigger> trigger_;
+  std::atomic<const Loop*> loop_{nullptr};  ///< lockstep: set while run() runs
+  msg::Measurements m_;         ///< lockstep: the measurement being processed
+  bool failed_ = false;
+  std::atomic<bool> waiting_for_inputs_{false};  ///< lockstep: measurement next_seq_ is at hand, the other inputs not
   std::uint64_t next_seq_ = 0;
   std::uint64_t processed_ = 0;
-  std::optional<std::uint64_t> final_seq_;
+  /// The plant's last step once it finished (lockstep: written by the watching
+  /// thread, read by the stepping one).
+  static constexpr std::uint64_t kNotFinished = ~std::uint64_t{0};
+  std::atomic<std::uint64_t> final_seq_{kNotFinished};
   std::chrono::nanoseconds silence_after_{0};
   std::function<void(std::uint64_t)> on_silence_;
   bool silence_reported_ = false;

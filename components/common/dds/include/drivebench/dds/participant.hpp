@@ -45,6 +45,7 @@ using QosSelection = config::QosSelection;
 enum class TopicClass { Loop, State, Event, Monitor, Record };
 
 class Participant;
+class DataCallback;
 
 /// A participant's GUID prefix: which process (participant) an endpoint belongs to.
 using ParticipantKey = std::array<std::uint8_t, 12>;
@@ -95,9 +96,9 @@ class Reader {
   Reader() = default;
   /// Takes the next unread sample; false if none.
   bool take(Msg& out) {
-    if (stash_) {
-      out = *stash_;
-      stash_.reset();
+    if (stashed_) {
+      out = stash_;
+      stashed_ = false;
       return true;
     }
     return take_raw(out);
@@ -120,27 +121,38 @@ class Reader {
   }
   /// Waits until a sample is available (or the timeout passes).
   bool wait(std::chrono::nanoseconds timeout) {
-    if (stash_) return true;
+    if (stashed_) return true;
     return reader_->wait_for_unread_message(to_duration(timeout));
   }
+  /// Lockstep, without waiting: true once the sample whose header.seq == seq,
+  /// or a newer one (a gap), is at hand; older ones are discarded. It is kept
+  /// for take_seq, which then answers at once.
+  bool seq_at_hand(std::uint64_t seq) {
+    for (;;) {
+      if (stashed_) {
+        if (stash_.header().seq() >= seq) return true;
+        stashed_ = false;
+      }
+      if (!take_raw(stash_)) return false;
+      stashed_ = true;
+    }
+  }
   /// Lockstep: returns the sample whose header.seq == seq, discarding older
-  /// ones. A newer sample is kept for the next call. False on timeout or if
-  /// the wanted seq was skipped (a gap), with `gap` set.
+  /// ones. A newer sample is kept for the next call. False on timeout (0: do
+  /// not wait) or if the wanted seq was skipped (a gap), with `gap` set.
   bool take_seq(std::uint64_t seq, Msg& out, std::chrono::nanoseconds timeout, bool* gap = nullptr) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     for (;;) {
-      Msg m;
-      while (take(m)) {
-        if (m.header().seq() == seq) {
-          out = m;
-          return true;
-        }
-        if (m.header().seq() > seq) {
-          stash_ = m;
+      if (seq_at_hand(seq)) {
+        if (stash_.header().seq() != seq) {
           if (gap) *gap = true;
           return false;
         }
+        out = stash_;
+        stashed_ = false;
+        return true;
       }
+      if (timeout.count() <= 0) return false;
       const auto now = std::chrono::steady_clock::now();
       if (now >= deadline) return false;
       wait(std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(100)));
@@ -165,7 +177,8 @@ class Reader {
   }
   fdds::DataReader* reader_ = nullptr;
   std::string topic_;
-  std::optional<Msg> stash_;
+  Msg stash_{};  ///< take_seq's look-ahead, valid while stashed_
+  bool stashed_ = false;
 };
 
 struct ParticipantOptions {
@@ -198,6 +211,12 @@ class Participant {
   template <class Msg>
   Reader<Msg> reader(const std::string& topic, TopicClass cls);
 
+  /// Calls `on_data` on the receive thread that delivered samples to
+  /// `reader` (dds/reader_wakeup.hpp). The callback object lives as long as
+  /// the participant, so a Fast DDS thread never calls into a destroyed one;
+  /// DataCallback::detach() stops the calls.
+  DataCallback& on_data_available(fdds::DataReader* reader, std::function<void()> on_data);
+
   fdds::DomainParticipant* raw() const { return participant_; }
   const ParticipantOptions& options() const { return options_; }
   /// Profile name used for a class of topic on the writer / reader side.
@@ -217,6 +236,7 @@ class Participant {
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, fdds::Topic*> topics_;
   std::vector<std::unique_ptr<MatchedReaders>> match_listeners_;  ///< destroyed after the entities (destructor)
+  std::vector<std::unique_ptr<DataCallback>> data_callbacks_;     ///< detached before, destroyed after the entities
 };
 
 template <class Msg>
