@@ -18,9 +18,16 @@
          (the logger) back-pressures the loop instead of losing samples. -->
     <data_writer profile_name="lockstep.writer">
       <!-- Keep-all frees a sample only when every reader acknowledged it; the
-           default 3 s heartbeat would stall the loop once the history is full. -->
+           default 3 s heartbeat would stall the loop once the history is full
+           (4096 samples). 50 ms holds it below about 100 samples at 2 000 steps/s
+           and would stall only above 80 000 steps/s. Each heartbeat costs every
+           matched reader an ACKNACK and both processes wake-ups: against 5 ms, the
+           five-process loop made 20-30 % fewer context switches and ran faster in
+           four runs of four (docs/performance.md, "Lockstep heartbeat"). On one
+           host the data arrive by data-sharing, so the heartbeat repairs nothing;
+           drivebench-udp.xml keeps 5 ms, where it repairs a lost datagram. -->
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>5000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
       </times>
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
