@@ -90,8 +90,9 @@ TEST(WalkingSkeleton, RealtimeModeRunsAndReportsLateCommands) {
                                 "42", "--report-only"});
   ASSERT_EQ(run.exit_code, 0) << run.output;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(run.output, m, std::regex(R"(late commands: (\d+))"))) << run.output;
+  ASSERT_TRUE(std::regex_search(run.output, m, std::regex(R"(late commands: (\d+) of (\d+) plant periods)"))) << run.output;
   const auto late = std::stoull(m[1]);
+  EXPECT_EQ(std::stoull(m[2]), 20000u) << "the plant ran every period of the 2 s at 10 kHz";
   EXPECT_LE(late, 20000u);  // a count of the 20 000 periods, whatever the machine's load
   record::H5Reader r(dir + "/run.h5");
   // Paced by the clock: the run took at least its simulated time.

@@ -374,7 +374,9 @@ LoggerResult logger_throughput(const config::ScenarioConfig& scenario, const std
 
 struct RealtimeResult {
   double rate_hz = 0;
-  std::uint64_t steps = 0, late = 0;
+  std::uint64_t steps = 0;    ///< measurements the logger recorded
+  std::uint64_t periods = 0;  ///< the plant's periods
+  std::uint64_t late = 0;     ///< of the plant's periods
   double p50_us = 0, p99_us = 0, p999_us = 0, max_us = 0;
 };
 
@@ -391,7 +393,10 @@ RealtimeResult realtime_run(const BenchOptions& o, const std::string& dir, doubl
   RealtimeResult r;
   r.rate_hz = 1.0 / period;
   std::smatch m;
-  if (std::regex_search(out, m, std::regex(R"(late commands: ([0-9]+))"))) r.late = std::stoull(m[1]);
+  if (!std::regex_search(out, m, std::regex(R"(late commands: ([0-9]+) of ([0-9]+) plant periods)")))
+    throw CommandFailure(1, "bench: cannot read the late commands of the real-time run:\n" + out);
+  r.late = std::stoull(m[1]);
+  r.periods = std::stoull(m[2]);
   record::H5Reader h(run);
   const std::string d = h.tables().front().substr(0, h.tables().front().find('/')) + "/";
   const auto ms = h.read_u64(d + "measurements", "seq");
@@ -518,15 +523,25 @@ void run_bench(BenchOptions o) {
   std::printf("drivebench bench on %s (%u cores, load average %.2f), QoS profile '%s', DDS Security %s%s\n", host, std::thread::hardware_concurrency(),
               load_average(), o.profile.c_str(), o.security == "off" ? "off" : ("on, governance " + o.security).c_str(), o.quick ? ", quick" : "");
 
-  // (1) The reference: one round trip per lockstep step (plant -> controller -> plant).
+  // (1) The reference: one round trip per lockstep step (plant -> controller -> plant),
+  // received the way the loop receives (listener callbacks, dds::LockstepTrigger)
+  // and the way it did before (Reader::wait); the faster of the two is the reference.
   double reference_rate = 0.0;
   if (o.part("pingpong") || o.ping_pong_only) {
+    auto rate = [](const PingPongResult& pp) { return pp.mean_us > 0 ? 1e6 / pp.mean_us : 0.0; };
     const auto pp = measure_ping_pong(o, o.profile, Receive::Wait, false, o.samples);
-    std::printf("  (1) raw Fast DDS ping-pong (%d samples): RTT p50 %.1f us, p99 %.1f us, max %.0f us, mean %.1f us\n", pp.samples, pp.p50_us,
-                pp.p99_us, pp.max_us, pp.mean_us);
-    reference_rate = pp.mean_us > 0 ? 1e6 / pp.mean_us : 0.0;
-    std::printf("      reference step rate (1 round trip per step, from the mean RTT): %.0f steps/s\n", reference_rate);
+    std::printf("  (1) raw Fast DDS ping-pong (%d samples), Reader::wait: RTT p50 %.1f us, p99 %.1f us, max %.0f us, mean %.1f us\n", pp.samples,
+                pp.p50_us, pp.p99_us, pp.max_us, pp.mean_us);
     j["ping_pong"] = ping_pong_json(pp);
+    reference_rate = rate(pp);
+    if (!o.ping_pong_only) {
+      const auto cb = measure_ping_pong(o, o.profile, Receive::Listener, false, o.samples);
+      std::printf("      listener callbacks (as the lockstep loop):  RTT p50 %.1f us, p99 %.1f us, max %.0f us, mean %.1f us\n", cb.p50_us,
+                  cb.p99_us, cb.max_us, cb.mean_us);
+      j["ping_pong_listener"] = ping_pong_json(cb);
+      reference_rate = std::max(reference_rate, rate(cb));
+    }
+    std::printf("      reference step rate (1 round trip per step, the faster mean RTT): %.0f steps/s\n", reference_rate);
     j["reference_steps_per_s"] = reference_rate;
     part_done("pingpong");
   }
@@ -561,11 +576,12 @@ void run_bench(BenchOptions o) {
       // the 2-core VM the five processes run the 20 kHz loop at about a third
       // of real time, so 2 s at 20 kHz alone took about 13 s of the quick run.
       const auto r = realtime_run(o, dir, period, o.quick ? 10000.0 * period : 10.0);
-      const double late = r.steps > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.steps) : 0.0;
-      std::printf("  (3) real time %.0f kHz (%llu steps): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
-                  r.rate_hz / 1000.0, static_cast<unsigned long long>(r.steps), r.p50_us, r.p99_us, r.p999_us, r.max_us, late);
+      const double late = r.periods > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.periods) : 0.0;
+      std::printf("  (3) real time %.0f kHz (%llu periods, %llu recorded): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
+                  r.rate_hz / 1000.0, static_cast<unsigned long long>(r.periods), static_cast<unsigned long long>(r.steps), r.p50_us, r.p99_us,
+                  r.p999_us, r.max_us, late);
       const std::string key = "realtime_" + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
-      j[key] = {{"steps", r.steps}, {"late_percent", late}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
+      j[key] = {{"steps", r.steps}, {"plant_periods", r.periods}, {"late_commands", r.late}, {"late_percent", late}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
                 {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us}};
     }
     part_done("realtime");

@@ -11,6 +11,7 @@
 #include <map>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "child_process.hpp"
 #include "command.hpp"
@@ -34,14 +35,16 @@ struct RunOptions {
   bool components_given = false;     ///< --components on the command line (else telemetry.enabled may add telemetry)
 };
 
-std::uint64_t parse_late(const std::string& log) {
+/// The plant's last line, "plant: steps=N late_commands=L ...": its periods and the late ones among them.
+std::pair<std::uint64_t, std::uint64_t> parse_plant_periods(const std::string& log) {
   std::ifstream in(log);
-  std::uint64_t late = 0;
+  std::uint64_t steps = 0, late = 0;
   for (std::string l; std::getline(in, l);) {
-    const auto p = l.find("late_commands=");
-    if (l.rfind("plant:", 0) == 0 && p != std::string::npos) late = std::stoull(l.substr(p + 14));
+    if (l.rfind("plant:", 0) != 0) continue;
+    if (const auto p = l.find("steps="); p != std::string::npos) steps = std::stoull(l.substr(p + 6));
+    if (const auto p = l.find("late_commands="); p != std::string::npos) late = std::stoull(l.substr(p + 14));
   }
-  return late;
+  return {steps, late};
 }
 
 void run(const RunOptions& options) {
@@ -153,7 +156,7 @@ void run(const RunOptions& options) {
   if (!ok) throw CommandFailure(1, aborted ? "run aborted: a component failed" : "run failed: see the component logs above");
 
   auto summary = summarize_run(out, s);
-  summary.late_commands = parse_late(find(ender).log);
+  std::tie(summary.plant_periods, summary.late_commands) = parse_plant_periods(find(ender).log);
   print_summary(summary, s, "run");
   std::printf("  recorded: %s\n", out.c_str());
   if (!summary.passed && !o.report_only) throw CommandFailure(6, "scenario criteria failed");

@@ -257,7 +257,10 @@ void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const s
   std::printf("  steps %llu, simulated %.3f s, wall %.3f s, %.0f steps/s (%.2fx real time), peak current %.2f A\n",
               static_cast<unsigned long long>(r.steps), r.simulated_seconds, r.wall_seconds, r.steps_per_second,
               r.wall_seconds > 0 ? r.simulated_seconds / r.wall_seconds : 0.0, r.max_current);
-  if (s.mode == config::TimingMode::Realtime) std::printf("  late commands: %llu\n", static_cast<unsigned long long>(r.late_commands));
+  if (s.mode == config::TimingMode::Realtime)
+    std::printf("  late commands: %llu of %llu plant periods (%.2f %%)\n", static_cast<unsigned long long>(r.late_commands),
+                static_cast<unsigned long long>(r.plant_periods),
+                r.plant_periods > 0 ? 100.0 * static_cast<double>(r.late_commands) / static_cast<double>(r.plant_periods) : 0.0);
   const auto& rep = r.report;
   std::printf("  report: distance %.3f km, energy drawn %.2f Wh, regenerated %.2f Wh (%.1f Wh/km net), peak torque %.2f N m, "
               "peak power %.0f W drawn / %.0f W regenerated, %.2f s outside the %.1f %% band\n",

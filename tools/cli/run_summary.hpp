@@ -47,7 +47,8 @@ struct RunSummary {
   double steps_per_second = 0.0;
   double max_current = 0.0;            ///< A peak, plant truth
   std::vector<SegmentResult> segments;
-  std::uint64_t late_commands = 0;     ///< real time only
+  std::uint64_t late_commands = 0;     ///< real time only: plant periods without a fresh command
+  std::uint64_t plant_periods = 0;     ///< real time only: the plant's periods (the logger may have missed some)
   core::ScenarioSummary report;        ///< distance, energy, peaks (vehicle terms through the scenario's R and gr)
   RunQuality quality;
   std::vector<LoadStepRecovery> load_steps;  ///< steps of a `steps` load profile after t = 0
