@@ -161,6 +161,31 @@ controller:
   expect_error(error_of(dtc("gain_schedule_min_scale: 1.5")), "controller.dtc.gain_schedule_min_scale");
 }
 
+TEST_F(Sections, LowSpeedAidKeysParse) {
+  const auto s = load(R"(
+plant: {inverter: {model: switching}}
+estimator: {type: mesogi_fll, offset_calibration_time: 0.1, voltage_vectors: true, dc_cutoff_ratio: 0.3}
+controller:
+  type: dtc
+  dtc: {offset_calibration_time: 0.1}
+)");
+  EXPECT_DOUBLE_EQ(s.estimator.offset_calibration_time, 0.1);
+  EXPECT_TRUE(s.estimator.voltage_vectors);
+  EXPECT_DOUBLE_EQ(s.estimator.dc_cutoff_ratio, 0.3);
+  EXPECT_DOUBLE_EQ(s.controller.dtc.offset_calibration_time, 0.1);
+  // Defaults: off (the thesis behaviour).
+  const auto def = load("estimator: {type: mesogi_fll}\n");
+  EXPECT_EQ(def.estimator.offset_calibration_time, 0.0);
+  EXPECT_FALSE(def.estimator.voltage_vectors);
+  EXPECT_EQ(def.estimator.dc_cutoff_ratio, 0.0);
+  EXPECT_EQ(def.controller.dtc.offset_calibration_time, 0.0);
+  expect_error(error_of("estimator: {type: mesogi_fll, offset_calibration_time: -0.1}\n"), "estimator.offset_calibration_time");
+  expect_error(error_of("estimator: {type: mesogi_fll, voltage_vectors: often}\n"), "estimator.voltage_vectors");
+  expect_error(error_of("estimator: {type: mesogi_fll, dc_cutoff_ratio: -1}\n"), "estimator.dc_cutoff_ratio");
+  expect_error(error_of("plant: {inverter: {model: switching}}\ncontroller: {type: dtc, dtc: {offset_calibration_time: -1}}\n"),
+               "controller.dtc.offset_calibration_time");
+}
+
 TEST_F(Sections, ControllerVfAndDtcParse) {
   const auto s = load(R"(
 plant: {inverter: {model: switching}}

@@ -82,6 +82,7 @@ DtcController::DtcController(const ControllerConfig& config, const MotorParamete
   nonneg("gain_schedule_speed", cfg_.gain_schedule_speed);
   require_in_range("DtcConfig.gain_schedule_min_scale", cfg_.gain_schedule_min_scale, 0.0, 1.0);
   require_in_range("DtcConfig.offset_ratio", cfg_.offset_ratio, 0.0, 0.5);
+  nonneg("offset_calibration_time", cfg_.offset_calibration_time);
   require_tunable("DtcConfig.flux_band", cfg_.flux_band, 0.0, true);
   require_tunable("DtcConfig.torque_band", cfg_.torque_band, 0.0, true);
   require_tunable("ControllerConfig.max_current", config.max_current, 0.0, true);
@@ -103,6 +104,7 @@ DtcController::DtcController(const ControllerConfig& config, const MotorParamete
   flux_hyst_ = FluxHysteresis(cfg_.flux_band);
   torque_hyst_ = TorqueHysteresis(cfg_.torque_band);
   notch_ = Sogi(cfg_.feedback_notch_k);
+  calibration_ = CurrentOffsetCalibration(CurrentOffsetCalibrationConfig{cfg_.offset_calibration_time});
   reset();
 }
 
@@ -113,6 +115,7 @@ void DtcController::reset() {
   torque_hyst_.reset();
   table_.reset();
   notch_.reset();
+  calibration_.reset();
   t_ = 0.0;
   te_ = 0.0;
   v_dc_prev_ = 0.0;
@@ -127,7 +130,15 @@ ControllerOutput DtcController::step(const ControllerInput& in, double dt) {
     out.command.enable = false;
     return out;
   }
-  const AlphaBeta i_s = clarke(in.i_abc);
+  if (calibration_.calibrating()) {
+    // Inverter off: the measured currents are the sensors' offsets.
+    calibration_.step(in.i_abc, true, dt);
+    if (calibration_.calibrating()) {
+      out.command.enable = false;
+      return out;
+    }
+  }
+  const AlphaBeta i_s = clarke(calibration_.step(in.i_abc, false, dt));
   AlphaBeta v_s = AlphaBeta::Zero();
   if (cfg_.measured_voltage) v_s = clarke(in.v_abc);
   else if (applied_) v_s = DtcSwitchingTable::voltage(table_.last_vector(), v_dc_prev_);

@@ -23,6 +23,8 @@ StatorFluxEstimator::StatorFluxEstimator(const StatorFluxEstimatorConfig& config
   if (config.pole_pairs < 1) throw std::invalid_argument("StatorFluxEstimator: pole_pairs >= 1");
   if (!(config.k > 0.0) || !(config.omega_f > 0.0) || !(config.omega_min > 0.0))
     throw std::invalid_argument("StatorFluxEstimator: k, omega_f and omega_min must be > 0");
+  if (!(std::isfinite(config.omega_f_ratio) && config.omega_f_ratio >= 0.0))
+    throw std::invalid_argument("StatorFluxEstimator: omega_f_ratio must be finite and >= 0");
 }
 
 StatorFluxEstimator::StatorFluxEstimator(const MotorParameters& motor, double k, double omega_f)
@@ -31,6 +33,8 @@ StatorFluxEstimator::StatorFluxEstimator(const MotorParameters& motor, double k,
 void StatorFluxEstimator::reset() {
   alpha_axis_.reset();
   beta_axis_.reset();
+  alpha_axis_.set_omega_f(config_.omega_f);
+  beta_axis_.set_omega_f(config_.omega_f);
   i_prev_.setZero();
   first_ = true;
 }
@@ -46,6 +50,11 @@ StatorFluxOutput StatorFluxEstimator::step(const AlphaBeta& v_s, const AlphaBeta
   // The current at the voltage's instant (see the header: period-mean voltage).
   o.emf = v_s - config_.Rs * (mean ? 0.5 * (i_s + i_prev_) : i_s);
   i_prev_ = i_s;
+  if (config_.omega_f_ratio > 0.0) {
+    const double wf = std::min(config_.omega_f, config_.omega_f_ratio * w);
+    alpha_axis_.set_omega_f(wf);
+    beta_axis_.set_omega_f(wf);
+  }
   const auto c = alpha_axis_.sogi().coefficients(w, dt);  // both axes share one tan()
   const EsogiOutput ea = alpha_axis_.step(o.emf[0], c, dt);
   const EsogiOutput eb = beta_axis_.step(o.emf[1], c, dt);

@@ -17,6 +17,7 @@ std::vector<std::string> validate(const MesogiFllConfig& c) {
   s.min_amplitude = c.min_amplitude;
   auto errors = validate(s);
   if (!(std::isfinite(c.omega_f) && c.omega_f > 0.0)) errors.push_back("omega_f must be finite and > 0 rad/s");
+  if (!(std::isfinite(c.omega_f_ratio) && c.omega_f_ratio >= 0.0)) errors.push_back("omega_f_ratio must be finite and >= 0");
   for (std::size_t i = 0; i < c.harmonics.size(); ++i) {
     if (c.harmonics[i] < 2 || c.harmonics[i] > 100)
       errors.push_back("harmonic orders must lie in [2, 100] (got " + std::to_string(c.harmonics[i]) + ")");
@@ -41,6 +42,7 @@ MesogiFll::MesogiFll(const MesogiFllConfig& config)
 
 void MesogiFll::reset() {
   fundamental_.reset();
+  fundamental_.set_omega_f(config_.omega_f);
   gate_.reset();
   for (auto& h : harmonics_) h.reset();
   omega_ = kTwoPi * config_.f_init;
@@ -103,6 +105,7 @@ MesogiFllOutput MesogiFll::step(double v, double dt) {
   }
   const double a1 = (p1 + c1.n1 * (v - sum)) / (1.0 - c1.n1);
   const double u1 = v - sum + a1;
+  if (config_.omega_f_ratio > 0.0) fundamental_.set_omega_f(std::min(config_.omega_f, config_.omega_f_ratio * omega_));
   const EsogiOutput f = fundamental_.step(u1, c1, dt);
 
   const double e = u1 - f.alpha - f.dc;
@@ -113,7 +116,7 @@ MesogiFllOutput MesogiFll::step(double v, double dt) {
   // closes it (the ESOGI output is DC-free), and an FLL far off the input
   // frequency, whose output is tiny, keeps adapting instead of being frozen
   // there (dtc-sensorless-steps re-acquires after losing 200 rpm only so).
-  const double ac = std::sqrt(amp2 + gate_.step(e, config_.omega_f, dt));
+  const double ac = std::sqrt(amp2 + gate_.step(e, fundamental_.omega_f(), dt));
   const bool gated = ac < config_.min_amplitude;
   if (!gated) {
     const double g = config_.k * omega_ * config_.gamma / std::max(amp2, floor_);

@@ -12,6 +12,7 @@
 #include "drivebench/core/flux_estimator.hpp"
 #include "drivebench/core/mesogi_fll.hpp"
 #include "drivebench/core/mras.hpp"
+#include "drivebench/core/offset_calibration.hpp"
 #include "drivebench/core/rotation_direction.hpp"
 #include "drivebench/core/slip_estimator.hpp"
 #include "drivebench/core/sogi.hpp"
@@ -39,6 +40,8 @@ void validate_common(const EstimatorConfig& c, const MotorParameters& motor) {
   require(std::isfinite(c.fast_flux_dc_rejection) && c.fast_flux_dc_rejection >= 0.0, "fast_flux_dc_rejection must be >= 0");
   require(std::isfinite(c.speed_blend_gate) && c.speed_blend_gate >= 0.0, "speed_blend_gate must be >= 0");
   require(std::isfinite(c.offset_rejection) && c.offset_rejection >= 0.0, "offset_rejection must be >= 0");
+  require(std::isfinite(c.offset_calibration_time) && c.offset_calibration_time >= 0.0, "offset_calibration_time must be >= 0");
+  require(std::isfinite(c.dc_cutoff_ratio) && c.dc_cutoff_ratio >= 0.0, "dc_cutoff_ratio must be >= 0");
 }
 
 SogiFllConfig sogi_fll_config(const EstimatorConfig& c) {
@@ -63,6 +66,7 @@ MesogiFllConfig mesogi_fll_config(const EstimatorConfig& c) {
   m.f_max = c.f_max;
   m.f_init = c.f_init;
   m.min_amplitude = c.min_amplitude;
+  m.omega_f_ratio = c.dc_cutoff_ratio;
   return m;
 }
 
@@ -216,10 +220,11 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
   MesogiFllSpeedEstimator(const EstimatorConfig& config, const MotorParameters& motor)
       : EstimatorBase(config, motor, true),
         fll_(mesogi_fll_config(config)),
-        flux_(motor, config.flux_k, config.omega_f),
+        flux_(flux_config(config, motor)),
         slip_(motor),
         fast_(motor, fast_config(config)),
-        i_offset_(offset_config(config)) {
+        i_offset_(offset_config(config)),
+        calibration_(CurrentOffsetCalibrationConfig{config.offset_calibration_time}) {
     reset();
   }
   void reset() override {
@@ -227,6 +232,8 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
     flux_.reset();
     fast_.reset();
     i_offset_.reset();
+    calibration_.reset();
+    decoder_.reset();
     bias_ = far_time_ = 0.0;
     fast_steady_ = thesis_steady_ = SteadyCheck{};
     lock_time_ = w_lock_ = 0.0;
@@ -239,10 +246,14 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
       fll_.step(std::numeric_limits<double>::quiet_NaN(), dt);
       return out_;
     }
-    const MesogiFllOutput f = fll_.step(in.i_abc[config_.phase], dt);
+    AlphaBeta v_s = clarke(in.v_abc);
+    // Offset calibration while the inverter applies no voltage (before the start).
+    const bool idle = v_s.norm() < (in.v_dc > 0.0 ? 0.05 * in.v_dc : 5.0);
+    const Abc i_abc = calibration_.step(in.i_abc, idle, dt);
+    if (config_.voltage_vectors) v_s = decoder_.step(v_s, in.v_dc, dt);
+    const MesogiFllOutput f = fll_.step(i_abc[config_.phase], dt);
     const int dir = direction_.step(in, f.beta, f.amplitude, dt);
-    AlphaBeta i_s = clarke(in.i_abc);
-    const AlphaBeta v_s = clarke(in.v_abc);
+    AlphaBeta i_s = clarke(i_abc);
     if (config_.offset_rejection > 0.0) {
       // Learn only while the FLL agrees with the flux rotation (previous
       // sample's fast-path check): an FLL still at f_init while the motor is
@@ -321,6 +332,16 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
     return r;
   }
 
+  static StatorFluxEstimatorConfig flux_config(const EstimatorConfig& c, const MotorParameters& motor) {
+    StatorFluxEstimatorConfig f;
+    f.Rs = motor.Rs;
+    f.pole_pairs = motor.pole_pairs;
+    f.k = c.flux_k;
+    f.omega_f = c.omega_f;
+    f.omega_f_ratio = c.dc_cutoff_ratio;
+    return f;
+  }
+
   static DcRejectionConfig offset_config(const EstimatorConfig& c) {
     DcRejectionConfig d;
     if (c.offset_rejection > 0.0) d.omega_f_max = c.offset_rejection;
@@ -332,6 +353,8 @@ class MesogiFllSpeedEstimator final : public EstimatorBase {
   SlipEstimator slip_;
   RotorFluxSpeed fast_;
   DcRejection i_offset_;
+  CurrentOffsetCalibration calibration_;
+  VoltageVectorDecoder decoder_;
   double bias_ = 0.0, far_time_ = 0.0;
   SteadyCheck fast_steady_, thesis_steady_;
   double w_lock_ = 0.0;     ///< rad/s, flux rotation averaged for the lock check

@@ -40,6 +40,7 @@ core::ControllerConfig parse_controller(const Node& n, Feedback& feedback) {
     // rpm at the edge, mechanical rad/s inside.
     d.gain_schedule_speed = dtc->number("gain_schedule_rpm", d.gain_schedule_speed * 30.0 / core::kPi, Range::non_negative()) * core::kPi / 30.0;
     d.gain_schedule_min_scale = dtc->number("gain_schedule_min_scale", d.gain_schedule_min_scale, {0.0, 1.0, true, false});
+    d.offset_calibration_time = dtc->number("offset_calibration_time", d.offset_calibration_time, Range::non_negative());
     dtc->finish();
   }
   if (auto foc = n.optional_child("foc")) {

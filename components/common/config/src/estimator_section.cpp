@@ -43,6 +43,9 @@ core::EstimatorConfig parse_estimator(const Node& n) {
   c.speed_blend_gate = n.number("speed_blend_gate", c.speed_blend_gate, Range::non_negative());
   // MESOGI-FLL: current/voltage offset rejection before the flux and torque (0 = off).
   c.offset_rejection = core::kTwoPi * n.number("offset_rejection_hz", c.offset_rejection / core::kTwoPi, Range::non_negative());
+  c.offset_calibration_time = n.number("offset_calibration_time", c.offset_calibration_time, Range::non_negative());
+  c.voltage_vectors = n.boolean("voltage_vectors", c.voltage_vectors);
+  c.dc_cutoff_ratio = n.number("dc_cutoff_ratio", c.dc_cutoff_ratio, Range::non_negative());
   n.finish();
   return c;
 }

@@ -115,6 +115,13 @@ struct DtcConfig {
   /// over above it turns into speed ripple.
   double gain_schedule_speed = 0.0;
   double gain_schedule_min_scale = 0.5;  ///< (0, 1]
+  /// s, >= 0 (0 = off): before magnetising, the inverter stays off this long
+  /// and the mean measured current is taken as the current sensors' offset,
+  /// subtracted from every later sample (CurrentOffsetCalibration,
+  /// offset_calibration.hpp), as drives calibrate at each enable. A 0.01 A
+  /// offset otherwise puts 3/2 p |psi_s| |i0| (0.036 N m) of torque error at
+  /// the stator frequency into the DTC, 2.5 % of speed ripple at 150 rpm.
+  double offset_calibration_time = 0.0;
 };
 
 /// Indirect rotor-flux-oriented control (foc.hpp). Gains tuned on the thesis

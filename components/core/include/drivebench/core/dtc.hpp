@@ -12,6 +12,7 @@
 
 #include "drivebench/core/drive_controller.hpp"
 #include "drivebench/core/flux_estimator.hpp"
+#include "drivebench/core/offset_calibration.hpp"
 #include "drivebench/core/pi_controller.hpp"
 #include "drivebench/core/sogi.hpp"
 #include "drivebench/core/types.hpp"
@@ -92,6 +93,7 @@ class DtcController final : public DriveController {
   std::vector<std::pair<std::string, double>> parameters() const override;
 
   const StatorFluxObserver& observer() const { return observer_; }
+  const CurrentOffsetCalibration& offset_calibration() const { return calibration_; }
   double torque_estimate() const { return te_; }
   double torque_limit() const { return torque_limit_; }
 
@@ -106,6 +108,7 @@ class DtcController final : public DriveController {
   TorqueHysteresis torque_hyst_;
   DtcSwitchingTable table_;
   Sogi notch_;
+  CurrentOffsetCalibration calibration_;
   double t_ = 0.0;
   double te_ = 0.0;
   double v_dc_prev_ = 0.0;

@@ -42,6 +42,8 @@ class Esogi {
   const Sogi& sogi() const { return sogi_; }
   double k() const { return sogi_.k(); }
   double omega_f() const { return omega_f_; }
+  /// Changes the DC-estimator cut-off between steps (frequency-scaled use, MesogiFllConfig::omega_f_ratio).
+  void set_omega_f(double omega_f) { omega_f_ = omega_f; }
   double dc() const { return dc_; }
 
  private:

@@ -36,6 +36,9 @@ struct StatorFluxEstimatorConfig {
   double k = 1.0;                    ///< gain of the integrating ESOGIs
   double omega_f = kTwoPi * 30.0;    ///< rad/s, their DC-estimator cut-off
   double omega_min = kTwoPi * 0.5;   ///< rad/s, floor of the pulsation used (1/w)
+  /// >= 0 (0 = off): the ESOGIs' DC cut-off is min(omega_f, omega_f_ratio x w),
+  /// as MesogiFllConfig::omega_f_ratio (the same phase argument at low w).
+  double omega_f_ratio = 0.0;
   /// true: v_s is the mean over the period ending at the current sample (the plant's ideal sensors)
   bool voltage_period_mean = true;
 };

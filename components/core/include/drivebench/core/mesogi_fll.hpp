@@ -30,6 +30,17 @@ struct MesogiFllConfig {
   double k = 0.8;                      ///< gain of every SOGI unit (Table 4.2)
   double gamma = 50.0;                 ///< normalised FLL gain Gamma, 1/s (Table 4.2)
   double omega_f = kTwoPi * 30.0;      ///< ESOGI DC-estimator cut-off, rad/s (Table 4.2: 30 Hz)
+  /// >= 0 (0 = off, the fixed omega_f): the cut-off used is min(omega_f,
+  /// omega_f_ratio x the FLL pulsation), updated every step. With a fixed
+  /// 30 Hz the DC estimator's cut-off lies far above a low fundamental (5x
+  /// at 6 Hz), and the FLL error e = u - alpha - dc is the SOGI error
+  /// high-passed by s / (s + omega_f). Measured in dtc-low-speed-sweep at
+  /// 150 rpm (6.2 Hz, DTC currents): the FLL reads 0.95 % high with 30 Hz,
+  /// 0.09 % with ratio 0.3, and the MESOGI-FLL speed 2.2 % / 0.6 % high. On a
+  /// clean 6.2 Hz sinusoid a ratio of 0.5 or more is unbiased, while 0.3
+  /// settles 0.4 % high (why is not pinned down): the ratio trades the large
+  /// bias on DTC currents for a small one.
+  double omega_f_ratio = 0.0;
   std::vector<int> harmonics{5, 7, 11};  ///< harmonic orders (each >= 2, distinct)
   double f_min = 0.5, f_max = 200.0, f_init = 50.0;  ///< Hz
   double min_amplitude = 0.05;         ///< below this AC content of the input (fundamental output + out-of-band power) the FLL is frozen
@@ -60,6 +71,7 @@ class MesogiFll {
 
   const MesogiFllConfig& config() const { return config_; }
   double omega() const { return omega_; }
+  double dc_cutoff() const { return fundamental_.omega_f(); }  ///< rad/s, the ESOGI DC cut-off in use (omega_f_ratio)
   /// Re-seeds the FLL frequency (clamped to [f_min, f_max]), e.g. from an
   /// aiding estimate when the FLL has lost lock; the SOGI states are kept.
   void set_omega(double omega);

@@ -85,6 +85,21 @@ struct EstimatorConfig {
   // 0 = off (the thesis path: the ESOGI flux is DC-immune, but the torque and
   // the fast path are not).
   double offset_rejection = 0.0;   ///< rad/s, >= 0
+  // Kind::MesogiFll only, low-speed aids (docs/estimators.md, "Low-speed
+  // sensorless DTC: offsets, voltage noise and the FLL's DC cut-off"):
+  /// s, >= 0 (0 = off): current-sensor offset calibration while the measured
+  /// voltage is below 5 % of Vdc after reset (the inverter off before the
+  /// start); the mean current over the window is subtracted from then on
+  /// (offset_calibration.hpp). The DTC does the same on its side
+  /// (DtcConfig::offset_calibration_time), so both see the same currents.
+  double offset_calibration_time = 0.0;
+  /// Decode the measured phase voltages to the nearest inverter vector on a
+  /// filtered Vdc (VoltageVectorDecoder): for DTC, which applies one vector
+  /// per control period; the voltage sensors' noise then stays out of the flux.
+  bool voltage_vectors = false;
+  /// >= 0 (0 = off): the ESOGI DC cut-offs (FLL and flux) follow the FLL
+  /// pulsation, min(omega_f, ratio x w) (MesogiFllConfig::omega_f_ratio).
+  double dc_cutoff_ratio = 0.0;
 
   /// Chapter 4's FLL gains (Table 4.2: k 0.8, Gamma 50 1/s) for `kind`, everything else as above.
   static EstimatorConfig table_4_2(Kind kind = Kind::MesogiFll) {
