@@ -12,6 +12,8 @@
 #   at 2 N m; the load-step dips reached 2.52 % with kp 0.2/ki 6, 2.08 % with kp 0.4/ki 10).
 #   with the fast-path DC rejection, prefilter, blend gate and the DTC observer fix: max 1.87 %,
 #   estimator 0.58 % (1.62-1.87 % over four noise seeds)
+#   with the current-offset calibration, vector voltages and kp 0.5 as dtc-load-steps (2026-12-18):
+#   max 1.61 %, estimator 0.58 % (1.54-1.61 % over four noise seeds)
 name: dtc-load-steps-irs-mismatch
 description: As dtc-load-steps, controller and estimator given the IRS parameter set (Table 2.4), plant the classic one
 duration: 12.0
@@ -51,6 +53,12 @@ estimator:
   fast_prefilter_tau: 0.001
   fast_dc_rejection_hz: 2.0
   speed_blend_gate: 0.005
+  # Current offsets calibrated with the inverter off before the start (the DTC
+  # does the same), and the measured voltage decoded to the applied inverter
+  # vector (docs/estimators.md, "Low-speed sensorless DTC: offsets, voltage
+  # noise and the FLL's DC cut-off"): a less noisy estimate, so kp 0.5.
+  offset_calibration_time: 0.1
+  voltage_vectors: true
 
 controller:
   type: dtc
@@ -58,7 +66,7 @@ controller:
   max_current: 6
   motor: ../motors/thesis-irs.yaml   # the controller/estimator view; the plant stays thesis-classic
   # speed PI as dtc-load-steps (same gains: the mismatch is not tuned for)
-  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.4, speed_ki: 16.0, feedback_notch_k: 0.5}
+  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.5, speed_ki: 16.0, feedback_notch_k: 0.5, offset_calibration_time: 0.1}
 
 reference:
   speed_rpm: {type: constant, value: 1200}

@@ -14,6 +14,9 @@
 # measured with the fast-path DC rejection, prefilter, blend gate and the DTC observer fix: PASS,
 #   max 0.91 %, estimator 0.21 %, torque ripple 1.71 N m p-p (was 2.6); the dips reach 0.91-1.17 %
 #   over four noise seeds.
+# measured with the current-offset calibration, vector voltages and kp 0.5 (2026-12-18): PASS,
+#   max 0.74 %, estimator 0.14 %; four noise seeds (20240719, 1, 2, 3) 0.74-0.96 % (issue 6's 1 %
+#   held on each), four more (4, 5, 42, 7) 0.85-1.18 %; with 0.1 A offsets 0.91 % (default seed).
 name: dtc-load-steps
 description: Sensorless DTC at 1200 rpm, brake 0.5/1/1.5/2 N m (thesis Fig 4.14), MESOGI-FLL feedback
 duration: 12.0
@@ -53,15 +56,23 @@ estimator:
   fast_prefilter_tau: 0.001
   fast_dc_rejection_hz: 2.0
   speed_blend_gate: 0.005
+  # Current offsets calibrated with the inverter off before the start (the DTC
+  # does the same), and the measured voltage decoded to the applied inverter
+  # vector (docs/estimators.md, "Low-speed sensorless DTC: offsets, voltage
+  # noise and the FLL's DC cut-off"): a less noisy estimate, so kp 0.5.
+  offset_calibration_time: 0.1
+  voltage_vectors: true
 
 controller:
   type: dtc
   feedback: estimator
   max_current: 6
   # speed PI retuned on the fast estimate (without the notch kp 0.3 limit-cycles, 0.15 dips more);
-  # with the notch kp 0.4 dips least; ki 16 so that the IRS-mismatch run, same gains, passes
-  # (ki 10: here 0.92 %, there 2.08 %)
-  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.4, speed_ki: 16.0, feedback_notch_k: 0.5}
+  # with the notch kp 0.4 dipped least; ki 16 so that the IRS-mismatch run, same gains, passes
+  # (ki 10: here 0.92 %, there 2.08 %). With the offset calibration and the vector voltages the
+  # estimate is less noisy and kp 0.5 dips less (four seeds 0.74-0.96 %; kp 0.6: 0.84-0.90 %, but
+  # 0.7 limit-cycles at 3.5-4.5 %, too close; kp 0.5 without the aids: 0.86-1.18 %).
+  dtc: {flux_band: 0.02, torque_band: 0.3, magnetisation_time: 0.2, speed_kp: 0.5, speed_ki: 16.0, feedback_notch_k: 0.5, offset_calibration_time: 0.1}
 
 reference:
   speed_rpm: {type: constant, value: 1200}

@@ -4,6 +4,8 @@
 // band; the same run with the low-speed measures switched off does not.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "process.hpp"
 
 using namespace drivebench::testing;
@@ -60,4 +62,41 @@ TEST(LowSpeedSensorless, DtcHolds150RpmAtHalfLoadAndFailsWithoutTheOffsetVoltage
   const auto bad = run_process({bin("drivebench"), "sim", "--scenario", before, "--out", dir + "/before.h5"});
   EXPECT_EQ(bad.exit_code, 6) << bad.output;
   EXPECT_NE(bad.output.find("at 150 rpm"), std::string::npos) << bad.output;
+}
+
+namespace {
+/// Max speed error (%) of the one steady window that `sim` prints for a constant-reference run.
+double max_error_of_the_run(const std::string& output) {
+  const auto pos = output.find("1.00-12.00");
+  if (pos == std::string::npos) return -1.0;
+  std::istringstream row(output.substr(pos));
+  std::string window;
+  double ref = 0.0, max_err = -1.0;
+  row >> window >> ref >> max_err;
+  return max_err;
+}
+}  // namespace
+
+TEST(LowSpeedSensorless, DtcLoadStepsHoldIssue6sOnePercentWithTheOffsetCalibrationAndVectorVoltages) {
+  // dtc-load-steps with noise seed 1, the worst of the four before (1.17 %, the load-step dips):
+  // with the offset calibration, the vector voltages and kp 0.5 it stays within issue 6's 1 %;
+  // with the settings before them (kp 0.4, neither aid) it does not.
+  const std::string dir = temp_dir("load-steps-1pct");
+  const std::pair<std::string, std::string> seed1{"  sensors:\n", "  sensors:\n    seed: 1\n"};
+  const auto shipped = scenario_variant_of("dtc-load-steps.yaml", dir, "load-steps-seed1", {seed1});
+  const auto ok = run_process({bin("drivebench"), "sim", "--scenario", shipped, "--out", dir + "/shipped.h5"});
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const double now = max_error_of_the_run(ok.output);
+  EXPECT_GT(now, 0.0) << ok.output;
+  EXPECT_LE(now, 1.0) << ok.output;
+
+  const auto before = scenario_variant_of("dtc-load-steps.yaml", dir, "load-steps-seed1-before",
+                                          {seed1,
+                                           {"  offset_calibration_time: 0.1\n", "  offset_calibration_time: 0\n"},
+                                           {"voltage_vectors: true", "voltage_vectors: false"},
+                                           {"speed_kp: 0.5, speed_ki: 16.0, feedback_notch_k: 0.5, offset_calibration_time: 0.1}",
+                                            "speed_kp: 0.4, speed_ki: 16.0, feedback_notch_k: 0.5, offset_calibration_time: 0}"}});
+  const auto old = run_process({bin("drivebench"), "sim", "--scenario", before, "--out", dir + "/before.h5"});
+  ASSERT_EQ(old.exit_code, 0) << old.output;  // still inside the scenario's 2 % band
+  EXPECT_GT(max_error_of_the_run(old.output), 1.0) << old.output;
 }
