@@ -13,6 +13,10 @@
 #   blend gate, gain schedule, notch from 20 Hz) and the DTC observer fix: 1200 0.56 %, 800 0.56 %,
 #   400 1.63 %, 200 3.1 % (estimate 2.3 % off), 1200 0.60 % (FAIL at 200; over four noise seeds
 #   400 is 1.55-2.11 % and 200 is 2.9-3.6 %)
+# measured with the current-offset calibration, vector voltages and ESOGI cut-off ratio 0.5
+#   (2026-12-18): PASS. 1200 0.53 %, 800 0.38 %, 400 1.25 %, 200 1.79 %, 1200 0.50 %; four noise seeds
+#   (20240719, 1, 2, 3): 400 1.25-1.86 %, 200 1.45-1.82 % (were 1.55-2.11 % and 2.9-3.6 %); seeds
+#   4 / 5 / 42 / 7: 200 rpm 1.84 / 1.45 / 1.50 / 2.19 % (seed 7 fails).
 name: dtc-sensorless-steps
 description: Sensorless DTC speed steps 1200/800/400/200/1200 rpm (thesis Fig 4.13), MESOGI-FLL feedback, 0.5 N m brake
 duration: 15.0
@@ -52,6 +56,14 @@ estimator:
   fast_prefilter_tau: 0.001
   fast_dc_rejection_hz: 2.0
   speed_blend_gate: 0.005
+  # Current offsets calibrated with the inverter off (the DTC does the same),
+  # the voltage decoded to the applied inverter vector, the ESOGI DC cut-offs
+  # at min(30 Hz, 0.5 f) (docs/estimators.md, "Low-speed sensorless DTC:
+  # offsets, voltage noise and the FLL's DC cut-off"). Ratio 0.3, as in
+  # dtc-low-speed-sweep, left 400 rpm at up to 2.23 % and 200 rpm at 2.03 %.
+  offset_calibration_time: 0.1
+  voltage_vectors: true
+  dc_cutoff_ratio: 0.5
 
 controller:
   type: dtc
@@ -60,7 +72,8 @@ controller:
   # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
   # Below 500 rpm the speed PI gains shrink (kp x s, ki x s^2, s >= 0.5) and
   # the feedback notch acts only above 20 Hz (drive_controller.hpp, DtcConfig).
-  dtc: {speed_kp: 0.2, speed_ki: 6.0, feedback_notch_k: 0.5, feedback_notch_min_hz: 20, gain_schedule_rpm: 500, gain_schedule_min_scale: 0.5}
+  # The floor stays 0.5 at this light load (0.6 with the aids: 200 rpm up to 2.4 %).
+  dtc: {speed_kp: 0.2, speed_ki: 6.0, feedback_notch_k: 0.5, feedback_notch_min_hz: 20, gain_schedule_rpm: 500, gain_schedule_min_scale: 0.5, offset_calibration_time: 0.1}
 
 reference:
   speed_rpm: {type: steps, points: [[0, 1200], [3, 800], [6, 400], [9, 200], [12, 1200]]}

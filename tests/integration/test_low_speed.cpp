@@ -100,3 +100,23 @@ TEST(LowSpeedSensorless, DtcLoadStepsHoldIssue6sOnePercentWithTheOffsetCalibrati
   ASSERT_EQ(old.exit_code, 0) << old.output;  // still inside the scenario's 2 % band
   EXPECT_GT(max_error_of_the_run(old.output), 1.0) << old.output;
 }
+
+TEST(LowSpeedSensorless, DtcSensorlessStepsHold200RpmAtLightLoadWithTheAidsAndFailWithout) {
+  // Thesis Fig 4.13 at 0.5 N m: with the offset calibration, vector voltages and the ESOGI
+  // cut-off ratio every hold is within 2 % (200 rpm 1.79 %); without them 200 rpm fails (3.1 %).
+  const std::string dir = temp_dir("sensorless-steps");
+  const auto shipped = scenario_variant_of("dtc-sensorless-steps.yaml", dir, "steps", {});
+  const auto ok = run_process({bin("drivebench"), "sim", "--scenario", shipped, "--out", dir + "/steps.h5"});
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("criteria (speed band 2.00 % after 1.00 s): PASS"), std::string::npos) << ok.output;
+
+  const auto before = scenario_variant_of("dtc-sensorless-steps.yaml", dir, "steps-before",
+                                          {{"  offset_calibration_time: 0.1\n", "  offset_calibration_time: 0\n"},
+                                           {"voltage_vectors: true", "voltage_vectors: false"},
+                                           {"dc_cutoff_ratio: 0.5", "dc_cutoff_ratio: 0"},
+                                           {"gain_schedule_min_scale: 0.5, offset_calibration_time: 0.1}",
+                                            "gain_schedule_min_scale: 0.5, offset_calibration_time: 0}"}});
+  const auto bad = run_process({bin("drivebench"), "sim", "--scenario", before, "--out", dir + "/before.h5"});
+  EXPECT_EQ(bad.exit_code, 6) << bad.output;
+  EXPECT_NE(bad.output.find("at 200 rpm"), std::string::npos) << bad.output;
+}
