@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <stdexcept>
 #include <chrono>
 #include <thread>
 #include <vector>
@@ -185,4 +186,29 @@ TEST(LockstepReader, SeqAtHandKeepsTheSampleAndReportsAGap) {
   ASSERT_TRUE(r.take_seq(3, got, std::chrono::nanoseconds(0))) << "the newer sample was kept";
   EXPECT_EQ(got.header().seq(), 3u);
   EXPECT_FALSE(r.seq_at_hand(4));
+}
+
+TEST(LockstepTrigger, AStepThatThrowsEndsTheRunAndTheWatchingThreadGetsTheException) {
+  const auto s = scenario();
+  bus::Participant p(options(s, "trigger"));
+  std::atomic<int> steps{0};
+  bus::LockstepTrigger trigger(p, [&] {
+    if (steps.fetch_add(1) == 5) throw std::runtime_error("step 5 failed");
+    return Step::Stepped;
+  });
+  // Kicked from another thread, as a Fast DDS receive thread would: the
+  // exception must not escape there (std::terminate) but reach run().
+  std::thread receive([&] { trigger.kick(); });
+  EXPECT_THROW(
+      {
+        try {
+          trigger.run([](std::chrono::nanoseconds) { return false; });
+        } catch (const std::runtime_error& e) {
+          EXPECT_STREQ(e.what(), "step 5 failed");
+          throw;
+        }
+      },
+      std::runtime_error);
+  receive.join();
+  EXPECT_EQ(steps.load(), 6) << "no step after the one that threw";
 }

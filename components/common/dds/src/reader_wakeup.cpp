@@ -17,7 +17,14 @@ void LockstepTrigger::kick() {
   int answered = 1;
   for (;;) {
     while (!finished_.load(std::memory_order_acquire)) {
-      const Step s = try_step_();
+      Step s = Step::Finished;
+      try {
+        s = try_step_();
+      } catch (...) {
+        // Not on a Fast DDS thread: run() rethrows it on the watching thread,
+        // where the component's error handling expects it.
+        failure_ = std::current_exception();
+      }
       if (s == Step::Waiting) break;
       if (s == Step::Finished) {
         {
@@ -58,6 +65,7 @@ LockstepTrigger::End LockstepTrigger::run(const std::function<bool(std::chrono::
     kick();  // a delivery whose callback raced with the end of a pass must not stall the loop
   }
   detach();
+  if (failure_) std::rethrow_exception(failure_);
   return end;
 }
 

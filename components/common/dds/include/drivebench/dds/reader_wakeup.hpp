@@ -12,6 +12,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -97,7 +98,8 @@ class LockstepTrigger {
   void kick();
   /// The calling thread kicks, then watches: it returns Finished once a step
   /// returned Finished, Stopped when `watch(idle)` (called every `every`,
-  /// with the time since the last step) returns true. No step runs after it returns.
+  /// with the time since the last step) returns true. No step runs after it
+  /// returns. An exception a step threw ends the run and is rethrown here.
   End run(const std::function<bool(std::chrono::nanoseconds idle)>& watch,
           std::chrono::milliseconds every = std::chrono::milliseconds(20));
   std::uint64_t steps() const { return steps_.load(std::memory_order_relaxed); }
@@ -110,6 +112,7 @@ class LockstepTrigger {
   std::atomic<int> pending_{0};           ///< kicks not yet answered by a pass; > 0 while a thread steps
   std::atomic<bool> finished_{false};
   std::atomic<std::uint64_t> steps_{0};
+  std::exception_ptr failure_;  ///< thrown by a step; written before finished_, read after detach()
   std::mutex end_mutex_;  ///< the end only, never per step
   std::condition_variable end_cv_;
 };
