@@ -82,7 +82,7 @@ CommissioningOutcome run_commissioning(const config::ScenarioConfig& s, const co
     }
     return true;
   };
-  follow.run(loop);
+  if (!follow.run(loop)) out.exit_code = kExitTimeout;  // a lockstep measurement lost (FATAL 27)
   if (!run.finished()) {
     if (stop_requested()) {
       out.abort_reason = "interrupted before the identification finished";

@@ -212,7 +212,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
     cmd_w.write(c);
     return true;
   };
-  follow.run(loop);
+  if (!follow.run(loop) && exit_code == kExitOk) exit_code = kExitTimeout;  // a lockstep measurement lost (FATAL 27)
   if (follow.plant_lost()) exit_code = follow.report_plant_lost("stopped commanding");
   follow.finish("controller", exit_code == kExitOk, [&] { cmd_w.wait_for_acknowledgments(5s); });
   return exit_code;

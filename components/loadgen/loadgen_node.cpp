@@ -88,7 +88,7 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
     load_w.write(l);
     return true;
   };
-  follow.run(loop);
+  const bool ok = follow.run(loop);  // false: a lockstep measurement was lost (FATAL 27)
   if (follow.plant_lost()) {
     const int code = follow.report_plant_lost("stopped publishing load and reference");
     follow.finish("loadgen", false, [&] {
@@ -97,11 +97,11 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
     });
     return code;
   }
-  follow.finish("loadgen", true, [&] {
+  follow.finish("loadgen", ok, [&] {
     load_w.wait_for_acknowledgments(5s);
     ref_w.wait_for_acknowledgments(5s);
   });
-  return kExitOk;
+  return ok ? kExitOk : kExitTimeout;
 }
 
 }  // namespace drivebench::nodes
