@@ -157,6 +157,9 @@ controller:
   auto dtc = [](const std::string& keys) { return "plant: {inverter: {model: switching}}\ncontroller: {type: dtc, dtc: {" + keys + "}}\n"; };
   expect_error(error_of(dtc("offset_ratio: 0.6")), "controller.dtc.offset_ratio");
   expect_error(error_of(dtc("offset_notch: maybe")), "controller.dtc.offset_notch");
+  EXPECT_FALSE(def.controller.dtc.hold_flux);
+  EXPECT_TRUE(load(dtc("hold_flux: true")).controller.dtc.hold_flux);
+  expect_error(error_of(dtc("hold_flux: 2")), "controller.dtc.hold_flux");
   expect_error(error_of(dtc("gain_schedule_min_scale: 0")), "controller.dtc.gain_schedule_min_scale");
   expect_error(error_of(dtc("gain_schedule_min_scale: 1.5")), "controller.dtc.gain_schedule_min_scale");
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "drivebench/core/drive_inputs.hpp"
@@ -249,4 +250,68 @@ TEST(DtcController, NegativeFeedbackNotchIsRefused) {
   cc.kind = ControllerConfig::Kind::Dtc;
   cc.dtc.feedback_notch_k = -0.1;
   EXPECT_THROW(DtcController(cc, MotorParameters{}), std::invalid_argument);
+}
+
+namespace {
+// An NEDC-like stop and restart with the encoder (dtc-nedc-encoder's 15 km/h
+// holds): 174 rpm under a 1.45 N m brake that opposes rotation (none at rest),
+// down to a standstill for 4 s, back up to 174 rpm in 1 s and held.
+struct RestartRun {
+  double flux_at_rest = 0.0;      // true |psi_s| at the end of the standstill, Wb
+  double restart_err_pct = 0.0;   // max |speed error| over the hold's first 1.5 s after its 1 s settle, % of ref
+  double hold_err_pct = 0.0;      // the same over the hold before the stop
+};
+
+RestartRun run_restart(bool hold_flux) {
+  PlantConfig pc;
+  pc.inverter.model = InverterConfig::Model::Switching;
+  Plant plant(pc);
+  ControllerConfig cc;
+  cc.kind = ControllerConfig::Kind::Dtc;
+  cc.max_current = 6.0;
+  cc.dtc.hold_flux = hold_flux;
+  DtcController ctrl(cc, pc.motor);
+  const double dt = 1e-4, hold = 174.0;
+  // t: 0-2 s up and hold, 2-2.5 s down, 2.5-6.5 s rest, 6.5-7.5 s up, hold to 10 s.
+  auto ref = [&](double t) {
+    if (t < 0.5) return hold * t / 0.5;
+    if (t < 2.0) return hold;
+    if (t < 2.5) return hold * (2.5 - t) / 0.5;
+    if (t < 6.5) return 0.0;
+    if (t < 7.5) return hold * (t - 6.5);
+    return hold;
+  };
+  RestartRun r;
+  const int n = static_cast<int>(std::lround(10.0 / dt));
+  for (int k = 0; k < n; ++k) {
+    const double t = k * dt;
+    const PlantMeasurement m = plant.measure();
+    const ControllerOutput out = ctrl.step(controller_input(m, rpm_to_rad_s(ref(t)), m.encoder_speed), dt);
+    PlantInput pin;
+    pin.inverter = out.command;
+    pin.load_torque = 1.45 * std::clamp(plant.truth().omega_m / 1.0, -1.0, 1.0);
+    plant.step(pin, dt);
+    const PlantTruth tr = plant.truth();
+    const double err = 100.0 * std::abs(rad_s_to_rpm(tr.omega_m) - hold) / hold;
+    if (tr.t > 1.5 && tr.t < 2.0) r.hold_err_pct = std::max(r.hold_err_pct, err);
+    if (tr.t > 8.5 && tr.t < 10.0) r.restart_err_pct = std::max(r.restart_err_pct, err);
+    if (k == static_cast<int>(std::lround(6.5 / dt)) - 1) r.flux_at_rest = tr.psi_s.norm();
+  }
+  return r;
+}
+}  // namespace
+
+TEST(DtcController, HoldFluxKeepsTheMotorMagnetisedAtAStandstill) {
+  // Table 4.1 as printed: a zero vector whenever the torque is in its band, so
+  // at rest with no torque demand the stator is shorted and the flux decays
+  // to nothing; the restart then magnetises the motor while accelerating.
+  const RestartRun plain = run_restart(false);
+  const RestartRun held = run_restart(true);
+  std::printf("hold_flux off: flux at rest %.3f Wb, hold %.2f %%, after restart %.2f %%\n", plain.flux_at_rest,
+              plain.hold_err_pct, plain.restart_err_pct);
+  std::printf("hold_flux on:  flux at rest %.3f Wb, hold %.2f %%, after restart %.2f %%\n", held.flux_at_rest,
+              held.hold_err_pct, held.restart_err_pct);
+  EXPECT_LT(plain.flux_at_rest, 0.2);
+  EXPECT_GT(held.flux_at_rest, 0.9);
+  EXPECT_LT(held.restart_err_pct, 0.8 * plain.restart_err_pct);  // measured 3.4 against 5.1 %
 }

@@ -181,7 +181,11 @@ ControllerOutput DtcController::step(const ControllerInput& in, double dt) {
     te_ref = speed_pi_.step(in.speed_reference - feedback, dt);
     const int s_phi = flux_hyst_.step(psi_ref - psi.norm());
     const int s_te = torque_hyst_.step(te_ref - te_);
-    vector = table_.select(s_phi, s_te, DtcSwitchingTable::sector(psi));
+    const int sec = DtcSwitchingTable::sector(psi);
+    if (cfg_.hold_flux && s_te == 0 && psi.norm() < psi_ref - cfg_.flux_band)
+      vector = table_.apply(sec);  // radial: rebuilds the flux with little torque (DtcConfig::hold_flux)
+    else
+      vector = table_.select(s_phi, s_te, sec);
   }
   applied_ = in.v_dc > 0.0;
   v_dc_prev_ = in.v_dc;

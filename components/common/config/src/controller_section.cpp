@@ -34,6 +34,7 @@ core::ControllerConfig parse_controller(const Node& n, Feedback& feedback) {
     d.offset_bandwidth = dtc->number("offset_bandwidth", d.offset_bandwidth, Range::non_negative());
     d.offset_ratio = dtc->number("offset_ratio", d.offset_ratio, {0.0, 0.5, true, false});
     d.offset_notch = dtc->boolean("offset_notch", d.offset_notch);
+    d.hold_flux = dtc->boolean("hold_flux", d.hold_flux);
     d.measured_voltage = dtc->boolean("measured_voltage", d.measured_voltage);
     d.feedback_notch_k = dtc->number("feedback_notch_k", d.feedback_notch_k, Range::non_negative());
     d.feedback_notch_min_frequency = core::kTwoPi * dtc->number("feedback_notch_min_hz", d.feedback_notch_min_frequency / core::kTwoPi, Range::non_negative());

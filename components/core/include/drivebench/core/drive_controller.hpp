@@ -93,6 +93,15 @@ struct DtcConfig {
   /// The drift loop's mean leaves out the flux's rotation (a SOGI notch at
   /// w_s), which lets offset_ratio grow (StatorFluxObserver, flux_estimator.hpp).
   bool offset_notch = false;
+  /// Keep the motor magnetised while the torque comparator rests (false =
+  /// table 4.1 as printed). The table applies a zero vector whenever the
+  /// torque is within its band, whatever the flux comparator says; at a
+  /// standstill with no torque demand the stator is then shorted for seconds
+  /// and the flux decays to nothing (dtc-nedc-encoder: ~0.01 Wb after each
+  /// NEDC stop), so each restart magnetises the motor while it accelerates.
+  /// With hold_flux, a zero-vector period in which |psi_s| has fallen below
+  /// psi_ref - flux_band applies the sector's own (radial) vector instead.
+  bool hold_flux = false;
   bool measured_voltage = false; ///< flux from ControllerInput::v_abc instead of the applied switching states
   /// Adaptive notch on the speed feedback at the stator pulsation (SOGI
   /// band-pass of damping k, subtracted), >= 0; 0 = off. A current-sensor
