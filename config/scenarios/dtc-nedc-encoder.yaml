@@ -7,11 +7,14 @@
 # grade the loader requires plant.load.model: ideal).
 # DTC sends switching states: the plant's inverter model is `switching`.
 # The speed criterion judges the cruise holds (>= 1 s) of the cycle.
-# sim time: minutes: 1180 s simulated at 1.2-3.3x real time = 6-16 min wall (2-core dev box); run it once, not in CI
-# measured (reproduce --only dtc-nedc-encoder, 2-core dev VM, 325 s wall): RMS speed error 0.63 % of
-#   rated (issue 6: <= 3 %, PASS); the cruise-hold band FAILs on one 15 km/h (174 rpm) hold, 2.09 % in
-#   its first second, the other 174 rpm holds 1.0-1.8 %. Before the DTC observer's drift loop used
-#   the smoothed flux rotation (flux_estimator.hpp) those holds swung 16-28 % (RMS 1.02 %).
+# sim time: 1180 s simulated in 63 s wall with recording (19x real time, 2-core dev box, 2026-12-18); not in CI
+# measured (reproduce --only dtc-nedc-encoder, 2-core dev VM, 2026-12-18): RMS speed error 0.49 % of
+#   rated (issue 6: <= 3 %, PASS); every one of the 36 cruise holds within the 2 % band (PASS), the
+#   worst a 15 km/h (174 rpm) hold after a stop, 1.64 %. controller.dtc.hold_flux keeps the motor
+#   magnetised at the stops: without it table 4.1's zero vectors let the flux decay to ~0.01 Wb at
+#   each standstill, and the first 174 rpm hold after a stop reached 2.09 % (RMS 0.63 %).
+#   Before the DTC observer's drift loop used the smoothed flux rotation (flux_estimator.hpp) those
+#   holds swung 16-28 % (RMS 1.02 %).
 name: dtc-nedc-encoder
 description: DTC over the NEDC scaled to rated speed (thesis Fig 4.12), encoder feedback, EV road load on the brake
 duration: 1180.0
@@ -35,6 +38,8 @@ controller:
   type: dtc
   feedback: encoder
   max_current: 6
+  # radial vectors keep the flux up while the torque rests (the NEDC stops); docs/estimators.md
+  dtc: {hold_flux: true}
 
 reference:
   drive_cycle: {name: nedc, scale_to_rated: true}
