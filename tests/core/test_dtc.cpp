@@ -313,5 +313,5 @@ TEST(DtcController, HoldFluxKeepsTheMotorMagnetisedAtAStandstill) {
               held.hold_err_pct, held.restart_err_pct);
   EXPECT_LT(plain.flux_at_rest, 0.2);
   EXPECT_GT(held.flux_at_rest, 0.9);
-  EXPECT_LT(held.restart_err_pct, 0.8 * plain.restart_err_pct);  // measured 3.4 against 5.1 %
+  EXPECT_LT(held.restart_err_pct, 0.8 * plain.restart_err_pct);  // measured 3.1 against 5.1 %
 }

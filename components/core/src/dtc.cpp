@@ -182,8 +182,11 @@ ControllerOutput DtcController::step(const ControllerInput& in, double dt) {
     const int s_phi = flux_hyst_.step(psi_ref - psi.norm());
     const int s_te = torque_hyst_.step(te_ref - te_);
     const int sec = DtcSwitchingTable::sector(psi);
-    if (cfg_.hold_flux && s_te == 0 && psi.norm() < psi_ref - cfg_.flux_band)
-      vector = table_.apply(sec);  // radial: rebuilds the flux with little torque (DtcConfig::hold_flux)
+    // DtcConfig::hold_flux: a flux two bands low in a torque rest has decayed
+    // (running, the comparator keeps it within one band plus a vector's step);
+    // the radial vector rebuilds it with little torque.
+    if (cfg_.hold_flux && s_te == 0 && psi.norm() < psi_ref - 2.0 * cfg_.flux_band)
+      vector = table_.apply(sec);
     else
       vector = table_.select(s_phi, s_te, sec);
   }

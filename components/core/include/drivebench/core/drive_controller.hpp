@@ -100,7 +100,9 @@ struct DtcConfig {
   /// and the flux decays to nothing (dtc-nedc-encoder: ~0.01 Wb after each
   /// NEDC stop), so each restart magnetises the motor while it accelerates.
   /// With hold_flux, a zero-vector period in which |psi_s| has fallen below
-  /// psi_ref - flux_band applies the sector's own (radial) vector instead.
+  /// psi_ref - 2 flux_band applies the sector's own (radial) vector instead
+  /// (two bands: running, the comparator keeps the flux within one band, and
+  /// one band acted there too: 371 rpm holds 0.5 -> 0.7 %).
   bool hold_flux = false;
   bool measured_voltage = false; ///< flux from ControllerInput::v_abc instead of the applied switching states
   /// Adaptive notch on the speed feedback at the stator pulsation (SOGI
