@@ -141,7 +141,7 @@ class Reader {
   /// ones. A newer sample is kept for the next call. False on timeout (0: do
   /// not wait) or if the wanted seq was skipped (a gap), with `gap` set.
   bool take_seq(std::uint64_t seq, Msg& out, std::chrono::nanoseconds timeout, bool* gap = nullptr) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    std::optional<std::chrono::steady_clock::time_point> deadline;  // read the clock only when waiting (the lockstep steps never do)
     for (;;) {
       if (seq_at_hand(seq)) {
         if (stash_.header().seq() != seq) {
@@ -154,8 +154,9 @@ class Reader {
       }
       if (timeout.count() <= 0) return false;
       const auto now = std::chrono::steady_clock::now();
-      if (now >= deadline) return false;
-      wait(std::min<std::chrono::nanoseconds>(deadline - now, std::chrono::milliseconds(100)));
+      if (!deadline) deadline = now + timeout;
+      if (now >= *deadline) return false;
+      wait(std::min<std::chrono::nanoseconds>(*deadline - now, std::chrono::milliseconds(100)));
     }
   }
   int matched() const {
