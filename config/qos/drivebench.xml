@@ -15,7 +15,14 @@
     </participant>
 
     <!-- Lockstep: no step may be lost. Reliable + keep-all: a slow reader
-         (the logger) back-pressures the loop instead of losing samples. -->
+         (the logger) back-pressures the loop instead of losing samples.
+         Data-sharing is OFF: a data-sharing reader in another process sends
+         the writer an ACKNACK over the transport for every sample it takes
+         (StatefulReader::send_ack_if_datasharing in 2.9.1), so each delivery
+         cost two wake-ups. Over the shared-memory transport the reader
+         acknowledges only when a heartbeat asks. Five-process loop, 2-core VM,
+         20 000 steps: 1 473-1 501 -> 2 458-2 483 steps/s, CPU 18.9 -> 11.9 s
+         (docs/performance.md, "Lockstep off data-sharing"). -->
     <data_writer profile_name="lockstep.writer">
       <!-- Keep-all frees a sample only when every reader acknowledged it; the
            default 3 s heartbeat would stall the loop once the history is full
@@ -24,8 +31,10 @@
            matched reader an ACKNACK and both processes wake-ups: against 5 ms, the
            five-process loop made 20-30 % fewer context switches and ran faster in
            four runs of four (docs/performance.md, "Lockstep heartbeat"). On one
-           host the data arrive by data-sharing, so the heartbeat repairs nothing;
-           drivebench-udp.xml keeps 5 ms, where it repairs a lost datagram. -->
+           host the shared-memory transport drops a sample only when a port's
+           queue overflows, which a lockstep loop (a few samples in flight) does
+           not reach; drivebench-udp.xml keeps 5 ms, where it repairs a lost
+           datagram. Off data-sharing, 10 / 50 / 200 ms gave the same step rate. -->
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
       </times>
@@ -37,6 +46,7 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability>
           <kind>RELIABLE</kind>
           <max_blocking_time><sec>10</sec></max_blocking_time>
@@ -57,6 +67,7 @@
         </resourceLimitsQos>
       </topic>
       <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
       </qos>
