@@ -1,11 +1,14 @@
 #include "drivebench/dds/participant.hpp"
 
 #include "drivebench/dds/reader_wakeup.hpp"
+#include "drivebench/dds/thread_id_cache.hpp"
 #include "drivebench/dds/topics.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <mutex>
@@ -77,6 +80,11 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
   // before this process's first participant starts discovery.
   register_type_objects();
   load_profiles_once(options_.qos.file);
+  // Referencing the cache links src/thread_id_cache.cpp into every process
+  // with a participant; without it each Fast DDS call costs gettid syscalls.
+  if (!thread_id_cache_active())
+    spdlog::info("gettid cache off (DRIVEBENCH_GETTID_SYSCALL=1, or syscall() is not drivebench's): "
+                 "Fast DDS's debug asserts call the kernel in every step");
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipantQos pqos;
   if (!options_.qos.file.empty()) {
