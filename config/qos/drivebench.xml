@@ -35,8 +35,16 @@
            queue overflows, which a lockstep loop (a few samples in flight) does
            not reach; drivebench-udp.xml keeps 5 ms, where it repairs a lost
            datagram. Off data-sharing, 10 / 50 / 200 ms gave the same step rate. -->
+      <!-- Nack suppression: a sample sent counts as under way (a NACK for it
+           is ignored) for this long. At the default 0 every write armed a
+           zero-length timer per matched reader and woke the event thread to
+           expire it, about two wake-ups per step in every process. At 10 ms
+           the armed timer absorbs the writes in between: CPU of the
+           five-process loop 8.7 -> 6.1-6.7 s per 20 000 steps (50 ms: the same);
+           a sample lost on one host is repaired 10 ms later at worst. -->
       <times>
         <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+        <nackSupressionDuration><sec>0</sec><nanosec>10000000</nanosec></nackSupressionDuration>
       </times>
       <topic>
         <historyQos><kind>KEEP_ALL</kind></historyQos>
