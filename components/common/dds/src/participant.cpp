@@ -228,7 +228,9 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* t, TopicClass cls) {
   // listener thread per reader (six per step). Over the shared-memory
   // transport one receive thread drains them together. Measured in lockstep,
   // 2-core VM: the logger's CPU fell from 3.7-4.2 s to 2.3-2.8 s per 20 000
-  // steps (docs/performance.md). The real-time record profile is off already.
+  // steps (docs/performance.md). The shipped profiles are all off data-sharing
+  // now (fastdds-findings.md); this keeps a lab's own profile file from
+  // turning it back on for the recorder.
   if (cls == TopicClass::Record) q.data_sharing().off();
   fdds::DataReader* r = subscriber_->create_datareader(t, q);
   if (!r) throw DdsError("cannot create reader on '" + t->get_name() + "' with profile '" + profile + "'" + permission_hint("subscribe"));
