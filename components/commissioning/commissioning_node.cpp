@@ -37,7 +37,7 @@ CommissioningOutcome run_commissioning(const config::ScenarioConfig& s, const co
 
   core::ControllerOutput command;
   core::ControllerInput logged;
-  MeasurementFollower follow(p, meas_r, peers, status, lockstep);
+  MeasurementFollower follow(p, meas_r, peers, status, follow_mode(lockstep, args));
   core::CommissioningStage reported = run.stage();
   msg::ParameterRequest end_run;
   end_run.request_id(std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32));

@@ -5,6 +5,7 @@
 //   drivebench-composite --config SCENARIO --nodes estimator,controller,loadgen
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <thread>
@@ -37,11 +38,14 @@ int main(int argc, char** argv) {
             return static_cast<int>(drivebench::dds::kExitConfig);
           }
         }
+        // With the plant here, real-time components step inside its write (Follow::RealTimeOnDelivery).
+        drivebench::dds::NodeArgs node_args = args;
+        node_args.plant_in_process = std::find(nodes.begin(), nodes.end(), "plant") != nodes.end();
         for (std::size_t i = 0; i < nodes.size(); ++i) {
           const Run run = known.at(nodes[i]);
           threads.emplace_back([&, i, run] {
             try {
-              codes[i] = run(s, args);
+              codes[i] = run(s, node_args);
             } catch (const std::exception& e) {
               std::fprintf(stderr, "drivebench-composite: %s: %s\n", nodes[i].c_str(), e.what());
               codes[i] = drivebench::dds::kExitFailure;

@@ -57,7 +57,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
   double speed_reference = 0.0;
   core::EstimatorOutput estimate;
   int exit_code = kExitOk;
-  MeasurementFollower follow(p, meas_r, peers, status, lockstep);
+  MeasurementFollower follow(p, meas_r, peers, status, follow_mode(lockstep, args));
   bool have_estimate = false;
   std::uint64_t estimate_seq = 0;
   const long timeout_ns = static_cast<long>(static_cast<double>(s.fault_reaction.measurement_timeout_steps) * dt * 1e9);

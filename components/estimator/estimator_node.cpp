@@ -36,7 +36,7 @@ int run_estimator(const config::ScenarioConfig& s, const NodeArgs& args) {
 
   msg::Reference ref;
   double speed_reference = 0.0;
-  MeasurementFollower follow(p, meas_r, peers, status, lockstep);
+  MeasurementFollower follow(p, meas_r, peers, status, follow_mode(lockstep, args));
   // Real time: a plant silent for --peer-timeout is lost; the estimator stops
   // publishing, reports it and exits with code 5.
   if (!lockstep) follow.lose_plant_after(args.peer_timeout_ms());

@@ -41,7 +41,7 @@ int run_loadgen(const config::ScenarioConfig& s, const NodeArgs& args) {
   }
   status.publish(msg::ComponentState::READY);
 
-  MeasurementFollower follow(p, meas_r, peers, status, lockstep);
+  MeasurementFollower follow(p, meas_r, peers, status, follow_mode(lockstep, args));
   // Real time: a plant silent for --peer-timeout is lost; the load generator
   // stops publishing, reports it and exits with code 5 (as controller and estimator).
   if (!lockstep) follow.lose_plant_after(args.peer_timeout_ms());

@@ -222,6 +222,41 @@ TEST(WalkingSkeleton, ComposedComponentsEqualSim) {
   expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 10000);
 }
 
+// Real time with the plant composed in: the estimator, controller and load
+// generator step inside the plant's write of each measurement (Fast DDS
+// delivers within a process on the writer's thread; Follow::RealTimeOnDelivery).
+// That is structural, not a matter of speed: command k is published before the
+// plant publishes measurement k+1 and the plant finds it fresh, whatever the
+// machine's load. Only a step that a watchdog kick happened to run, and the
+// periods before the components were ready, can be late.
+TEST(WalkingSkeleton, ComposedRealtimeComponentsStepInsideThePlantsWrite) {
+  TempScenario s{variant("compose-rt", {{"duration: 6.0", "duration: 1.0"}})};
+  const std::string dir = temp_dir("compose-rt");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--mode", "realtime", "--out", dir + "/run.h5", "--domain",
+                                "80", "--compose", "plant,estimator,controller,loadgen", "--report-only"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(run.output, m, std::regex(R"(late commands: (\d+) of (\d+) plant periods)"))) << run.output;
+  ASSERT_EQ(std::stoull(m[2]), 10000u) << run.output;
+  EXPECT_LT(std::stoull(m[1]), 100u) << "more than 1 % of the periods without a fresh command\n" << run.output;
+  record::H5Reader r(dir + "/run.h5");
+  const auto ms = r.read_u64("drive0/measurements", "seq");
+  const auto mt = r.read_i64("drive0/measurements", "publish_time_ns");
+  const auto cs = r.read_u64("drive0/inverter_command", "seq");
+  const auto ct = r.read_i64("drive0/inverter_command", "publish_time_ns");
+  ASSERT_GT(cs.size(), 9000u);
+  std::size_t j = 0, before_next = 0, compared = 0;
+  for (std::size_t i = 0; i < cs.size(); ++i) {
+    while (j < ms.size() && ms[j] <= cs[i]) ++j;  // j: the first measurement after command i's
+    if (j == ms.size()) break;
+    ++compared;
+    if (ct[i] < mt[j]) ++before_next;
+  }
+  ASSERT_GT(compared, 9000u);
+  EXPECT_GE(static_cast<double>(before_next), 0.99 * static_cast<double>(compared))
+      << before_next << " of " << compared << " commands were published before the next measurement";
+}
+
 // A protection trip through the processes (over-speed: the 1400 rpm step at
 // 2 s passes the 1300 rpm trip level): the plant disables the inverter at
 // once, latches and publishes the fault, the currents freewheel to zero

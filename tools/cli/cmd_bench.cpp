@@ -382,12 +382,13 @@ struct RealtimeResult {
 
 /// A real-time run of the bench scenario at `period` for `duration` s of wall
 /// time: sample-to-command latency = publish time of inverter command k minus
-/// that of measurement k (both CLOCK_MONOTONIC on this host), from the logger's file.
-RealtimeResult realtime_run(const BenchOptions& o, const std::string& dir, double period, double duration) {
+/// that of measurement k (both CLOCK_MONOTONIC on this host), from the logger's
+/// file. `run_args`: extra `run` options (the composed loop).
+RealtimeResult realtime_run(const BenchOptions& o, const std::string& dir, double period, double duration, const std::string& run_args = "") {
   const std::string file = scenario_copy(o, dir, "rt", period, duration), run = dir + "/rt.h5";
   std::string out;
   const int rc = shell("'" + self() + "' run --mode realtime --report-only --scenario '" + file + "' --out '" + run + "' --domain " +
-                           std::to_string(o.domain + 2),
+                           std::to_string(o.domain + 2) + (run_args.empty() ? "" : " " + run_args),
                        &out);
   if (rc != 0) throw CommandFailure(1, "bench: real-time run failed:\n" + out);
   RealtimeResult r;
@@ -569,18 +570,22 @@ void run_bench(BenchOptions o) {
     part_done("loop");
   }
 
-  // (3) Real time at 10 and 20 kHz.
+  // (3) Real time at 10 and 20 kHz: five processes, then the composed loop
+  // (plant, estimator, controller and load generator in one process, whose
+  // components step inside the plant's write: no thread wake-up in a period).
   if (o.part("realtime")) {
+    for (const bool composed : {false, true})
     for (double period : {1e-4, 5e-5}) {
       // --quick: 10 000 steps at each rate (1 s at 10 kHz, 0.5 s at 20 kHz). On
       // the 2-core VM the five processes run the 20 kHz loop at about a third
       // of real time, so 2 s at 20 kHz alone took about 13 s of the quick run.
-      const auto r = realtime_run(o, dir, period, o.quick ? 10000.0 * period : 10.0);
+      const auto r = realtime_run(o, dir, period, o.quick ? 10000.0 * period : 10.0,
+                                  composed ? "--compose plant,estimator,controller,loadgen" : "");
       const double late = r.periods > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.periods) : 0.0;
-      std::printf("  (3) real time %.0f kHz (%llu periods, %llu recorded): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
-                  r.rate_hz / 1000.0, static_cast<unsigned long long>(r.periods), static_cast<unsigned long long>(r.steps), r.p50_us, r.p99_us,
-                  r.p999_us, r.max_us, late);
-      const std::string key = "realtime_" + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
+      std::printf("  (3) real time %.0f kHz%s (%llu periods, %llu recorded): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
+                  r.rate_hz / 1000.0, composed ? ", composed" : "", static_cast<unsigned long long>(r.periods), static_cast<unsigned long long>(r.steps),
+                  r.p50_us, r.p99_us, r.p999_us, r.max_us, late);
+      const std::string key = std::string(composed ? "realtime_composed_" : "realtime_") + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
       j[key] = {{"steps", r.steps}, {"plant_periods", r.periods}, {"late_commands", r.late}, {"late_percent", late}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
                 {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us}};
     }

@@ -260,17 +260,26 @@ void ParameterServer::poll(const Handler& handler, const Lister& lister) {
   }
 }
 
+Follow follow_mode(bool lockstep, const NodeArgs& args) {
+  if (lockstep) return Follow::Lockstep;
+  // Only within the plant's process: measurements from another process arrive
+  // on the shared-memory receive thread, and steps there measured worse than
+  // on the component's own thread (docs/performance.md).
+  return args.plant_in_process ? Follow::RealTimeOnDelivery : Follow::RealTime;
+}
+
 MeasurementFollower::MeasurementFollower(Participant& participant, Reader<msg::Measurements>& reader, PeerWatch& peers,
-                                         StatusReporter& status, bool lockstep)
-    : reader_(reader), peers_(peers), status_(status), lockstep_(lockstep) {
-  if (lockstep_) {
+                                         StatusReporter& status, Follow follow)
+    : reader_(reader), peers_(peers), status_(status), lockstep_(follow == Follow::Lockstep) {
+  if (follow != Follow::RealTime) {
     trigger_ = std::make_unique<LockstepTrigger>(participant, [this] { return try_step(); });
     trigger_->wake_on(reader_);
   }
 }
 
 bool MeasurementFollower::run(const Loop& loop) {
-  if (!lockstep_) {
+  using namespace std::chrono_literals;
+  if (!trigger_) {
     msg::Measurements m;
     while (next(m)) {
       if (!loop.step(m)) return false;
@@ -280,29 +289,71 @@ bool MeasurementFollower::run(const Loop& loop) {
   }
   loop_.store(&loop, std::memory_order_release);
   bool stalled = false;
-  trigger_->run([&](std::chrono::nanoseconds idle) {
-    if (stop_requested()) return true;
-    if (final_seq_.load(std::memory_order_relaxed) == kNotFinished) {
-      if (const auto last = peers_.plant_finished()) final_seq_.store(*last, std::memory_order_relaxed);
-    }
-    // The plant's pace is not this component's to judge (the plant reports a
-    // lost step itself); a step whose other inputs stay missing is.
-    if (idle >= loop.stall_after && waiting_for_inputs_.load(std::memory_order_acquire)) {
-      stalled = true;
-      return true;
-    }
-    return false;
-  });
+  // Real time on delivery: the deadlines are checked inside the step function,
+  // serialised with the steps; the watching thread's kicks run it without data.
+  std::chrono::nanoseconds kick = 20ms;
+  for (auto d : {silence_after_, lost_after_})
+    if (!lockstep_ && d.count() > 0) kick = std::min(kick, d / 10);
+  trigger_->run(
+      [&](std::chrono::nanoseconds idle) {
+        if (stop_requested()) return true;
+        if (final_seq_.load(std::memory_order_relaxed) == kNotFinished) {
+          if (const auto last = peers_.plant_finished()) final_seq_.store(*last, std::memory_order_relaxed);
+        }
+        // The plant's pace is not this component's to judge (the plant reports a
+        // lost step itself); a lockstep step whose other inputs stay missing is.
+        if (lockstep_ && idle >= loop.stall_after && waiting_for_inputs_.load(std::memory_order_acquire)) {
+          stalled = true;
+          return true;
+        }
+        return false;
+      },
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::max<std::chrono::nanoseconds>(kick, 1ms)));
   // No step runs any more (LockstepTrigger::run): the state is this thread's again.
   loop_.store(nullptr, std::memory_order_release);
   if (stalled && loop.on_stall) loop.on_stall(next_seq_);
   return !failed_ && !stalled;
 }
 
+LockstepTrigger::Step MeasurementFollower::try_realtime_step(const Loop& loop) {
+  using namespace std::chrono_literals;
+  using Clock = std::chrono::steady_clock;
+  using Step = LockstepTrigger::Step;
+  if (reader_.take_latest(m_)) {
+    next_seq_ = m_.header().seq();
+    last_rx_ = Clock::now();
+    silence_reported_ = false;
+    if (!loop.step(m_)) {
+      failed_ = true;
+      return Step::Finished;
+    }
+    done();
+    return Step::Stepped;
+  }
+  if (final_seq_.load(std::memory_order_relaxed) != kNotFinished)
+    return !last_rx_ || Clock::now() - *last_rx_ >= 200ms ? Step::Finished : Step::Waiting;  // as next()
+  if (last_rx_ && !check_silence(Clock::now() - *last_rx_)) return Step::Finished;
+  return Step::Waiting;
+}
+
+bool MeasurementFollower::check_silence(std::chrono::nanoseconds silent) {
+  if (on_silence_ && !silence_reported_ && silence_after_.count() > 0 && silent >= silence_after_) {
+    silence_reported_ = true;
+    on_silence_(last_seq());
+  }
+  if (lost_after_.count() > 0 && silent >= lost_after_) {
+    lost_ = true;
+    silent_for_ = std::chrono::duration<double>(silent).count();
+    return false;
+  }
+  return true;
+}
+
 LockstepTrigger::Step MeasurementFollower::try_step() {
   using Step = LockstepTrigger::Step;
   const Loop* loop = loop_.load(std::memory_order_acquire);
   if (!loop) return Step::Waiting;
+  if (!lockstep_) return try_realtime_step(*loop);
   const std::uint64_t last = final_seq_.load(std::memory_order_relaxed);
   const bool plant_finished = last != kNotFinished;
   if (plant_finished && processed_ > 0 && next_seq_ > last) return Step::Finished;
@@ -359,18 +410,7 @@ bool MeasurementFollower::next(msg::Measurements& m) {
       // one that finished may count its steps differently.
       if (!last_rx_ || Clock::now() - *last_rx_ >= 200ms) return false;
     }
-    if (last_rx_ && final_seq_.load() == kNotFinished) {
-      const auto silent = Clock::now() - *last_rx_;
-      if (on_silence_ && !silence_reported_ && silence_after_.count() > 0 && silent >= silence_after_) {
-        silence_reported_ = true;
-        on_silence_(last_seq());
-      }
-      if (lost_after_.count() > 0 && silent >= lost_after_) {
-        lost_ = true;
-        silent_for_ = std::chrono::duration<double>(silent).count();
-        return false;
-      }
-    }
+    if (last_rx_ && final_seq_.load() == kNotFinished && !check_silence(Clock::now() - *last_rx_)) return false;
   }
   return false;
 }

@@ -34,6 +34,8 @@ struct NodeArgs {
   /// process for seconds, and lockstep must never fail for being slow.
   double peer_timeout = 30.0;
   std::chrono::milliseconds peer_timeout_ms() const { return std::chrono::milliseconds(static_cast<long>(peer_timeout * 1000)); }
+  /// Set by drivebench-composite when the plant runs in the same process.
+  bool plant_in_process = false;
 };
 
 /// Parses the command line, loads and validates the scenario, installs the
@@ -148,9 +150,21 @@ class ParameterServer {
 /// generator and commissioning: in lockstep it hands out measurement k in
 /// order, in real time the newest one; it ends once the plant has finished and
 /// its last step was processed (or on SIGINT/SIGTERM).
+/// How a component follows the plant's measurements.
+enum class Follow {
+  Lockstep,  ///< every step in order, on the receive thread that delivered its last input
+  RealTime,  ///< the newest measurement, on the component's own thread
+  /// The newest measurement, on the thread that delivers it. With the plant in
+  /// the same process that thread is the plant's own write (Fast DDS delivers
+  /// within a process synchronously), so a period needs no thread wake-up.
+  RealTimeOnDelivery,
+};
+/// Lockstep, or real time on delivery when the plant is in this process.
+Follow follow_mode(bool lockstep, const NodeArgs& args);
+
 class MeasurementFollower {
  public:
-  MeasurementFollower(Participant& participant, Reader<msg::Measurements>& reader, PeerWatch& peers, StatusReporter& status, bool lockstep);
+  MeasurementFollower(Participant& participant, Reader<msg::Measurements>& reader, PeerWatch& peers, StatusReporter& status, Follow follow);
   /// What a component does with measurement k (returns false to end the run
   /// with an error it reported), and, in lockstep, what else step k waits for.
   struct Loop {
@@ -171,7 +185,9 @@ class MeasurementFollower {
   /// Runs `loop.step` on every measurement until the run is over. Lockstep:
   /// step k runs on the Fast DDS receive thread that delivered its last
   /// missing input (dds::LockstepTrigger) and this thread watches; real time:
-  /// on this thread. False when a step or a stall ended the run.
+  /// on this thread, or (RealTimeOnDelivery) on the delivering thread with the
+  /// silence and plant-lost deadlines checked between steps. False when a
+  /// step or a stall ended the run.
   bool run(const Loop& loop);
   std::uint64_t processed() const { return processed_; }
   /// Last step processed (0 if none).
@@ -202,6 +218,11 @@ class MeasurementFollower {
   void done();
   /// Lockstep: one step if measurement next_seq_ and its other inputs are at hand.
   LockstepTrigger::Step try_step();
+  /// RealTimeOnDelivery: one step on the newest measurement, else the deadlines.
+  LockstepTrigger::Step try_realtime_step(const Loop& loop);
+  /// Real time: the silence and plant-lost deadlines, `silent` after the last
+  /// measurement; false when the plant is lost.
+  bool check_silence(std::chrono::nanoseconds silent);
 
   Reader<msg::Measurements>& reader_;
   PeerWatch& peers_;
@@ -209,7 +230,7 @@ class MeasurementFollower {
   bool lockstep_;
   std::unique_ptr<LockstepTrigger> trigger_;
   std::atomic<const Loop*> loop_{nullptr};  ///< lockstep: set while run() runs
-  msg::Measurements m_;         ///< lockstep: the measurement being processed
+  msg::Measurements m_;         ///< on the trigger: the measurement being processed
   bool failed_ = false;
   std::atomic<bool> waiting_for_inputs_{false};  ///< lockstep: measurement next_seq_ is at hand, the other inputs not
   std::uint64_t next_seq_ = 0;
