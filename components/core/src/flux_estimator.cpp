@@ -50,11 +50,8 @@ StatorFluxOutput StatorFluxEstimator::step(const AlphaBeta& v_s, const AlphaBeta
   // The current at the voltage's instant (see the header: period-mean voltage).
   o.emf = v_s - config_.Rs * (mean ? 0.5 * (i_s + i_prev_) : i_s);
   i_prev_ = i_s;
-  if (config_.omega_f_ratio > 0.0) {
-    const double wf = std::min(config_.omega_f, config_.omega_f_ratio * w);
-    alpha_axis_.set_omega_f(wf);
-    beta_axis_.set_omega_f(wf);
-  }
+  alpha_axis_.scale_omega_f(config_.omega_f, config_.omega_f_ratio, w);
+  beta_axis_.scale_omega_f(config_.omega_f, config_.omega_f_ratio, w);
   const auto c = alpha_axis_.sogi().coefficients(w, dt);  // both axes share one tan()
   const EsogiOutput ea = alpha_axis_.step(o.emf[0], c, dt);
   const EsogiOutput eb = beta_axis_.step(o.emf[1], c, dt);

@@ -105,7 +105,7 @@ MesogiFllOutput MesogiFll::step(double v, double dt) {
   }
   const double a1 = (p1 + c1.n1 * (v - sum)) / (1.0 - c1.n1);
   const double u1 = v - sum + a1;
-  if (config_.omega_f_ratio > 0.0) fundamental_.set_omega_f(std::min(config_.omega_f, config_.omega_f_ratio * omega_));
+  fundamental_.scale_omega_f(config_.omega_f, config_.omega_f_ratio, omega_);
   const EsogiOutput f = fundamental_.step(u1, c1, dt);
 
   const double e = u1 - f.alpha - f.dc;

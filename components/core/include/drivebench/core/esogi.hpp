@@ -11,6 +11,8 @@
 // unit gain and -90 deg at s = j w (check: (w - j w_f)/(j w + w_f) = -j).
 // Discretisation: the SOGI part is the pre-warped Tustin of Sogi; the LPF is
 // Tustin too (w_f is far below Nyquist, so no pre-warping is needed).
+#include <algorithm>
+
 #include "drivebench/core/sogi.hpp"
 
 namespace drivebench::core {
@@ -44,6 +46,11 @@ class Esogi {
   double omega_f() const { return omega_f_; }
   /// Changes the DC-estimator cut-off between steps (frequency-scaled use, MesogiFllConfig::omega_f_ratio).
   void set_omega_f(double omega_f) { omega_f_ = omega_f; }
+  /// Frequency-scaled cut-off: min(omega_f_max, ratio x w) when ratio > 0; ratio 0 leaves it as it is.
+  /// MesogiFll and StatorFluxEstimator share it (omega_f_ratio in their configs).
+  void scale_omega_f(double omega_f_max, double ratio, double w) {
+    if (ratio > 0.0) omega_f_ = std::min(omega_f_max, ratio * w);
+  }
   double dc() const { return dc_; }
 
  private:
