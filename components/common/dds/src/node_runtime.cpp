@@ -316,27 +316,32 @@ bool MeasurementFollower::run(const Loop& loop) {
 }
 
 LockstepTrigger::Step MeasurementFollower::try_realtime_step(const Loop& loop) {
-  using namespace std::chrono_literals;
-  using Clock = std::chrono::steady_clock;
   using Step = LockstepTrigger::Step;
-  if (reader_.take_latest(m_)) {
-    next_seq_ = m_.header().seq();
-    last_rx_ = Clock::now();
-    silence_reported_ = false;
-    if (!loop.step(m_)) {
-      failed_ = true;
-      return Step::Finished;
-    }
-    done();
-    return Step::Stepped;
+  if (!take_newest(m_)) return realtime_run_over() ? Step::Finished : Step::Waiting;
+  if (!loop.step(m_)) {
+    failed_ = true;
+    return Step::Finished;
   }
-  if (final_seq_.load(std::memory_order_relaxed) != kNotFinished)
-    return !last_rx_ || Clock::now() - *last_rx_ >= 200ms ? Step::Finished : Step::Waiting;  // as next()
-  if (last_rx_ && !check_silence(Clock::now() - *last_rx_)) return Step::Finished;
-  return Step::Waiting;
+  done();
+  return Step::Stepped;
 }
 
-bool MeasurementFollower::check_silence(std::chrono::nanoseconds silent) {
+bool MeasurementFollower::take_newest(msg::Measurements& m) {
+  if (!reader_.take_latest(m)) return false;
+  next_seq_ = m.header().seq();
+  last_rx_ = std::chrono::steady_clock::now();
+  silence_reported_ = false;
+  return true;
+}
+
+bool MeasurementFollower::realtime_run_over() {
+  using namespace std::chrono_literals;
+  if (!last_rx_) return final_seq_.load() != kNotFinished;
+  const auto silent = std::chrono::steady_clock::now() - *last_rx_;
+  // A finished plant and no sample for 200 ms end the run. The seq of the
+  // last step does not apply here: with several plants (plant swap) the
+  // one that finished may count its steps differently.
+  if (final_seq_.load() != kNotFinished) return silent >= 200ms;
   if (on_silence_ && !silence_reported_ && silence_after_.count() > 0 && silent >= silence_after_) {
     silence_reported_ = true;
     on_silence_(last_seq());
@@ -344,9 +349,9 @@ bool MeasurementFollower::check_silence(std::chrono::nanoseconds silent) {
   if (lost_after_.count() > 0 && silent >= lost_after_) {
     lost_ = true;
     silent_for_ = std::chrono::duration<double>(silent).count();
-    return false;
+    return true;
   }
-  return true;
+  return false;
 }
 
 LockstepTrigger::Step MeasurementFollower::try_step() {
@@ -396,21 +401,10 @@ bool MeasurementFollower::next(msg::Measurements& m) {
       if (on_silence_ && !silence_reported_ && silence_after_.count() > 0) until(silence_after_);
       if (lost_after_.count() > 0) until(lost_after_);
     }
-    if (reader_.wait(wait_for) && reader_.take_latest(m)) {
-      next_seq_ = m.header().seq();
-      last_rx_ = Clock::now();
-      silence_reported_ = false;
-      return true;
-    }
+    if (reader_.wait(wait_for) && take_newest(m)) return true;
     std::optional<std::uint64_t> last;
     if (final_seq_.load() == kNotFinished && (last = peers_.plant_finished())) final_seq_.store(*last);
-    if (final_seq_.load() != kNotFinished) {
-      // A finished plant and no sample for 200 ms end the run. The seq of the
-      // last step does not apply here: with several plants (plant swap) the
-      // one that finished may count its steps differently.
-      if (!last_rx_ || Clock::now() - *last_rx_ >= 200ms) return false;
-    }
-    if (last_rx_ && final_seq_.load() == kNotFinished && !check_silence(Clock::now() - *last_rx_)) return false;
+    if (realtime_run_over()) return false;
   }
   return false;
 }

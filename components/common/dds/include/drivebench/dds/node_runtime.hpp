@@ -146,10 +146,6 @@ class ParameterServer {
   std::map<std::uint64_t, msg::ParameterAck> answered_;
 };
 
-/// The measurement-driven loop shared by the estimator, controller, load
-/// generator and commissioning: in lockstep it hands out measurement k in
-/// order, in real time the newest one; it ends once the plant has finished and
-/// its last step was processed (or on SIGINT/SIGTERM).
 /// How a component follows the plant's measurements.
 enum class Follow {
   Lockstep,  ///< every step in order, on the receive thread that delivered its last input
@@ -162,6 +158,10 @@ enum class Follow {
 /// Lockstep, or real time on delivery when the plant is in this process.
 Follow follow_mode(bool lockstep, const NodeArgs& args);
 
+/// The measurement-driven loop shared by the estimator, controller, load
+/// generator and commissioning: in lockstep it hands out measurement k in
+/// order, in real time the newest one; it ends once the plant has finished and
+/// its last step was processed (or on SIGINT/SIGTERM).
 class MeasurementFollower {
  public:
   MeasurementFollower(Participant& participant, Reader<msg::Measurements>& reader, PeerWatch& peers, StatusReporter& status, Follow follow);
@@ -220,16 +220,18 @@ class MeasurementFollower {
   LockstepTrigger::Step try_step();
   /// RealTimeOnDelivery: one step on the newest measurement, else the deadlines.
   LockstepTrigger::Step try_realtime_step(const Loop& loop);
-  /// Real time: the silence and plant-lost deadlines, `silent` after the last
-  /// measurement; false when the plant is lost.
-  bool check_silence(std::chrono::nanoseconds silent);
+  /// Real time: takes the newest measurement into m and notes when it came.
+  bool take_newest(msg::Measurements& m);
+  /// Real time, no new measurement: true when the run is over (the plant
+  /// finished and 200 ms passed, or it is lost); reports a silence on the way.
+  bool realtime_run_over();
 
   Reader<msg::Measurements>& reader_;
   PeerWatch& peers_;
   StatusReporter& status_;
   bool lockstep_;
   std::unique_ptr<LockstepTrigger> trigger_;
-  std::atomic<const Loop*> loop_{nullptr};  ///< lockstep: set while run() runs
+  std::atomic<const Loop*> loop_{nullptr};  ///< on the trigger: set while run() runs
   msg::Measurements m_;         ///< on the trigger: the measurement being processed
   bool failed_ = false;
   std::atomic<bool> waiting_for_inputs_{false};  ///< lockstep: measurement next_seq_ is at hand, the other inputs not
