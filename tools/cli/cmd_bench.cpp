@@ -42,6 +42,8 @@ using namespace std::chrono_literals;
 
 /// The parts of a bench run (--only picks some).
 const std::vector<std::string> kParts{"pingpong", "loop", "realtime", "sim", "nedc", "steps", "logger", "protocol"};
+/// The composed loop of parts (2) and (3): everything but the logger in one process.
+const std::string kComposeLoop = "--compose plant,estimator,controller,loadgen";
 
 struct BenchOptions {
   std::string scenario = "config/scenarios/vf-speed-steps.yaml";
@@ -563,7 +565,7 @@ void run_bench(BenchOptions o) {
     print_hops(loop.hops);
     j["lockstep_steps_per_s"] = loop.steps_per_second;
     j["lockstep_hops"] = hops_json(loop.hops);
-    const auto composed = lockstep_loop(scen, o.domain + 1, dir, "--compose plant,estimator,controller,loadgen", secured);
+    const auto composed = lockstep_loop(scen, o.domain + 1, dir, kComposeLoop, secured);
     std::printf("      composed loop (plant+estimator+controller+loadgen in one process, logger apart): %.0f steps/s = %.2fx real time\n",
                 composed.steps_per_second, composed.steps_per_second / 10000.0);
     j["composed_steps_per_s"] = composed.steps_per_second;
@@ -574,20 +576,21 @@ void run_bench(BenchOptions o) {
   // (plant, estimator, controller and load generator in one process, whose
   // components step inside the plant's write: no thread wake-up in a period).
   if (o.part("realtime")) {
-    for (const bool composed : {false, true})
-    for (double period : {1e-4, 5e-5}) {
-      // --quick: 10 000 steps at each rate (1 s at 10 kHz, 0.5 s at 20 kHz). On
-      // the 2-core VM the five processes run the 20 kHz loop at about a third
-      // of real time, so 2 s at 20 kHz alone took about 13 s of the quick run.
-      const auto r = realtime_run(o, dir, period, o.quick ? 10000.0 * period : 10.0,
-                                  composed ? "--compose plant,estimator,controller,loadgen" : "");
-      const double late = r.periods > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.periods) : 0.0;
-      std::printf("  (3) real time %.0f kHz%s (%llu periods, %llu recorded): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
-                  r.rate_hz / 1000.0, composed ? ", composed" : "", static_cast<unsigned long long>(r.periods), static_cast<unsigned long long>(r.steps),
-                  r.p50_us, r.p99_us, r.p999_us, r.max_us, late);
-      const std::string key = std::string(composed ? "realtime_composed_" : "realtime_") + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
-      j[key] = {{"steps", r.steps}, {"plant_periods", r.periods}, {"late_commands", r.late}, {"late_percent", late}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
-                {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us}};
+    for (const bool composed : {false, true}) {
+      for (double period : {1e-4, 5e-5}) {
+        // --quick: 10 000 steps at each rate (1 s at 10 kHz, 0.5 s at 20 kHz). On
+        // the 2-core VM the five processes run the 20 kHz loop at about a third
+        // of real time, so 2 s at 20 kHz alone took about 13 s of the quick run.
+        const auto r = realtime_run(o, dir, period, o.quick ? 10000.0 * period : 10.0,
+                                    composed ? kComposeLoop : "");
+        const double late = r.periods > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.periods) : 0.0;
+        std::printf("  (3) real time %.0f kHz%s (%llu periods, %llu recorded): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
+                    r.rate_hz / 1000.0, composed ? ", composed" : "", static_cast<unsigned long long>(r.periods), static_cast<unsigned long long>(r.steps),
+                    r.p50_us, r.p99_us, r.p999_us, r.max_us, late);
+        const std::string key = std::string(composed ? "realtime_composed_" : "realtime_") + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
+        j[key] = {{"steps", r.steps}, {"plant_periods", r.periods}, {"late_commands", r.late}, {"late_percent", late}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
+                  {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us}};
+      }
     }
     part_done("realtime");
   }
