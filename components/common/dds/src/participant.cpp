@@ -5,12 +5,15 @@
 #include "drivebench/dds/topics.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
+#include <sstream>
 #include <mutex>
 #include <set>
 #include <time.h>
@@ -49,6 +52,54 @@ bool plant_owned(const std::string& topic) {
 std::string file_uri(const std::string& path) { return "file://" + path; }
 
 }  // namespace
+
+/// Logs which remote participants this one discovers, authenticates, refuses
+/// and loses. With DDS Security on these go to the component's log (info): a
+/// secured bench that does not match is diagnosed from them (docs/security.md).
+/// Without security, discovery is logged at debug level only.
+class ParticipantEvents : public fdds::DomainParticipantListener {
+ public:
+  ParticipantEvents(std::string name, bool secured) : name_(std::move(name)), level_(secured ? spdlog::level::info : spdlog::level::debug) {}
+
+  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    const char* what = info.status == S::DISCOVERED_PARTICIPANT ? "discovered"
+                       : info.status == S::REMOVED_PARTICIPANT  ? "removed"
+                       : info.status == S::DROPPED_PARTICIPANT  ? "dropped (lease expired)"
+                                                                : nullptr;
+    if (!what) return;  // CHANGED_QOS_PARTICIPANT: every re-announcement
+    spdlog::log(level_, "DDS participant '{}' {}: {} {}", name_, what, guid_text(info.info.m_guid), info.info.m_participantName.to_string());
+  }
+
+#if HAVE_SECURITY
+  void onParticipantAuthentication(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    using S = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHENTICATION_STATUS;
+    const std::string guid = guid_text(info.guid);
+    if (info.status == S::AUTHORIZED_PARTICIPANT) {
+      spdlog::log(level_, "DDS Security: '{}' authenticated {}", name_, guid);
+      authenticated_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    // A refused participant is refused again at each of its announcements.
+    std::lock_guard lock(mutex_);
+    if (refused_.insert(guid).second)
+      spdlog::warn("DDS Security: '{}' refused {} (authentication or permissions failed; not logged again)", name_, guid);
+  }
+#endif
+  int authenticated() const { return authenticated_.load(std::memory_order_relaxed); }
+
+ private:
+  static std::string guid_text(const eprosima::fastrtps::rtps::GUID_t& g) {
+    std::ostringstream os;
+    os << g.guidPrefix;
+    return os.str();
+  }
+  std::string name_;
+  spdlog::level::level_enum level_;
+  std::atomic<int> authenticated_{0};
+  std::mutex mutex_;
+  std::set<std::string> refused_;
+};
 
 void apply_security(fdds::DomainParticipantQos& q, const config::SecurityConfig& security, const std::string& identity) {
   if (!security.enabled) return;
@@ -95,7 +146,10 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
   if (options_.participant_id >= 0) pqos.wire_protocol().participant_id = options_.participant_id;
   options_.security = config::security_from_environment(options_.security);
   apply_security(pqos, options_.security, options_.identity);
-  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options_.domain), pqos);
+  events_ = std::make_unique<ParticipantEvents>(options_.name, options_.security.enabled);
+  // StatusMask::none(): discovery callbacks ignore the mask, and no reader or
+  // writer status reaches this listener instead of the entity's own.
+  participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options_.domain), pqos, events_.get(), fdds::StatusMask::none());
   if (!participant_) {
     // Fast DDS says no more than "initialization error" when a certificate or
     // a permissions document is refused.
@@ -113,10 +167,13 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
 Participant::~Participant() {
   for (auto& c : data_callbacks_) c->detach();
   if (participant_) {
+    participant_->set_listener(nullptr);
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
   }
 }
+
+int Participant::authenticated_participants() const { return events_->authenticated(); }
 
 DataCallback& Participant::on_data_available(fdds::DataReader* reader, std::function<void()> on_data) {
   data_callbacks_.push_back(std::make_unique<DataCallback>(reader, std::move(on_data)));

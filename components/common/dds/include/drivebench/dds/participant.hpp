@@ -200,6 +200,8 @@ struct ParticipantOptions {
 /// file is a config::ConfigError naming it.
 void apply_security(fdds::DomainParticipantQos& q, const config::SecurityConfig& security, const std::string& identity);
 
+class ParticipantEvents;  // participant.cpp: discovery and authentication log lines
+
 class Participant {
  public:
   explicit Participant(const ParticipantOptions& options);
@@ -219,6 +221,8 @@ class Participant {
   DataCallback& on_data_available(fdds::DataReader* reader, std::function<void()> on_data);
 
   fdds::DomainParticipant* raw() const { return participant_; }
+  /// DDS Security: remote participants this one has authenticated so far.
+  int authenticated_participants() const;
   const ParticipantOptions& options() const { return options_; }
   /// Profile name used for a class of topic on the writer / reader side.
   std::string writer_profile(TopicClass cls) const;
@@ -232,6 +236,7 @@ class Participant {
   std::string permission_hint(const std::string& action) const;
 
   ParticipantOptions options_;
+  std::unique_ptr<ParticipantEvents> events_;  ///< outlives participant_ (destructor)
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
