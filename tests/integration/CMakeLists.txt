@@ -35,22 +35,10 @@ target_compile_definitions(integration_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PR
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}" DRIVEBENCH_VERSION="${PROJECT_VERSION}")
 add_dependencies(integration_tests drivebench drivebench-plant drivebench-estimator drivebench-controller drivebench-composite
                  drivebench-loadgen drivebench-logger drivebench-telemetry drivebench-webmon drivebench-security-probe)
-# Left out: Security.SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor. On
-# 2026-12-15 it failed in 3 of 5 clean-clone runs and 1 of about 9 local runs
-# on this VM: the secured bench, started after three probes (an outsider, an
-# authorised telemetry reader and a forged identity), matched no peer within
-# 20 s and once within 120 s, or the telemetry probe never matched the plant.
-# The cause is not found (docs/security.md, "Limits"); UDP-only participants
-# failed the same way. What it checks is in the suite in two parts:
-# Security.WriteRightsOnInverterCommandsAreCheckedPerIdentity (the telemetry and
-# forged identities, no bench) and SecuredLaunch.BenchFromTheExampleManifestRecordsEveryRow
-# (an outsider floods commands at a secured bench: no match, the file is the
-# sim's). The test stays in build/bin/integration_tests.
-gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 600
-                     TEST_FILTER "-Security.SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor")
+gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 600)
 
 # The start-up contract of the loop topics, in one process (no component binaries).
-add_executable(dds_tests test_peer_matching.cpp test_lockstep_trigger.cpp test_thread_id_cache.cpp process.cpp)
+add_executable(dds_tests test_peer_matching.cpp test_lockstep_trigger.cpp test_thread_id_cache.cpp test_secure_match_lock.cpp process.cpp)
 target_link_libraries(dds_tests PRIVATE drivebench_dds drivebench_record drivebench_config GTest::gtest_main)
 target_compile_definitions(dds_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

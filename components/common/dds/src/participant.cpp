@@ -1,6 +1,7 @@
 #include "drivebench/dds/participant.hpp"
 
 #include "drivebench/dds/reader_wakeup.hpp"
+#include "drivebench/dds/secure_match_lock.hpp"
 #include "drivebench/dds/thread_id_cache.hpp"
 #include "drivebench/dds/topics.hpp"
 
@@ -146,6 +147,9 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
   if (options_.participant_id >= 0) pqos.wire_protocol().participant_id = options_.participant_id;
   options_.security = config::security_from_environment(options_.security);
   apply_security(pqos, options_.security, options_.identity);
+  if (options_.security.enabled && !secure_match_lock_active())
+    spdlog::warn("Fast DDS security matching not serialised (DRIVEBENCH_SECURE_MATCH_UNLOCKED=1, or the symbols are not drivebench's): "
+                 "a participant discovered beside another may never authenticate (docs/security.md)");
   events_ = std::make_unique<ParticipantEvents>(options_.name, options_.security.enabled);
   // StatusMask::none(): discovery callbacks ignore the mask, and no reader or
   // writer status reaches this listener instead of the entity's own.
