@@ -73,6 +73,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   if (!wait_matched({writer_match(meas_w, peers), writer_match(truth_w, peers), reader_match(cmd_r), reader_match(load_r)}, timeout)) {
     spdlog::error("no controller/load generator matched within {} s", args.ready_timeout);
     status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "peers not found");
+    status.drain(std::chrono::seconds(2));  // the peers that did match end their runs on it
     return kExitTimeout;
   }
   status.publish(msg::ComponentState::READY);
@@ -81,6 +82,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
     const std::string missing = peers.not_ready(peer_list);
     spdlog::error("peers not ready within {} s: {}", args.ready_timeout, missing);
     status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "peers not ready: " + missing);
+    status.drain(std::chrono::seconds(2));
     return kExitTimeout;
   }
   status.publish(msg::ComponentState::RUNNING);

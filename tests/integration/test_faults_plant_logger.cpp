@@ -8,6 +8,8 @@
 //  - Logger killed: the loop does not depend on it; the run completes without
 //    a trip and every other component exits 0.
 #include <cmath>
+#include <map>
+#include <memory>
 
 #include "test_faults_bench.hpp"
 
@@ -80,6 +82,60 @@ TEST(FaultsPlant, KilledPlantStopsControllerEstimatorAndLoadgenAndTheFileStaysVa
   }
   EXPECT_LE(last_words, 1u);
   EXPECT_NE(lost->text.find("inverter disable commanded"), std::string::npos) << lost->text;
+}
+
+// Domain 81. A plant that gives up before its first step (here: a peer it
+// waits for never reports) publishes FAULT and waits for it to be
+// acknowledged; the estimator, controller and load generator, ready and
+// waiting for step 0, end on it with an error instead of a "steps=0" success
+// (or, when the FAULT never reached them, waiting for ever). Lockstep.
+TEST(FaultsPlant, PlantThatFaultsBeforeStepZeroEndsItsFollowersWithAnError) {
+  const std::string dir = temp_dir("faults-plant-start");
+  const std::string scen = short_scenario(dir, "0.1");
+  const std::vector<std::string> env{"DRIVEBENCH_PEERS=estimator,controller,loadgen", "DRIVEBENCH_DOMAIN=81"};
+  std::map<std::string, std::unique_ptr<Background>> procs;
+  for (const std::string n : {"estimator", "controller", "loadgen"})
+    procs[n] = std::make_unique<Background>(std::vector<std::string>{bin("drivebench-" + n), "--config", scen}, dir + "/" + n + ".log", env);
+  // The plant also waits for a "ghost" peer, which never comes.
+  procs["plant"] = std::make_unique<Background>(std::vector<std::string>{bin("drivebench-plant"), "--config", scen, "--ready-timeout", "8"},
+                                                dir + "/plant.log", std::vector<std::string>{"DRIVEBENCH_PEERS=estimator,controller,loadgen,ghost", "DRIVEBENCH_DOMAIN=81"});
+  EXPECT_EQ(procs["plant"]->wait(60), 4) << procs["plant"]->output();
+  EXPECT_NE(procs["plant"]->output().find("peers not ready within 8 s: ghost (no status)"), std::string::npos) << procs["plant"]->output();
+  for (const std::string n : {"estimator", "controller", "loadgen"}) {
+    auto& p = *procs[n];
+    EXPECT_EQ(p.wait(60), 4) << n << "\n" << p.output();
+    EXPECT_NE(p.output().find("the plant ended before step 0 reached this component: plant FAULT (peers not ready: ghost (no status))"),
+              std::string::npos)
+        << n << "\n" << p.output();
+    EXPECT_NE(p.output().find(n + ": steps=0"), std::string::npos) << n << "\n" << p.output();
+  }
+}
+
+// Domain 82. Lockstep: a plant SIGKILLed mid-run reports nothing, and a
+// lockstep follower does not judge a slow plant by its silence. Once no writer
+// of measurements is matched (the killed participant's lease expired), the
+// estimator, controller and load generator report the plant lost (FATAL 26)
+// and exit 5, as in real time, instead of waiting for ever.
+TEST(FaultsPlant, LockstepPlantKilledMidRunEndsItsFollowers) {
+  const std::string dir = temp_dir("faults-plant-lockstep");
+  const std::string domain = "82";
+  const std::string scen = short_scenario(dir, "20.0");  // a bound: the plant is killed long before
+  const std::vector<std::string> env{"DRIVEBENCH_PEERS=estimator,controller,loadgen", "DRIVEBENCH_DOMAIN=" + domain};
+  auto events = echo_events(dir, domain);
+  const StepWatch watch(dir, domain);
+  std::map<std::string, std::unique_ptr<Background>> procs;
+  for (const std::string n : {"estimator", "controller", "loadgen", "plant"})
+    procs[n] = std::make_unique<Background>(std::vector<std::string>{bin("drivebench-" + n), "--config", scen}, dir + "/" + n + ".log", env);
+  ASSERT_TRUE(watch.wait_for_step(2000)) << procs["plant"]->output();
+  ::kill(procs["plant"]->pid, SIGKILL);
+  EXPECT_EQ(procs["plant"]->wait(20), -1);
+  for (const std::string n : {"estimator", "controller", "loadgen"}) {
+    auto& p = *procs[n];
+    EXPECT_EQ(p.wait(90), 5) << n << "\n" << p.output();
+    EXPECT_TRUE(wait_for_text(*events, "node: " + n + "\nseverity: FATAL\ncode: 26\n")) << n << "\n" << events->output();
+  }
+  kill(events->pid, SIGINT);
+  events->wait(20);
 }
 
 // Domain 89.

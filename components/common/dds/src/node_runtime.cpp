@@ -214,6 +214,24 @@ bool PeerWatch::wait_ready(const std::vector<std::string>& nodes, std::chrono::m
   }
 }
 
+std::string PeerWatch::plant_state() {
+  poll();
+  auto it = latest_.find("plant");
+  if (it == latest_.end()) return "(no status)";
+  std::string state;
+  switch (it->second.state()) {
+    case msg::ComponentState::STARTING: state = "STARTING"; break;
+    case msg::ComponentState::READY: state = "READY"; break;
+    case msg::ComponentState::RUNNING: state = "RUNNING"; break;
+    case msg::ComponentState::FINISHED: state = "FINISHED"; break;
+    case msg::ComponentState::STOPPED: state = "STOPPED"; break;
+    case msg::ComponentState::FAULT: state = "FAULT"; break;
+    default: state = "state " + std::to_string(static_cast<int>(it->second.state()));
+  }
+  const std::string detail = it->second.detail();
+  return detail.empty() ? state : state + " (" + detail + ")";
+}
+
 std::optional<std::uint64_t> PeerWatch::plant_finished() {
   poll();
   auto it = latest_.find("plant");
@@ -278,6 +296,17 @@ MeasurementFollower::MeasurementFollower(Participant& participant, Reader<msg::M
 }
 
 bool MeasurementFollower::run(const Loop& loop) {
+  if (!follow(loop)) return false;
+  // The plant ended before its first step reached this component: a plant
+  // that gave up at start-up (peers not found) reports FAULT with 0 steps.
+  if (processed_ == 0 && final_seq_.load() != kNotFinished && !stop_requested()) {
+    spdlog::error("the plant ended before step 0 reached this component: plant {}", peers_.plant_state());
+    return false;
+  }
+  return true;
+}
+
+bool MeasurementFollower::follow(const Loop& loop) {
   using namespace std::chrono_literals;
   if (!trigger_) {
     msg::Measurements m;
@@ -306,13 +335,30 @@ bool MeasurementFollower::run(const Loop& loop) {
           stalled = true;
           return true;
         }
+        // Nor is a slow plant, but one that left the domain without reporting
+        // its end is gone (killed, crashed): no writer of measurements is
+        // matched any more. 1 s of grace for a FINISHED still on its way.
+        if (lockstep_ && final_seq_.load(std::memory_order_relaxed) == kNotFinished) {
+          if (reader_.matched_writers() > 0) {
+            plant_seen_ = true;
+            plant_gone_since_.reset();
+          } else if (!plant_seen_) {
+            // not matched yet: nothing has left
+          } else if (!plant_gone_since_) {
+            plant_gone_since_ = std::chrono::steady_clock::now();
+          } else if (std::chrono::steady_clock::now() - *plant_gone_since_ >= 1s) {
+            lost_ = true;
+            silent_for_ = std::chrono::duration<double>(idle).count();
+            return true;
+          }
+        }
         return false;
       },
       std::chrono::duration_cast<std::chrono::milliseconds>(std::max<std::chrono::nanoseconds>(kick, 1ms)));
   // No step runs any more (LockstepTrigger::run): the state is this thread's again.
   loop_.store(nullptr, std::memory_order_release);
   if (stalled && loop.on_stall) loop.on_stall(next_seq_);
-  return !failed_ && !stalled;
+  return !failed_ && !stalled && !lost_;
 }
 
 LockstepTrigger::Step MeasurementFollower::try_realtime_step(const Loop& loop) {

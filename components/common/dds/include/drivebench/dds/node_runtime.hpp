@@ -92,6 +92,8 @@ class PeerWatch {
   std::string not_ready(const std::vector<std::string>& nodes);
   /// The plant's final seq once it reported FINISHED (or STOPPED/FAULT).
   std::optional<std::uint64_t> plant_finished();
+  /// The plant's last reported state and detail, e.g. "FAULT (peers not found)".
+  std::string plant_state();
   /// How many of a writer's `matched` readers belong to present nodes of the
   /// drive that read `topic_suffix` (known by their participant from the
   /// status they published). A monitor's reader (topic echo, a webmon) is not
@@ -187,7 +189,8 @@ class MeasurementFollower {
   /// missing input (dds::LockstepTrigger) and this thread watches; real time:
   /// on this thread, or (RealTimeOnDelivery) on the delivering thread with the
   /// silence and plant-lost deadlines checked between steps. False when a
-  /// step or a stall ended the run.
+  /// step or a stall ended the run, or when the plant ended before this
+  /// component processed any step (a plant that faulted at start-up).
   bool run(const Loop& loop);
   std::uint64_t processed() const { return processed_; }
   /// Last step processed (0 if none).
@@ -202,6 +205,8 @@ class MeasurementFollower {
   }
   /// Real time: next() ends the run (false) and plant_lost() turns true when no
   /// measurement arrived for `after` and the plant did not report its end.
+  /// (Lockstep, always: when no writer of measurements stayed matched for 1 s
+  /// and the plant did not report its end.)
   void lose_plant_after(std::chrono::nanoseconds after) { lost_after_ = after; }
   bool plant_lost() const { return lost_; }
   /// s since the last measurement when the plant was declared lost.
@@ -212,6 +217,8 @@ class MeasurementFollower {
   int report_plant_lost(const std::string& reaction);
 
  private:
+  /// run() without the check that anything was followed.
+  bool follow(const Loop& loop);
   /// Real time: the next measurement to process; false when the run is over.
   bool next(msg::Measurements& m);
   /// Marks the current step done (publishes RUNNING after the first one).
@@ -248,6 +255,9 @@ class MeasurementFollower {
   bool lost_ = false;
   double silent_for_ = 0.0;
   std::optional<std::chrono::steady_clock::time_point> last_rx_;
+  /// Lockstep (watching thread): since when no writer of measurements is matched.
+  std::optional<std::chrono::steady_clock::time_point> plant_gone_since_;
+  bool plant_seen_ = false;  ///< lockstep: a writer of measurements was matched during the run
 };
 
 /// Waits until `matched()` of every entity reaches its wanted count (discovery).

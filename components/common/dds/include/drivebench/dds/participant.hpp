@@ -119,6 +119,12 @@ class Reader {
     while (take(out)) got = true;
     return got;
   }
+  /// Writers matched now (a writer unmatches when its participant leaves or its lease expires).
+  int matched_writers() const {
+    fdds::SubscriptionMatchedStatus st;
+    reader_->get_subscription_matched_status(st);
+    return st.current_count;
+  }
   /// Waits until a sample is available (or the timeout passes).
   bool wait(std::chrono::nanoseconds timeout) {
     if (stashed_) return true;
