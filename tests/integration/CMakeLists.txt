@@ -66,5 +66,5 @@ add_dependencies(fault_tests drivebench drivebench-plant drivebench-estimator dr
 # stall of this VM swings single samples of the 1 kHz real-time loop. The
 # estimator-kill "disable" test is back since 2026-12-15: its `fault reset`
 # tool used to take the killed estimator's participant id and shared-memory
-# port (Fast DDS 2.9.1); tools now use participant ids 60-99.
+# port (Fast DDS 2.9.1); tools now use participant ids 60-109, one after the other.
 gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 300)

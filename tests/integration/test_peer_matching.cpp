@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <stdlib.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <functional>
@@ -16,6 +18,7 @@
 
 #include "drivebench/config/config.hpp"
 #include "drivebench/dds/node_runtime.hpp"
+#include "drivebench/dds/topic_registry.hpp"
 #include "drivebench/dds/topics.hpp"
 #include "process.hpp"
 
@@ -66,4 +69,36 @@ TEST(PeerMatching, AMonitorsReaderDoesNotCountAsOneOfTheDrivesReaders) {
   EXPECT_TRUE(eventually([&] { return drive_readers() == 1; })) << "matched " << meas_w.matched();
   EXPECT_EQ(meas_w.matched(), 2);
   ::unsetenv("DRIVEBENCH_PEERS");
+}
+
+// Tools take participant ids one after the other from a host-wide counter
+// (dds::next_tool_participant_id), in 60-109: a tool must not take the id, and
+// the shared-memory port, of a participant that just left (docs/faults.md).
+// Also across processes: a forked child continues the counter.
+TEST(ToolParticipantIds, ConsecutiveToolsOfThisHostTakeConsecutiveIds) {
+  const int a = bus::next_tool_participant_id();
+  const int b = bus::next_tool_participant_id();
+  for (int id : {a, b}) {
+    EXPECT_GE(id, 60);
+    EXPECT_LE(id, 109);
+  }
+  // Other processes of the suite may take ids in between: b follows a, or comes later.
+  EXPECT_NE(a, b);
+  int pipefd[2];
+  ASSERT_EQ(pipe(pipefd), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const int id = bus::next_tool_participant_id();
+    _exit(write(pipefd[1], &id, sizeof id) == sizeof id ? 0 : 1);
+  }
+  int c = -1;
+  ASSERT_EQ(read(pipefd[0], &c, sizeof c), static_cast<ssize_t>(sizeof c));
+  waitpid(child, nullptr, 0);
+  close(pipefd[0]);
+  close(pipefd[1]);
+  EXPECT_NE(c, b) << "the child took the id the parent just took";
+  EXPECT_NE(c, a);
+  // And a tool's participant takes the next one.
+  EXPECT_NE(bus::tool_participant("drive0/t", 133, "", "monitor").participant_id, c) << "the next tool took the child's id again";
 }
