@@ -140,6 +140,39 @@ TEST(Launch, SigtermStopsEverything) {
   EXPECT_FALSE(fs::exists("/proc/" + sleeper)) << out;
 }
 
+// `drivebench run` SIGKILLed (as a test harness does when a run overstays):
+// its components get SIGTERM from the kernel (PR_SET_PDEATHSIG, set up by
+// dds::install_stop_handlers from DRIVEBENCH_PARENT_PID) and stop, instead of
+// running on as orphans on their domain. Domain 83.
+TEST(Run, ComponentsStopWhenRunIsKilled) {
+  const std::string dir = temp_dir("run-killed");
+  const std::string scen = short_scenario(dir, "60.0");  // far longer than the test
+  Background run({bin("drivebench"), "run", "--scenario", scen, "--out", dir + "/run.h5", "--domain", "83", "--report-only"}, dir + "/run.out");
+  const StepWatch watch(dir, "83");
+  ASSERT_TRUE(watch.wait_for_step(100)) << read_file(dir + "/run.out");
+  // The components: every process whose command line names this scenario.
+  std::vector<std::string> components;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos || pid == std::to_string(run.pid)) continue;
+    std::string cmd = read_file(e.path().string() + "/cmdline");
+    if (cmd.find(scen) != std::string::npos) components.push_back(pid);
+  }
+  EXPECT_EQ(components.size(), 5u) << read_file(dir + "/run.out");
+  kill(run.pid, SIGKILL);
+  EXPECT_EQ(run.wait(10), -1);
+  for (const auto& pid : components) {
+    bool gone = false;
+    for (int i = 0; i < 300 && !gone; ++i) {
+      // A zombie is gone too: its parent died, init reaps it.
+      const std::string stat = read_file("/proc/" + pid + "/stat");
+      gone = stat.empty() || stat.find(") Z ") != std::string::npos;
+      if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    EXPECT_TRUE(gone) << "component pid " << pid << " still runs after its run was killed";
+  }
+}
+
 // Bad manifests are refused before anything starts: exit 2 and one line naming
 // the manifest file and the key.
 TEST(Launch, BadManifestsAreRefusedWithClearErrors) {

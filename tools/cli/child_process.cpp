@@ -4,6 +4,7 @@
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstring>
@@ -47,10 +48,13 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& log, const 
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   std::vector<std::string> env_store(extra_env);
+  // The child stops (SIGTERM) when this process dies, even by SIGKILL
+  // (dds::install_stop_handlers), rather than run on as an orphan.
+  env_store.push_back("DRIVEBENCH_PARENT_PID=" + std::to_string(getpid()));
   for (char** e = environ; *e; ++e) {
     const std::string kv(*e);
     bool overridden = false;
-    for (const auto& x : extra_env) overridden = overridden || kv.substr(0, kv.find('=')) == x.substr(0, x.find('='));
+    for (const auto& x : env_store) overridden = overridden || kv.substr(0, kv.find('=')) == x.substr(0, x.find('='));
     if (!overridden) env_store.push_back(kv);
   }
   std::vector<char*> envp;

@@ -1,5 +1,6 @@
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -30,6 +31,13 @@ bool stop_requested() { return g_stop.load(std::memory_order_relaxed); }
 void install_stop_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // Started by drivebench run / launch / bench (cli::spawn): stop the orderly
+  // way when that process dies, even by SIGKILL, instead of running on as an
+  // orphan on its domain (it polluted the retry of a failed test).
+  if (const char* parent = std::getenv("DRIVEBENCH_PARENT_PID"); parent && *parent) {
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != static_cast<pid_t>(std::atol(parent))) std::raise(SIGTERM);  // it died before prctl
+  }
 }
 
 void apply_realtime_settings(const std::string& node, const config::ScenarioConfig& s) {
