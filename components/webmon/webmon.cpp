@@ -77,18 +77,6 @@ std::string find_web_dir() {
   return {};
 }
 
-const char* state_name(msg::ComponentState s) {
-  switch (s) {
-    case msg::ComponentState::STARTING: return "STARTING";
-    case msg::ComponentState::READY: return "READY";
-    case msg::ComponentState::RUNNING: return "RUNNING";
-    case msg::ComponentState::FINISHED: return "FINISHED";
-    case msg::ComponentState::FAULT: return "FAULT";
-    case msg::ComponentState::STOPPED: return "STOPPED";
-  }
-  return "UNKNOWN";
-}
-
 const char* severity_name(msg::Severity s) {
   switch (s) {
     case msg::Severity::INFO: return "INFO";
@@ -100,7 +88,7 @@ const char* severity_name(msg::Severity s) {
 }
 
 std::string status_json(const msg::Status& s) {
-  return "{\"type\":\"status\",\"node\":" + json_string(s.node().to_string()) + ",\"state\":\"" + state_name(s.state()) +
+  return "{\"type\":\"status\",\"node\":" + json_string(s.node().to_string()) + ",\"state\":\"" + dds::state_name(s.state()) +
          "\",\"last_seq\":" + std::to_string(s.last_seq()) + ",\"steps\":" + std::to_string(s.steps()) +
          ",\"late_commands\":" + std::to_string(s.late_commands()) + ",\"faults\":" + std::to_string(s.faults()) +
          ",\"detail\":" + json_string(s.detail()) + "}";

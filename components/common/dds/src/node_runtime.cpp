@@ -222,20 +222,23 @@ bool PeerWatch::wait_ready(const std::vector<std::string>& nodes, std::chrono::m
   }
 }
 
+const char* state_name(msg::ComponentState s) {
+  switch (s) {
+    case msg::ComponentState::STARTING: return "STARTING";
+    case msg::ComponentState::READY: return "READY";
+    case msg::ComponentState::RUNNING: return "RUNNING";
+    case msg::ComponentState::FINISHED: return "FINISHED";
+    case msg::ComponentState::FAULT: return "FAULT";
+    case msg::ComponentState::STOPPED: return "STOPPED";
+  }
+  return "UNKNOWN";
+}
+
 std::string PeerWatch::plant_state() {
   poll();
   auto it = latest_.find("plant");
   if (it == latest_.end()) return "(no status)";
-  std::string state;
-  switch (it->second.state()) {
-    case msg::ComponentState::STARTING: state = "STARTING"; break;
-    case msg::ComponentState::READY: state = "READY"; break;
-    case msg::ComponentState::RUNNING: state = "RUNNING"; break;
-    case msg::ComponentState::FINISHED: state = "FINISHED"; break;
-    case msg::ComponentState::STOPPED: state = "STOPPED"; break;
-    case msg::ComponentState::FAULT: state = "FAULT"; break;
-    default: state = "state " + std::to_string(static_cast<int>(it->second.state()));
-  }
+  const std::string state = state_name(it->second.state());
   const std::string detail = it->second.detail();
   return detail.empty() ? state : state + " (" + detail + ")";
 }
@@ -343,22 +346,11 @@ bool MeasurementFollower::follow(const Loop& loop) {
           stalled = true;
           return true;
         }
-        // Nor is a slow plant, but one that left the domain without reporting
-        // its end is gone (killed, crashed): no writer of measurements is
-        // matched any more. 1 s of grace for a FINISHED still on its way.
-        if (lockstep_ && final_seq_.load(std::memory_order_relaxed) == kNotFinished) {
-          if (reader_.matched_writers() > 0) {
-            plant_seen_ = true;
-            plant_gone_since_.reset();
-          } else if (!plant_seen_) {
-            // not matched yet: nothing has left
-          } else if (!plant_gone_since_) {
-            plant_gone_since_ = std::chrono::steady_clock::now();
-          } else if (std::chrono::steady_clock::now() - *plant_gone_since_ >= 1s) {
-            lost_ = true;
-            silent_for_ = std::chrono::duration<double>(idle).count();
-            return true;
-          }
+        // Nor is a slow plant, but one that left the domain without reporting its end is.
+        if (lockstep_ && final_seq_.load(std::memory_order_relaxed) == kNotFinished && plant_left()) {
+          lost_ = true;
+          silent_for_ = std::chrono::duration<double>(idle).count();
+          return true;
         }
         return false;
       },
@@ -367,6 +359,19 @@ bool MeasurementFollower::follow(const Loop& loop) {
   loop_.store(nullptr, std::memory_order_release);
   if (stalled && loop.on_stall) loop.on_stall(next_seq_);
   return !failed_ && !stalled && !lost_;
+}
+
+bool MeasurementFollower::plant_left() {
+  using namespace std::chrono_literals;
+  const auto now = std::chrono::steady_clock::now();
+  if (reader_.matched_writers() > 0) {
+    plant_seen_ = true;
+    plant_gone_since_.reset();
+    return false;
+  }
+  if (!plant_seen_) return false;  // not matched yet: nothing has left
+  if (!plant_gone_since_) plant_gone_since_ = now;
+  return now - *plant_gone_since_ >= 1s;
 }
 
 LockstepTrigger::Step MeasurementFollower::try_realtime_step(const Loop& loop) {

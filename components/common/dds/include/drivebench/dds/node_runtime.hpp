@@ -79,6 +79,9 @@ class StatusReporter {
   Writer<msg::Event> events_;
 };
 
+/// "STARTING", "READY", ... as the Status IDL spells them.
+const char* state_name(msg::ComponentState s);
+
 /// Follows the Status of the other nodes of the drive.
 class PeerWatch {
  public:
@@ -227,6 +230,10 @@ class MeasurementFollower {
   LockstepTrigger::Step try_step();
   /// RealTimeOnDelivery: one step on the newest measurement, else the deadlines.
   LockstepTrigger::Step try_realtime_step(const Loop& loop);
+  /// Lockstep (watching thread): true once no writer of measurements has been
+  /// matched for 1 s after one was (the plant's participant left: killed,
+  /// crashed); the 1 s lets a FINISHED still on its way arrive first.
+  bool plant_left();
   /// Real time: takes the newest measurement into m and notes when it came.
   bool take_newest(msg::Measurements& m);
   /// Real time, no new measurement: true when the run is over (the plant
