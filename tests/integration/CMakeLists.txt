@@ -42,6 +42,7 @@ add_executable(dds_tests test_peer_matching.cpp test_lockstep_trigger.cpp test_t
 target_link_libraries(dds_tests PRIVATE drivebench_dds drivebench_record drivebench_config GTest::gtest_main)
 target_compile_definitions(dds_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(dds_tests drivebench-security-probe)
 gtest_discover_tests(dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 120)
 
 # The loop path's message side allocates nothing (issue 9): conversions and

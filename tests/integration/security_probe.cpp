@@ -3,6 +3,8 @@
 // given identity or none, and reports what it achieved when stopped (SIGTERM).
 //   --identity none          no security at all (an unauthenticated participant)
 //   --identity NAME          certificate NAME.cert.pem ... in --security-dir
+//   --component-id           take a participant id as the components do, not a tool's
+//                            (the id tests: "participant: created id=N")
 // Prints "participant: created|refused", "reader measurements: created|refused",
 // "writer inverter_command: created|refused", "writer reference: created|refused"
 // (with --try-reference), then "ready", and on SIGTERM one
@@ -26,7 +28,7 @@ int main(int argc, char** argv) {
   CLI::App app{"DDS Security test probe", "drivebench-security-probe"};
   int domain = 0;
   std::string drive = "drive0", identity = "none", dir, governance = "loop-sign", qos;
-  bool read = false, write = false, try_reference = false;
+  bool read = false, write = false, try_reference = false, component_id = false;
   app.add_option("--domain", domain)->required();
   app.add_option("--drive", drive);
   app.add_option("--identity", identity);
@@ -36,10 +38,12 @@ int main(int argc, char** argv) {
   app.add_flag("--read", read, "subscribe to <drive>/measurements");
   app.add_flag("--write", write, "publish <drive>/inverter_command");
   app.add_flag("--try-reference", try_reference, "create a writer of <drive>/reference (and write nothing on it)");
+  app.add_flag("--component-id", component_id, "take the lowest free participant id, as a component does");
   CLI11_PARSE(app, argc, argv);
   db::dds::install_stop_handlers();
 
   auto o = db::dds::tool_participant(drive + "/probe", domain, db::dds::find_qos_file(qos), identity);
+  if (component_id) o.participant_id = -1;
   if (identity != "none") {
     o.security.enabled = true;
     o.security.dir = dir;
@@ -52,7 +56,7 @@ int main(int argc, char** argv) {
     std::printf("participant: refused: %s\n", e.what());
     return 3;
   }
-  std::printf("participant: created\n");
+  std::printf("participant: created id=%d\n", p->options().participant_id);
   std::optional<db::dds::Reader<db::msg::Measurements>> reader;
   std::optional<db::dds::Writer<db::msg::InverterCommand>> writer;
   if (read) {

@@ -13,11 +13,15 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <functional>
+#include <regex>
+#include <signal.h>
 #include <thread>
 
 #include "drivebench/config/config.hpp"
 #include "drivebench/dds/node_runtime.hpp"
+#include "drivebench/dds/participant_ids.hpp"
 #include "drivebench/dds/topic_registry.hpp"
 #include "drivebench/dds/topics.hpp"
 #include "process.hpp"
@@ -101,4 +105,69 @@ TEST(ToolParticipantIds, ConsecutiveToolsOfThisHostTakeConsecutiveIds) {
   EXPECT_NE(c, a);
   // And a tool's participant takes the next one.
   EXPECT_NE(bus::tool_participant("drive0/t", 133, "", "monitor").participant_id, c) << "the next tool took the child's id again";
+}
+
+namespace {
+
+// The shared-memory port files of participant `id` on `domain` (default port parameters).
+std::vector<std::string> port_files(int domain, int id) {
+  const eprosima::fastrtps::rtps::PortParameters p;
+  const auto base = p.portBase + p.domainIDGain * domain + p.participantIDGain * id;
+  return {"/dev/shm/fastrtps_port" + std::to_string(base + p.offsetd1), "/dev/shm/fastrtps_port" + std::to_string(base + p.offsetd3)};
+}
+
+bool all_exist(const std::vector<std::string>& files) {
+  for (const auto& f : files)
+    if (!std::filesystem::exists(f)) return false;
+  return true;
+}
+
+}  // namespace
+
+// A SIGKILLed component leaves its shared-memory ports behind, and Fast DDS
+// 2.9.1 would give its id to the next participant (the lowest free UDP port):
+// the restarted component then heard nothing its old peers wrote (a restarted
+// controller never saw the plant, FaultsController.KilledController...). A
+// component's participant must take another id while those files are there,
+// and the id of one that closed cleanly comes back. Domain 136.
+TEST(ComponentParticipantIds, ANewParticipantDoesNotTakeTheIdOfAKilledOne) {
+  constexpr int domain = 136;
+  const std::string dir = temp_dir("component-ids");
+  Background probe({bin("drivebench-security-probe"), "--domain", std::to_string(domain), "--component-id", "--qos",
+                    source("config/qos/drivebench.xml")},
+                   dir + "/probe.log");
+  std::smatch m;
+  std::string out;
+  ASSERT_TRUE(eventually([&] {
+    out = probe.output();
+    return out.find("ready") != std::string::npos;
+  })) << out;
+  ASSERT_TRUE(std::regex_search(out, m, std::regex("participant: created id=(-?[0-9]+)"))) << out;
+  const int killed = std::stoi(m[1]);
+  ASSERT_GE(killed, 0);
+  ASSERT_LT(killed, bus::kFirstToolParticipantId);
+  ASSERT_TRUE(all_exist(port_files(domain, killed))) << "no shared-memory port files for id " << killed;
+  ::kill(probe.pid, SIGKILL);
+  EXPECT_EQ(probe.wait(10), -1);
+  ASSERT_TRUE(all_exist(port_files(domain, killed))) << "a killed participant's port files are gone: nothing left to avoid";
+
+  auto options = bus::tool_participant("drive0/next", domain, source("config/qos/drivebench.xml"), "monitor");
+  options.participant_id = -1;
+  int next = -1;
+  {
+    bus::Participant p(options);
+    next = p.options().participant_id;
+    EXPECT_GE(next, 0);
+    EXPECT_NE(next, killed) << "the new participant took the killed one's id and its shared-memory ports";
+    EXPECT_TRUE(all_exist(port_files(domain, next)));
+  }
+  // Closed cleanly: its files are gone and its id is free for the next one.
+  EXPECT_FALSE(all_exist(port_files(domain, next)));
+  bus::Participant again(options);
+  EXPECT_EQ(again.options().participant_id, next);
+  for (const auto& f : port_files(domain, killed)) {
+    std::filesystem::remove(f);  // the killed probe's leftovers: later runs of this test start clean
+    std::filesystem::remove(f + "_el");
+    std::filesystem::remove("/dev/shm/sem." + f.substr(std::string("/dev/shm/").size()) + "_mutex");
+  }
 }

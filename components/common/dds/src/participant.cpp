@@ -1,5 +1,6 @@
 #include "drivebench/dds/participant.hpp"
 
+#include "drivebench/dds/participant_ids.hpp"
 #include "drivebench/dds/reader_wakeup.hpp"
 #include "drivebench/dds/secure_match_lock.hpp"
 #include "drivebench/dds/thread_id_cache.hpp"
@@ -16,6 +17,7 @@
 #include <atomic>
 #include <sstream>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <time.h>
 
@@ -144,6 +146,13 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
       throw DdsError(options_.qos.file + ": no participant profile named '" + options_.qos.participant + "'");
   }
   pqos.name(options_.name);
+  // A component's id: see participant_ids.hpp. The lock is held until the
+  // participant exists, so that its port files are there for the next one.
+  std::optional<ParticipantIdLock> id_lock;
+  if (options_.participant_id < 0) {
+    id_lock.emplace();
+    options_.participant_id = free_component_participant_id(pqos.wire_protocol().port, options_.domain);
+  }
   if (options_.participant_id >= 0) pqos.wire_protocol().participant_id = options_.participant_id;
   options_.security = config::security_from_environment(options_.security);
   apply_security(pqos, options_.security, options_.identity);
@@ -163,6 +172,7 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
                                                     " refused: certificate not signed by the CA, permissions not for this subject or badly signed, or expired)"
                                               : ""));
   }
+  id_lock.reset();
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw DdsError("cannot create publisher/subscriber for '" + options_.name + "'");

@@ -1,5 +1,7 @@
 #include "drivebench/dds/topic_registry.hpp"
 
+#include "drivebench/dds/participant_ids.hpp"
+
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -9,9 +11,6 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 namespace drivebench::dds {
 
@@ -486,32 +485,6 @@ ParticipantOptions tool_participant(const std::string& name, int domain, const s
   o.qos.file = qos_file;
   o.participant_id = next_tool_participant_id();
   return o;
-}
-
-int next_tool_participant_id() {
-  // Tools come and go beside a running bench. A tool that takes the id, and so
-  // the shared-memory port, of a participant that left (killed, or a tool that
-  // just exited) makes Fast DDS 2.9.1 remove and recreate that port while the
-  // live peers keep writing into the removed segment: the tool hears no answer
-  // (docs/faults.md). So tools take ids 60-109, the components keep 0 upwards,
-  // and consecutive tools of this host take consecutive ids from a counter in
-  // /dev/shm: an id comes back only after 50 tools. (Spreading by pid, as
-  // before, repeated an id every second or third tool: each tool process uses
-  // about 20 pids for its threads.)
-  constexpr int kFirst = 60, kCount = 50;
-  const int fd = ::open("/dev/shm/drivebench-tool-participant-ids", O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-  if (fd < 0) return kFirst + static_cast<int>(getpid() % kCount);
-  std::uint32_t n = 0;
-  if (::flock(fd, LOCK_EX) == 0) {
-    if (::pread(fd, &n, sizeof n, 0) != static_cast<ssize_t>(sizeof n)) n = static_cast<std::uint32_t>(getpid());
-    const std::uint32_t next = n + 1;
-    if (::pwrite(fd, &next, sizeof next, 0) != static_cast<ssize_t>(sizeof next)) n = static_cast<std::uint32_t>(getpid());
-    ::flock(fd, LOCK_UN);
-  } else {
-    n = static_cast<std::uint32_t>(getpid());
-  }
-  ::close(fd);
-  return kFirst + static_cast<int>(n % kCount);
 }
 
 }  // namespace drivebench::dds

@@ -139,11 +139,7 @@ int default_domain();
 /// A participant for a tool (`name` e.g. "drive0/topic-echo"): default
 /// profile names of config::QosSelection from `qos_file`; `identity` is the
 /// tool's DDS Security role ("operator", "monitor", "webmon"), used when
-/// $DRIVEBENCH_SECURITY_DIR turns security on.
+/// $DRIVEBENCH_SECURITY_DIR turns security on; its id is next_tool_participant_id().
 ParticipantOptions tool_participant(const std::string& name, int domain, const std::string& qos_file, const std::string& identity);
-/// The participant id of the next tool on this host: 60-109, one after the
-/// other (a counter in /dev/shm), so that a tool does not take the id of one
-/// that just left. tool_participant() uses it.
-int next_tool_participant_id();
 
 }  // namespace drivebench::dds
