@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "drivebench/dds/node_runtime.hpp"
+#include "drivebench/dds/participant_ids.hpp"
 #include "drivebench/dds/topic_registry.hpp"
 
 namespace db = drivebench;  // (a global ::dds from Fast DDS makes a bare dds:: ambiguous)
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
   db::dds::install_stop_handlers();
 
   auto o = db::dds::tool_participant(drive + "/probe", domain, db::dds::find_qos_file(qos), identity);
-  if (component_id) o.participant_id = -1;
+  if (component_id) o.participant_id = db::dds::kComponentParticipantId;
   if (identity != "none") {
     o.security.enabled = true;
     o.security.dir = dir;

@@ -14,7 +14,10 @@
 
 #include <chrono>
 #include <filesystem>
+#include <cstdio>
 #include <functional>
+#include <memory>
+#include <set>
 #include <regex>
 #include <signal.h>
 #include <thread>
@@ -103,8 +106,13 @@ TEST(ToolParticipantIds, ConsecutiveToolsOfThisHostTakeConsecutiveIds) {
   close(pipefd[1]);
   EXPECT_NE(c, b) << "the child took the id the parent just took";
   EXPECT_NE(c, a);
-  // And a tool's participant takes the next one.
-  EXPECT_NE(bus::tool_participant("drive0/t", 133, "", "monitor").participant_id, c) << "the next tool took the child's id again";
+  // And a tool's participant takes a tool id, after the child's.
+  const auto tool = bus::tool_participant("drive0/t", 133, source("config/qos/drivebench.xml"), "monitor");
+  EXPECT_EQ(tool.participant_id, bus::kToolParticipantId);
+  const int taken = bus::Participant(tool).options().participant_id;
+  EXPECT_GE(taken, 60);
+  EXPECT_LE(taken, 109);
+  EXPECT_NE(taken, c) << "the next tool took the child's id again";
 }
 
 namespace {
@@ -116,6 +124,15 @@ std::vector<std::string> port_files(int domain, int id) {
   return {"/dev/shm/fastrtps_port" + std::to_string(base + p.offsetd1), "/dev/shm/fastrtps_port" + std::to_string(base + p.offsetd3)};
 }
 
+// Sets the host's tool-id counter (dds::next_tool_participant_id) so that the next tool starts at `id`.
+void rewind_tool_counter(int id) {
+  const auto n = static_cast<std::uint32_t>(id - bus::kToolParticipantIds.first);
+  std::FILE* f = std::fopen("/dev/shm/drivebench-tool-participant-ids", "r+b");
+  ASSERT_NE(f, nullptr);
+  EXPECT_EQ(std::fwrite(&n, sizeof n, 1, f), 1u);
+  std::fclose(f);
+}
+
 bool all_exist(const std::vector<std::string>& files) {
   for (const auto& f : files)
     if (!std::filesystem::exists(f)) return false;
@@ -124,50 +141,83 @@ bool all_exist(const std::vector<std::string>& files) {
 
 }  // namespace
 
-// A SIGKILLed component leaves its shared-memory ports behind, and Fast DDS
-// 2.9.1 would give its id to the next participant (the lowest free UDP port):
-// the restarted component then heard nothing its old peers wrote (a restarted
-// controller never saw the plant, FaultsController.KilledController...). A
-// component's participant must take another id while those files are there,
-// and the id of one that closed cleanly comes back. Domain 136.
+// A SIGKILLed participant leaves its shared-memory ports behind as zombies,
+// and Fast DDS 2.9.1 would give its id to the next participant (the lowest
+// free UDP port), re-creating the ports under the live peers that still map
+// them: the restarted component then heard nothing (a restarted controller
+// never saw the plant, FaultsController.KilledController...). A new
+// participant must take another id while a live process maps such a port, a
+// component's and a tool's alike; the id of one that closed cleanly is free at
+// once, and a zombie's once nobody maps it. Domain 136.
 TEST(ComponentParticipantIds, ANewParticipantDoesNotTakeTheIdOfAKilledOne) {
   constexpr int domain = 136;
   const std::string dir = temp_dir("component-ids");
-  Background probe({bin("drivebench-security-probe"), "--domain", std::to_string(domain), "--component-id", "--qos",
-                    source("config/qos/drivebench.xml")},
-                   dir + "/probe.log");
-  std::smatch m;
-  std::string out;
-  ASSERT_TRUE(eventually([&] {
-    out = probe.output();
-    return out.find("ready") != std::string::npos;
-  })) << out;
-  ASSERT_TRUE(std::regex_search(out, m, std::regex("participant: created id=(-?[0-9]+)"))) << out;
-  const int killed = std::stoi(m[1]);
-  ASSERT_GE(killed, 0);
-  ASSERT_LT(killed, bus::kFirstToolParticipantId);
-  ASSERT_TRUE(all_exist(port_files(domain, killed))) << "no shared-memory port files for id " << killed;
-  ::kill(probe.pid, SIGKILL);
-  EXPECT_EQ(probe.wait(10), -1);
-  ASSERT_TRUE(all_exist(port_files(domain, killed))) << "a killed participant's port files are gone: nothing left to avoid";
+  const std::string qos = source("config/qos/drivebench.xml");
+  auto options = bus::tool_participant("drive0/peer", domain, qos, "monitor");
+  options.participant_id = bus::kComponentParticipantId;
+  auto peer = std::make_unique<bus::Participant>(options);  // the killed one's peer, as the plant is the controller's
+  const int peer_id = peer->options().participant_id;
+  ASSERT_GE(peer_id, 0);
+  const auto peer_maps = [](int id) {
+    return eventually([&] { return read_file("/proc/self/maps").find(port_files(domain, id)[0]) != std::string::npos; });
+  };
+  // A probe process, SIGKILLed once the peer has mapped its port; returns its id.
+  const auto start_and_kill_probe = [&](const std::string& name, std::vector<std::string> extra) {
+    std::vector<std::string> argv{bin("drivebench-security-probe"), "--domain", std::to_string(domain), "--qos", qos};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    Background probe(argv, dir + "/" + name + ".log");
+    std::smatch m;
+    std::string out;
+    EXPECT_TRUE(eventually([&] {
+      out = probe.output();
+      return out.find("ready") != std::string::npos;
+    })) << out;
+    if (!std::regex_search(out, m, std::regex("participant: created id=(-?[0-9]+)"))) {
+      ADD_FAILURE() << out;
+      return -1;
+    }
+    const int id = std::stoi(m[1]);
+    EXPECT_TRUE(all_exist(port_files(domain, id))) << "no shared-memory port files for id " << id;
+    EXPECT_TRUE(peer_maps(id)) << "the peer never opened the port of id " << id;
+    ::kill(probe.pid, SIGKILL);
+    EXPECT_EQ(probe.wait(10), -1);
+    EXPECT_TRUE(all_exist(port_files(domain, id))) << "a killed participant's port files are gone: nothing left to avoid";
+    return id;
+  };
 
-  auto options = bus::tool_participant("drive0/next", domain, source("config/qos/drivebench.xml"), "monitor");
-  options.participant_id = -1;
+  const int killed = start_and_kill_probe("component", {"--component-id"});
+  ASSERT_GE(killed, 0);
+  ASSERT_LT(killed, bus::kComponentParticipantIds.count);
+  ASSERT_NE(killed, peer_id);
+  options.name = "drive0/next";
   int next = -1;
   {
     bus::Participant p(options);
     next = p.options().participant_id;
     EXPECT_GE(next, 0);
-    EXPECT_NE(next, killed) << "the new participant took the killed one's id and its shared-memory ports";
-    EXPECT_TRUE(all_exist(port_files(domain, next)));
+    EXPECT_NE(next, killed) << "the new participant took the killed one's id, whose port its peer still maps";
+    EXPECT_TRUE(peer_maps(next));
   }
-  // Closed cleanly: its files are gone and its id is free for the next one.
-  EXPECT_FALSE(all_exist(port_files(domain, next)));
-  bus::Participant again(options);
-  EXPECT_EQ(again.options().participant_id, next);
-  for (const auto& f : port_files(domain, killed)) {
-    std::filesystem::remove(f);  // the killed probe's leftovers: later runs of this test start clean
-    std::filesystem::remove(f + "_el");
-    std::filesystem::remove("/dev/shm/sem." + f.substr(std::string("/dev/shm/").size()) + "_mutex");
-  }
+  // Closed cleanly (its peer maps its port): Fast DDS opens that port again as it is, so the id is free.
+  EXPECT_EQ(bus::Participant(options).options().participant_id, next);
+
+  // A tool killed beside the peer: the next tool skips its id, even when the
+  // host's counter comes round to it (after 50 tools: a long-lived bench).
+  const int killed_tool = start_and_kill_probe("tool", {});
+  ASSERT_GE(killed_tool, bus::kToolParticipantIds.first);
+  rewind_tool_counter(killed_tool);
+  EXPECT_EQ(bus::next_tool_participant_id(), killed_tool);
+  rewind_tool_counter(killed_tool);
+  const auto tool = bus::tool_participant("drive0/tool", domain, qos, "monitor");
+  const int after = bus::Participant(tool).options().participant_id;
+  EXPECT_NE(after, killed_tool) << "a tool took the id of a killed one, whose port the peer still maps";
+  EXPECT_GE(after, bus::kToolParticipantIds.first);
+
+  // The peer closes: no process maps the zombies now, and their ids come back.
+  peer.reset();
+  bus::Participant a(options), b(options);
+  EXPECT_EQ((std::set<int>{a.options().participant_id, b.options().participant_id}), (std::set<int>{peer_id, killed}))
+      << "a zombie that no process maps should not hold its id for ever";
+  rewind_tool_counter(killed_tool);
+  EXPECT_EQ(bus::Participant(tool).options().participant_id, killed_tool);
 }

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "drivebench/dds/participant.hpp"
+#include "drivebench/dds/participant_ids.hpp"
 #include "drivebench/dds/secure_match_lock.hpp"
 #include "drivebench/dds/topic_registry.hpp"
 #include "process.hpp"
@@ -26,7 +27,7 @@ namespace {
 
 db::dds::ParticipantOptions secured(const std::string& identity, int round) {
   auto o = db::dds::tool_participant("drive0/" + identity + "-" + std::to_string(round), 135, source("config/qos/drivebench.xml"), identity);
-  o.participant_id = -1;  // the lowest free id, as the components take
+  o.participant_id = db::dds::kComponentParticipantId;  // the lowest usable id, as the components take
   o.security.enabled = true;
   o.security.dir = pki();
   return o;

@@ -11,6 +11,7 @@
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include <spdlog/cfg/env.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -134,6 +135,10 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
   // before this process's first participant starts discovery.
   register_type_objects();
   load_profiles_once(options_.qos.file);
+  // SPDLOG_LEVEL=debug shows, among others, each remote participant this one
+  // discovers and loses (docs/fastdds-findings.md): in every process with a participant.
+  static std::once_flag log_levels;
+  std::call_once(log_levels, [] { spdlog::cfg::load_env_levels(); });
   // Referencing the cache links src/thread_id_cache.cpp into every process
   // with a participant; without it each Fast DDS call costs gettid syscalls.
   if (!thread_id_cache_active())
@@ -149,9 +154,11 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
   // A component's id: see participant_ids.hpp. The lock is held until the
   // participant exists, so that its port files are there for the next one.
   std::optional<ParticipantIdLock> id_lock;
-  if (options_.participant_id < 0) {
+  if (options_.participant_id == kComponentParticipantId || options_.participant_id == kToolParticipantId) {
+    const bool tool = options_.participant_id == kToolParticipantId;
     id_lock.emplace();
-    options_.participant_id = free_component_participant_id(pqos.wire_protocol().port, options_.domain);
+    options_.participant_id = free_participant_id(pqos.wire_protocol().port, options_.domain, tool ? kToolParticipantIds : kComponentParticipantIds,
+                                                  tool ? next_tool_participant_id() : 0);
   }
   if (options_.participant_id >= 0) pqos.wire_protocol().participant_id = options_.participant_id;
   options_.security = config::security_from_environment(options_.security);

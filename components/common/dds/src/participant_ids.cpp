@@ -7,8 +7,13 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <optional>
+#include <set>
 #include <string>
 
 namespace drivebench::dds {
@@ -27,9 +32,41 @@ bool udp_port_free(std::uint32_t port) {
   return free;
 }
 
-bool shm_port_left_behind(std::uint32_t port) {
+const std::string kPortFile = "/dev/shm/fastrtps_port";
+
+// Fast DDS's own test (SharedMemGlobal::Port::is_zombie): a port's owner
+// holds an flock on its "_el" file while it lives and removes the file when it
+// closes, so a file that is there and not locked is a dead owner's.
+bool port_is_zombie(std::uint32_t port) {
+  const int fd = ::open((kPortFile + std::to_string(port) + "_el").c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool unlocked = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+  ::close(fd);  // releases the probe's lock; the file stays for Fast DDS
+  return unlocked;
+}
+
+// The shared-memory ports that some process of this host has mapped, from
+// /proc/<pid>/maps. A map this process may not read (another user's process,
+// or a container's init) is skipped: the port files are created 0644, so
+// another user's participant could not have opened this user's ports.
+std::set<std::uint32_t> mapped_ports() {
+  std::set<std::uint32_t> ports;
   std::error_code ec;
-  return std::filesystem::exists("/dev/shm/fastrtps_port" + std::to_string(port), ec);
+  for (const auto& entry : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string pid = entry.path().filename().string();
+    if (pid.empty() || !std::all_of(pid.begin(), pid.end(), [](char c) { return c >= '0' && c <= '9'; })) continue;
+    std::ifstream maps(entry.path() / "maps");
+    for (std::string line; std::getline(maps, line);) {
+      const auto at = line.find(kPortFile);
+      // A "(deleted)" mapping is of an older segment that was replaced, not of the file there now.
+      if (at == std::string::npos || line.find(" (deleted)", at) != std::string::npos) continue;
+      const auto digits = line.c_str() + at + kPortFile.size();
+      char* end = nullptr;
+      const unsigned long port = std::strtoul(digits, &end, 10);
+      if (end != digits && *end == '\0') ports.insert(static_cast<std::uint32_t>(port));
+    }
+  }
+  return ports;
 }
 
 }  // namespace
@@ -46,25 +83,32 @@ ParticipantIdLock::~ParticipantIdLock() {
   if (fd_ >= 0) ::close(fd_);  // closing releases the flock
 }
 
-int free_component_participant_id(const eprosima::fastrtps::rtps::PortParameters& ports, int domain) {
+int free_participant_id(const eprosima::fastrtps::rtps::PortParameters& ports, int domain, ParticipantIdRange range, int start) {
   const std::uint32_t base = ports.portBase + ports.domainIDGain * static_cast<std::uint32_t>(domain);
-  for (int id = 0; id < kFirstToolParticipantId; ++id) {
+  std::optional<std::set<std::uint32_t>> mapped;  // read once, when a zombie port is found
+  for (int i = 0; i < range.count; ++i) {
+    const int id = range.first + (start - range.first + i) % range.count;
     const std::uint32_t step = ports.participantIDGain * static_cast<std::uint32_t>(id);
     const std::uint32_t meta = base + ports.offsetd1 + step, user = base + ports.offsetd3 + step;
-    if (meta > 65535 || user > 65535) break;
-    if (shm_port_left_behind(meta) || shm_port_left_behind(user)) continue;
-    if (udp_port_free(meta) && udp_port_free(user)) return id;
+    if (meta > 65535 || user > 65535) continue;
+    if (!udp_port_free(meta) || !udp_port_free(user)) continue;  // a live participant's
+    if (port_is_zombie(meta) || port_is_zombie(user)) {
+      // A killed participant's: Fast DDS would re-create the port under the
+      // peers that still map it. Reusable once no process maps it.
+      if (!mapped) mapped = mapped_ports();
+      if (mapped->count(meta) || mapped->count(user)) continue;
+    }
+    return id;
   }
   return -1;
 }
 
 int next_tool_participant_id() {
-  // Consecutive tools of this host take consecutive ids from a counter in
-  // /dev/shm: an id comes back only after 50 tools. (Spreading by pid, as
-  // before, repeated an id every second or third tool: each tool process uses
-  // about 20 pids for its threads.)
+  // Spreading by pid, as before, repeated an id every second or third tool:
+  // each tool process uses about 20 pids for its threads.
   const int fd = ::open("/dev/shm/drivebench-tool-participant-ids", O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-  if (fd < 0) return kFirstToolParticipantId + static_cast<int>(getpid() % kToolParticipantIds);
+  const auto [first, count] = kToolParticipantIds;
+  if (fd < 0) return first + static_cast<int>(getpid() % count);
   std::uint32_t n = 0;
   if (::flock(fd, LOCK_EX) == 0) {
     if (::pread(fd, &n, sizeof n, 0) != static_cast<ssize_t>(sizeof n)) n = static_cast<std::uint32_t>(getpid());
@@ -75,7 +119,7 @@ int next_tool_participant_id() {
     n = static_cast<std::uint32_t>(getpid());
   }
   ::close(fd);
-  return kFirstToolParticipantId + static_cast<int>(n % kToolParticipantIds);
+  return first + static_cast<int>(n % count);
 }
 
 }  // namespace drivebench::dds

@@ -483,7 +483,7 @@ ParticipantOptions tool_participant(const std::string& name, int domain, const s
   o.name = name;
   o.domain = domain;
   o.qos.file = qos_file;
-  o.participant_id = next_tool_participant_id();
+  o.participant_id = kToolParticipantId;
   return o;
 }
 

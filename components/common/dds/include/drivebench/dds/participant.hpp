@@ -197,9 +197,9 @@ struct ParticipantOptions {
   config::SecurityConfig security;
   std::string identity;        ///< security identity (certificate name): the component or tool role
   /// RTPS participant id, which fixes the participant's ports (Fast DDS moves
-  /// on to the next free one). -1: the lowest one that is free and was not
-  /// left behind by a killed participant (dds/participant_ids.hpp), as the
-  /// components use; options() then holds the id taken (-1: Fast DDS chose).
+  /// on to the next free one). -1 (kComponentParticipantId): the lowest usable
+  /// one, as the components take; -2 (kToolParticipantId): a tool's
+  /// (dds/participant_ids.hpp). options() then holds the id taken (-1: Fast DDS chose).
   int participant_id = -1;
 };
 

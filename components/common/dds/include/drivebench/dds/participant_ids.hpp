@@ -3,19 +3,26 @@
 // its ports: UDP ports and the shared-memory ports /dev/shm/fastrtps_port<N>.
 //
 // Fast DDS 2.9.1 picks the lowest id whose UDP port is free. A SIGKILLed
-// participant frees its UDP ports but leaves its shared-memory port files
-// behind, and its live peers keep that port open: a participant that takes
+// participant frees its UDP ports but leaves its shared-memory ports behind
+// as zombies, and its live peers keep them mapped: a participant that takes
 // the same id re-creates the port, and what the peers write lands in the
-// segment they still hold (docs/faults.md, "Reused participant ids"). So
-// the components take the lowest id whose UDP ports are free *and* whose
-// port files do not exist, and tools count through ids of their own.
+// segment they still hold (docs/faults.md, "Reused participant ids"). So a
+// participant takes an id whose UDP ports are free and whose ports are not
+// zombies that a process maps: a component the lowest, a tool the next from
+// a counter.
 #include <fastdds/rtps/common/PortParameters.h>
 
 namespace drivebench::dds {
 
-/// Components take ids below kFirstToolParticipantId; tools take the next kToolParticipantIds.
-inline constexpr int kFirstToolParticipantId = 60;
-inline constexpr int kToolParticipantIds = 50;
+/// The ids each kind of participant takes: components from 0 up, tools the 50 after.
+struct ParticipantIdRange {
+  int first, count;
+};
+inline constexpr ParticipantIdRange kComponentParticipantIds{0, 60};
+inline constexpr ParticipantIdRange kToolParticipantIds{60, 50};
+/// ParticipantOptions::participant_id values that ask for a choice (Participant's constructor).
+inline constexpr int kComponentParticipantId = -1;  ///< the lowest usable in kComponentParticipantIds
+inline constexpr int kToolParticipantId = -2;       ///< the next usable tool id after next_tool_participant_id()
 
 /// The host-wide lock (a flock on /dev/shm/drivebench-participant-ids.lock)
 /// held from choosing a component's id until its participant has made its
@@ -32,15 +39,16 @@ class ParticipantIdLock {
   int fd_ = -1;
 };
 
-/// The lowest id in [0, kFirstToolParticipantId) on `domain` whose metatraffic
-/// and user unicast ports (from `ports`) are free over UDP and have no
-/// shared-memory port file; -1 when there is none (Fast DDS then chooses).
+/// The first usable id of `range` on `domain`, counting from `start` (and
+/// round): its metatraffic and user unicast ports (from `ports`) are free over
+/// UDP, and no process maps (/proc/<pid>/maps) one of them that is a zombie
+/// (its "_el" lock file there and not locked). -1 when there is none (Fast
+/// DDS then chooses).
 /// Call it under a ParticipantIdLock.
-int free_component_participant_id(const eprosima::fastrtps::rtps::PortParameters& ports, int domain);
+int free_participant_id(const eprosima::fastrtps::rtps::PortParameters& ports, int domain, ParticipantIdRange range, int start);
 
-/// The participant id of the next tool on this host: 60-109, one after the
-/// other (a counter in /dev/shm), so that a tool does not take the id of one
-/// that just left. dds::tool_participant() uses it.
+/// Where the next tool of this host starts looking: 60-109, one after the
+/// other (a counter in /dev/shm), so that consecutive tools take consecutive ids.
 int next_tool_participant_id();
 
 }  // namespace drivebench::dds

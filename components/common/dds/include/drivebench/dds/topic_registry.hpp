@@ -139,7 +139,7 @@ int default_domain();
 /// A participant for a tool (`name` e.g. "drive0/topic-echo"): default
 /// profile names of config::QosSelection from `qos_file`; `identity` is the
 /// tool's DDS Security role ("operator", "monitor", "webmon"), used when
-/// $DRIVEBENCH_SECURITY_DIR turns security on; its id is next_tool_participant_id().
+/// $DRIVEBENCH_SECURITY_DIR turns security on; it takes a tool's participant id (dds/participant_ids.hpp).
 ParticipantOptions tool_participant(const std::string& name, int domain, const std::string& qos_file, const std::string& identity);
 
 }  // namespace drivebench::dds
