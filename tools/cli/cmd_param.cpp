@@ -53,8 +53,8 @@ int report(const ParamOptions& o, const dds::ParameterClient& client, const std:
                  shown(a.value).c_str());
     return 2;
   }
-  std::fprintf(stderr, "no answer from '%s' on %s within %.1f s (is it running on domain %d?)\n", node.c_str(),
-               client.request_topic().c_str(), o.timeout, o.domain);
+  std::fprintf(stderr, "no answer from '%s' on %s within %.1f s (is it running on domain %d? %s)\n", node.c_str(),
+               client.request_topic().c_str(), o.timeout, o.domain, client.matching().c_str());
   return 4;
 }
 

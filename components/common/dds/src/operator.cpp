@@ -44,6 +44,10 @@ ParameterAnswer ParameterClient::request(const std::string& node, const std::str
   return {};
 }
 
+std::string ParameterClient::matching() const {
+  return "requests matched " + std::to_string(w_.matched()) + " readers, answers matched " + std::to_string(r_.matched_writers()) + " writers";
+}
+
 bool FaultResetAnswer::accepted() const {
   return !answers.empty() && std::all_of(answers.begin(), answers.end(), [](const NodeAnswer& a) { return a.answer.outcome == ParameterAnswer::Outcome::Accepted; });
 }

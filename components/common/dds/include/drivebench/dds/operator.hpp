@@ -33,6 +33,10 @@ class ParameterClient {
   ParameterAnswer request(const std::string& node, const std::string& name, double value, std::chrono::milliseconds timeout,
                           const std::function<bool()>& stop = {});
   std::string request_topic() const { return w_.topic_name(); }
+  /// How far discovery got, for a "no answer": "requests matched R readers,
+  /// answers matched W writers" (a bench has one of each per component with
+  /// parameters: plant, controller, loadgen).
+  std::string matching() const;
 
  private:
   Writer<msg::ParameterRequest> w_;
