@@ -51,6 +51,7 @@ struct BenchOptions {
   /// controller and feedback) of `sensorless_scenario`.
   std::string nedc_scenario = "config/scenarios/dtc-nedc-encoder.yaml";
   std::string sensorless_scenario = "config/scenarios/dtc-sensorless-steps.yaml";
+  double realtime_seconds = 0.0;  ///< wall s of each real-time run; 0: 10 s (--quick: 10 000 periods)
   double nedc_seconds = 0.0;  ///< simulated s of the NEDC; 0: the whole cycle (--quick: 60 s: start-up and closing the file weigh too much in 10 s)
   int samples = 20000;
   int domain = 77;
@@ -389,8 +390,11 @@ struct RealtimeResult {
 RealtimeResult realtime_run(const BenchOptions& o, const std::string& dir, double period, double duration, const std::string& run_args = "") {
   const std::string file = scenario_copy(o, dir, "rt", period, duration), run = dir + "/rt.h5";
   std::string out;
+  // A five-process loop at 20 kHz runs at about a third of real time here
+  // (the plant does not skip periods): `run`'s default budget is too short for it.
+  const std::string budget = std::to_string(static_cast<int>(60.0 + 6.0 * duration));
   const int rc = shell("'" + self() + "' run --mode realtime --report-only --scenario '" + file + "' --out '" + run + "' --domain " +
-                           std::to_string(o.domain + 2) + (run_args.empty() ? "" : " " + run_args),
+                           std::to_string(o.domain + 2) + " --timeout " + budget + (run_args.empty() ? "" : " " + run_args),
                        &out);
   if (rc != 0) throw CommandFailure(1, "bench: real-time run failed:\n" + out);
   RealtimeResult r;
@@ -581,14 +585,14 @@ void run_bench(BenchOptions o) {
         // --quick: 10 000 steps at each rate (1 s at 10 kHz, 0.5 s at 20 kHz). On
         // the 2-core VM the five processes run the 20 kHz loop at about a third
         // of real time, so 2 s at 20 kHz alone took about 13 s of the quick run.
-        const auto r = realtime_run(o, dir, period, o.quick ? 10000.0 * period : 10.0,
-                                    composed ? kComposeLoop : "");
+        const double seconds = o.realtime_seconds > 0 ? o.realtime_seconds : o.quick ? 10000.0 * period : 10.0;
+        const auto r = realtime_run(o, dir, period, seconds, composed ? kComposeLoop : "");
         const double late = r.periods > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.periods) : 0.0;
         std::printf("  (3) real time %.0f kHz%s (%llu periods, %llu recorded): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
                     r.rate_hz / 1000.0, composed ? ", composed" : "", static_cast<unsigned long long>(r.periods), static_cast<unsigned long long>(r.steps),
                     r.p50_us, r.p99_us, r.p999_us, r.max_us, late);
         const std::string key = std::string(composed ? "realtime_composed_" : "realtime_") + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
-        j[key] = {{"steps", r.steps}, {"plant_periods", r.periods}, {"late_commands", r.late}, {"late_percent", late}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
+        j[key] = {{"seconds", seconds}, {"steps", r.steps}, {"plant_periods", r.periods}, {"late_commands", r.late}, {"late_percent", late}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
                   {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us}};
       }
     }
@@ -695,6 +699,8 @@ const bool registered = register_command(
        app.add_option("--with", o->with, "with --compare: compare this earlier result instead of measuring now")->check(CLI::ExistingFile);
        app.add_option("--hops-from", o->hops_from, "print the per-hop latencies of a lockstep run file and exit")->check(CLI::ExistingFile);
        app.add_option("--only", o->only, "run only these parts: pingpong, loop, realtime, sim, nedc, steps, logger, protocol")->delimiter(',');
+       app.add_option("--realtime-seconds", o->realtime_seconds, "seconds of each real-time run (default 10; --quick: 10 000 periods)")
+           ->check(CLI::PositiveNumber);
        app.add_option("--nedc-seconds", o->nedc_seconds, "simulated seconds of the NEDC part (default: the whole cycle; --quick: 60)");
        app.add_flag("--quick", o->quick, "a reduced version of every part (under a minute)");
        app.add_option("--security", o->security, "DDS Security for every participant: off or a governance (docs/security.md)")
