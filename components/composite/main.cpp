@@ -46,15 +46,15 @@ int main(int argc, char** argv) {
         // local readers in the order its writer matched them, and every
         // component ahead of the controller adds its own step and writes (30-50
         // us each here) to the controller's latency. So the plant starts first,
-        // the controller next and the rest last, each a while after the one
-        // before, so that the writer most likely matches them in that order.
-        if (node_args.plant_in_process) {
-          auto rank = [](const std::string& n) { return n == "plant" ? 0 : n == "controller" ? 1 : 2; };
+        // the controller next and the rest last, each group a while after the
+        // one before, so that the writer most likely matches them in that order.
+        auto rank = [](const std::string& n) { return n == "plant" ? 0 : n == "controller" ? 1 : 2; };
+        if (node_args.plant_in_process)
           std::stable_sort(nodes.begin(), nodes.end(), [&](const std::string& a, const std::string& b) { return rank(a) < rank(b); });
-        }
         for (std::size_t i = 0; i < nodes.size(); ++i) {
           const Run run = known.at(nodes[i]);
-          if (node_args.plant_in_process && i > 0 && i < 3) std::this_thread::sleep_for(std::chrono::milliseconds(300));
+          if (node_args.plant_in_process && i > 0 && rank(nodes[i]) != rank(nodes[i - 1]))
+            std::this_thread::sleep_for(std::chrono::milliseconds(300));
           threads.emplace_back([&, i, run] {
             try {
               codes[i] = run(s, node_args);

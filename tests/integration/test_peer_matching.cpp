@@ -12,14 +12,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <signal.h>
+
 #include <chrono>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <memory>
-#include <set>
 #include <regex>
-#include <signal.h>
+#include <set>
 #include <thread>
 
 #include "drivebench/config/config.hpp"
@@ -119,9 +120,8 @@ namespace {
 
 // The shared-memory port files of participant `id` on `domain` (default port parameters).
 std::vector<std::string> port_files(int domain, int id) {
-  const eprosima::fastrtps::rtps::PortParameters p;
-  const auto base = p.portBase + p.domainIDGain * domain + p.participantIDGain * id;
-  return {"/dev/shm/fastrtps_port" + std::to_string(base + p.offsetd1), "/dev/shm/fastrtps_port" + std::to_string(base + p.offsetd3)};
+  const auto [meta, user] = bus::participant_ports(eprosima::fastrtps::rtps::PortParameters{}, domain, id);
+  return {bus::shared_memory_port_file(meta), bus::shared_memory_port_file(user)};
 }
 
 // Sets the host's tool-id counter (dds::next_tool_participant_id) so that the next tool starts at `id`.

@@ -38,7 +38,7 @@ const std::string kPortFile = "/dev/shm/fastrtps_port";
 // holds an flock on its "_el" file while it lives and removes the file when it
 // closes, so a file that is there and not locked is a dead owner's.
 bool port_is_zombie(std::uint32_t port) {
-  const int fd = ::open((kPortFile + std::to_string(port) + "_el").c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open((shared_memory_port_file(port) + "_el").c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return false;
   const bool unlocked = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
   ::close(fd);  // releases the probe's lock; the file stays for Fast DDS
@@ -71,6 +71,14 @@ std::set<std::uint32_t> mapped_ports() {
 
 }  // namespace
 
+ParticipantPorts participant_ports(const eprosima::fastrtps::rtps::PortParameters& ports, int domain, int id) {
+  const std::uint32_t base = ports.portBase + ports.domainIDGain * static_cast<std::uint32_t>(domain) +
+                             ports.participantIDGain * static_cast<std::uint32_t>(id);
+  return {base + ports.offsetd1, base + ports.offsetd3};
+}
+
+std::string shared_memory_port_file(std::uint32_t port) { return kPortFile + std::to_string(port); }
+
 ParticipantIdLock::ParticipantIdLock() {
   fd_ = ::open("/dev/shm/drivebench-participant-ids.lock", O_RDWR | O_CREAT | O_CLOEXEC, 0666);
   if (fd_ >= 0 && ::flock(fd_, LOCK_EX) != 0) {
@@ -84,12 +92,10 @@ ParticipantIdLock::~ParticipantIdLock() {
 }
 
 int free_participant_id(const eprosima::fastrtps::rtps::PortParameters& ports, int domain, ParticipantIdRange range, int start) {
-  const std::uint32_t base = ports.portBase + ports.domainIDGain * static_cast<std::uint32_t>(domain);
   std::optional<std::set<std::uint32_t>> mapped;  // read once, when a zombie port is found
   for (int i = 0; i < range.count; ++i) {
     const int id = range.first + (start - range.first + i) % range.count;
-    const std::uint32_t step = ports.participantIDGain * static_cast<std::uint32_t>(id);
-    const std::uint32_t meta = base + ports.offsetd1 + step, user = base + ports.offsetd3 + step;
+    const auto [meta, user] = participant_ports(ports, domain, id);
     if (meta > 65535 || user > 65535) continue;
     if (!udp_port_free(meta) || !udp_port_free(user)) continue;  // a live participant's
     if (port_is_zombie(meta) || port_is_zombie(user)) {

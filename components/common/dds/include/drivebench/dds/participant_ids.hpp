@@ -12,6 +12,9 @@
 // a counter.
 #include <fastdds/rtps/common/PortParameters.h>
 
+#include <cstdint>
+#include <string>
+
 namespace drivebench::dds {
 
 /// The ids each kind of participant takes: components from 0 up, tools the 50 after.
@@ -23,6 +26,15 @@ inline constexpr ParticipantIdRange kToolParticipantIds{60, 50};
 /// ParticipantOptions::participant_id values that ask for a choice (Participant's constructor).
 inline constexpr int kComponentParticipantId = -1;  ///< the lowest usable in kComponentParticipantIds
 inline constexpr int kToolParticipantId = -2;       ///< the next usable tool id after next_tool_participant_id()
+
+/// The two unicast ports that participant `id` on `domain` listens on
+/// (Fast DDS's well-known port formula with `ports`' gains and offsets).
+struct ParticipantPorts {
+  std::uint32_t metatraffic, user;
+};
+ParticipantPorts participant_ports(const eprosima::fastrtps::rtps::PortParameters& ports, int domain, int id);
+/// The file of shared-memory port `port`: /dev/shm/fastrtps_port<port>.
+std::string shared_memory_port_file(std::uint32_t port);
 
 /// The host-wide lock (a flock on /dev/shm/drivebench-participant-ids.lock)
 /// held from choosing a component's id until its participant has made its
