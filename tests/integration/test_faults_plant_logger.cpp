@@ -71,8 +71,10 @@ TEST(FaultsPlant, KilledPlantStopsControllerEstimatorAndLoadgenAndTheFileStaysVa
   // The controller's last word: inverter off, for the step after the last
   // measurement it saw (lost->seq). The loop topics are best effort in real
   // time, so the logger may miss that one sample; whatever it recorded after
-  // step lost->seq must be exactly that command.
-  EXPECT_LE(lost->seq, last_meas);
+  // step lost->seq must be exactly that command. The SIGKILL can also land
+  // between the sends of the plant's last write: the controller saw
+  // measurement lost->seq, the logger did not (seen once, 1526 against 1525).
+  EXPECT_LE(lost->seq, last_meas + 1);
   std::size_t last_words = 0;
   for (std::size_t i = 0; i < cmd.seq.size(); ++i) {
     if (cmd.seq[i] <= lost->seq) continue;
