@@ -221,3 +221,37 @@ TEST(ComponentParticipantIds, ANewParticipantDoesNotTakeTheIdOfAKilledOne) {
   rewind_tool_counter(killed_tool);
   EXPECT_EQ(bus::Participant(tool).options().participant_id, killed_tool);
 }
+
+// A lab's own profile may leave UDP out (shared memory only). Such a
+// participant binds no UDP port, so only its shared-memory port locks say that
+// its id is taken; two in one process with one id made Fast DDS 2.9.1 fail the
+// second and crash at the first's close (seen in drivebench-composite).
+// Domain 137.
+TEST(ComponentParticipantIds, ParticipantsWithoutUdpTakeDistinctIds) {
+  constexpr int domain = 137;
+  std::string xml = read_file(source("config/qos/drivebench.xml"));
+  const std::string profile = "<participant profile_name=\"drivebench.participant\">";
+  const std::string rtps = "<rtps>";
+  const auto at = xml.find(profile);
+  ASSERT_NE(at, std::string::npos);
+  const auto rtps_at = xml.find(rtps, at);
+  ASSERT_NE(rtps_at, std::string::npos);
+  xml.insert(rtps_at + rtps.size(),
+             "<useBuiltinTransports>false</useBuiltinTransports><userTransports><transport_id>test.shm</transport_id></userTransports>");
+  xml.insert(at,
+             "<transport_descriptors><transport_descriptor><transport_id>test.shm</transport_id><type>SHM</type>"
+             "</transport_descriptor></transport_descriptors>");
+  const std::string qos = temp_dir("ids-without-udp") + "/shm-only.xml";
+  write_file(qos, xml);
+  auto options = bus::tool_participant("drive0/first", domain, qos, "monitor");
+  options.participant_id = bus::kComponentParticipantId;
+  bus::Participant first(options);
+  options.name = "drive0/second";
+  std::unique_ptr<bus::Participant> second;
+  ASSERT_NO_THROW(second = std::make_unique<bus::Participant>(options));
+  EXPECT_GE(first.options().participant_id, 0);
+  EXPECT_NE(first.options().participant_id, second->options().participant_id);
+  // Both really use shared memory only: the ports they hold are shared-memory files.
+  for (const auto* p : {&first, second.get()})
+    EXPECT_TRUE(all_exist(port_files(domain, p->options().participant_id))) << p->options().participant_id;
+}

@@ -37,12 +37,13 @@ const std::string kPortFile = "/dev/shm/fastrtps_port";
 // Fast DDS's own test (SharedMemGlobal::Port::is_zombie): a port's owner
 // holds an flock on its "_el" file while it lives and removes the file when it
 // closes, so a file that is there and not locked is a dead owner's.
-bool port_is_zombie(std::uint32_t port) {
+enum class PortOwner { None, Live, Dead };
+PortOwner shared_memory_port_owner(std::uint32_t port) {
   const int fd = ::open((shared_memory_port_file(port) + "_el").c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return false;
+  if (fd < 0) return PortOwner::None;
   const bool unlocked = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
   ::close(fd);  // releases the probe's lock; the file stays for Fast DDS
-  return unlocked;
+  return unlocked ? PortOwner::Dead : PortOwner::Live;
 }
 
 // The shared-memory ports that some process of this host has mapped, from
@@ -98,7 +99,12 @@ int free_participant_id(const eprosima::fastrtps::rtps::PortParameters& ports, i
     const auto [meta, user] = participant_ports(ports, domain, id);
     if (meta > 65535 || user > 65535) continue;
     if (!udp_port_free(meta) || !udp_port_free(user)) continue;  // a live participant's
-    if (port_is_zombie(meta) || port_is_zombie(user)) {
+    // A live participant without UDP (a profile with shared memory only) holds
+    // only its port locks; two in one process with one id break Fast DDS's
+    // bookkeeping (the second's failed creation took the first one down).
+    const PortOwner m = shared_memory_port_owner(meta), u = shared_memory_port_owner(user);
+    if (m == PortOwner::Live || u == PortOwner::Live) continue;
+    if (m == PortOwner::Dead || u == PortOwner::Dead) {
       // A killed participant's: Fast DDS would re-create the port under the
       // peers that still map it. Reusable once no process maps it.
       if (!mapped) mapped = mapped_ports();
