@@ -111,8 +111,8 @@ TEST(ToolParticipantIds, ConsecutiveToolsOfThisHostTakeConsecutiveIds) {
   const auto tool = bus::tool_participant("drive0/t", 133, source("config/qos/drivebench.xml"), "monitor");
   EXPECT_EQ(tool.participant_id, bus::kToolParticipantId);
   const int taken = bus::Participant(tool).options().participant_id;
-  EXPECT_GE(taken, 60);
-  EXPECT_LE(taken, 109);
+  EXPECT_GE(taken, bus::kToolParticipantIds.first);
+  EXPECT_LT(taken, bus::kToolParticipantIds.first + bus::kToolParticipantIds.count);
   EXPECT_NE(taken, c) << "the next tool took the child's id again";
 }
 
@@ -127,7 +127,7 @@ std::vector<std::string> port_files(int domain, int id) {
 // Sets the host's tool-id counter (dds::next_tool_participant_id) so that the next tool starts at `id`.
 void rewind_tool_counter(int id) {
   const auto n = static_cast<std::uint32_t>(id - bus::kToolParticipantIds.first);
-  std::FILE* f = std::fopen("/dev/shm/drivebench-tool-participant-ids", "r+b");
+  std::FILE* f = std::fopen(bus::kToolParticipantIdCounter, "r+b");
   ASSERT_NE(f, nullptr);
   EXPECT_EQ(std::fwrite(&n, sizeof n, 1, f), 1u);
   std::fclose(f);

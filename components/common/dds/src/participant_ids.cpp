@@ -118,7 +118,7 @@ int free_participant_id(const eprosima::fastrtps::rtps::PortParameters& ports, i
 int next_tool_participant_id() {
   // Spreading by pid, as before, repeated an id every second or third tool:
   // each tool process uses about 20 pids for its threads.
-  const int fd = ::open("/dev/shm/drivebench-tool-participant-ids", O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  const int fd = ::open(kToolParticipantIdCounter, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
   const auto [first, count] = kToolParticipantIds;
   if (fd < 0) return first + static_cast<int>(getpid() % count);
   std::uint32_t n = 0;

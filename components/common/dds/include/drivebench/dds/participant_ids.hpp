@@ -53,14 +53,18 @@ class ParticipantIdLock {
 
 /// The first usable id of `range` on `domain`, counting from `start` (and
 /// round): its metatraffic and user unicast ports (from `ports`) are free over
-/// UDP, and no process maps (/proc/<pid>/maps) one of them that is a zombie
-/// (its "_el" lock file there and not locked). -1 when there is none (Fast
-/// DDS then chooses).
+/// UDP, no live process holds one of them over shared memory (its "_el" lock
+/// file there and locked), and no process maps (/proc/<pid>/maps) one of them
+/// that is a zombie (its "_el" lock file there and not locked). -1 when there
+/// is none (Fast DDS then chooses).
 /// Call it under a ParticipantIdLock.
 int free_participant_id(const eprosima::fastrtps::rtps::PortParameters& ports, int domain, ParticipantIdRange range, int start);
 
 /// Where the next tool of this host starts looking: 60-109, one after the
-/// other (a counter in /dev/shm), so that consecutive tools take consecutive ids.
+/// other (a counter in kToolParticipantIdCounter), so that consecutive tools
+/// take consecutive ids.
 int next_tool_participant_id();
+/// The counter's file: the number of tools started so far, a native uint32_t.
+inline constexpr char kToolParticipantIdCounter[] = "/dev/shm/drivebench-tool-participant-ids";
 
 }  // namespace drivebench::dds
