@@ -20,6 +20,7 @@ add_executable(integration_tests
   test_plot.cpp
   test_realtime_tuning.cpp
   test_bench_compare.cpp
+  test_bench_graph.cpp
   test_webmon.cpp
   test_estimator_cli.cpp
   test_security.cpp

@@ -24,6 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_graph.hpp"
 #include "bench_hops.hpp"
 #include "bench_pingpong.hpp"
 #include "child_process.hpp"
@@ -41,7 +42,7 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
 /// The parts of a bench run (--only picks some).
-const std::vector<std::string> kParts{"pingpong", "loop", "realtime", "sim", "nedc", "steps", "logger", "protocol"};
+const std::vector<std::string> kParts{"pingpong", "graph", "loop", "realtime", "sim", "nedc", "steps", "logger", "protocol"};
 /// The composed loop of parts (2) and (3): everything but the logger in one process.
 const std::string kComposeLoop = "--compose plant,estimator,controller,loadgen";
 
@@ -69,6 +70,9 @@ struct BenchOptions {
   bool ping_pong_only = false;  ///< only the raw round trip (tools/security/bench-security.sh interleaves modes with it)
   bool pong = false;            ///< internal: be the pong process of a ping-pong
   std::string receive = "wait"; ///< internal, with --pong: how the pong receives
+  std::uint64_t graph_steps = 0;  ///< steps of the raw graph (0: 20 000, --quick 5 000 as the quick loop)
+  std::string graph_node;         ///< internal: be this node of the raw graph
+  std::string graph_ready;        ///< internal, with --graph-node: the file it touches once matched
   bool part(const std::string& name) const { return only.empty() || std::find(only.begin(), only.end(), name) != only.end(); }
 };
 
@@ -475,6 +479,7 @@ void run_bench(BenchOptions o) {
     const auto s = bench_scenario(o, o.profile);
     throw CommandFailure(pong_main(s, parse_receive(o.receive)), "");
   }
+  if (!o.graph_node.empty()) throw CommandFailure(graph_node_main(bench_scenario(o, "lockstep"), o.graph_node, o.graph_steps, o.graph_ready), "");
   if (!o.hops_from.empty()) {
     std::printf("per-hop latency of %s:\n", o.hops_from.c_str());
     print_hops(lockstep_hops(o.hops_from));
@@ -482,7 +487,7 @@ void run_bench(BenchOptions o) {
   }
   for (const auto& p : o.only)
     if (std::find(kParts.begin(), kParts.end(), p) == kParts.end())
-      throw CommandFailure(2, "bench: --only: unknown part '" + p + "' (pingpong, loop, realtime, sim, nedc, steps, logger, protocol)");
+      throw CommandFailure(2, "bench: --only: unknown part '" + p + "' (pingpong, graph, loop, realtime, sim, nedc, steps, logger, protocol)");
   // A bad comparison file is refused before minutes of measurement.
   const nlohmann::json old = o.compare.empty() ? nlohmann::json() : read_json(o.compare);
   if (!o.with.empty()) {
@@ -557,6 +562,25 @@ void run_bench(BenchOptions o) {
     return;
   }
 
+  // (1b) The reference over the same hops: the loop's five-process graph in raw Fast DDS.
+  double graph_rate = 0.0;
+  if (o.part("graph")) {
+    GraphSpec g;
+    g.scenario = bench_scenario(o, "lockstep");
+    g.steps = o.graph_steps > 0 ? o.graph_steps : (o.quick ? 5000 : 20000);
+    g.node_argv = {self(), "bench", "--scenario", o.scenario, "--domain", std::to_string(o.domain)};
+    g.dir = dir;
+    const auto r = lockstep_graph(g);
+    graph_rate = r.steps_per_second;
+    std::printf("  (1b) raw Fast DDS graph of the lockstep loop (5 processes, 14 deliveries per step, no step code, no recording; %llu steps):"
+                " %.0f steps/s, %.0f us of CPU per step (all five), logger node took %llu of %llu samples\n",
+                static_cast<unsigned long long>(r.steps), r.steps_per_second, r.cpu_us_per_step(), static_cast<unsigned long long>(r.logger_samples),
+                static_cast<unsigned long long>(6 * r.steps));
+    j["graph"] = {{"steps", r.steps}, {"steps_per_s", r.steps_per_second}, {"cpu_seconds", r.cpu_seconds}, {"cpu_us_per_step", r.cpu_us_per_step()},
+                  {"logger_samples", r.logger_samples}};
+    part_done("graph");
+  }
+
   // (2) The five-process lockstep loop, and the composed one.
   if (o.part("loop")) {
     const std::string scen = o.quick ? scenario_copy(o, dir, "loop", 0.0, 0.5) : o.scenario;
@@ -564,10 +588,13 @@ void run_bench(BenchOptions o) {
     const auto loop = lockstep_loop(scen, o.domain + 1, dir, "", secured);
     std::printf("  (2) five-process lockstep loop (%llu steps): %.0f steps/s = %.2fx real time at 10 kHz", static_cast<unsigned long long>(loop.steps),
                 loop.steps_per_second, loop.steps_per_second / 10000.0);
-    if (reference_rate > 0) std::printf(", %.0f %% of the reference", 100.0 * loop.steps_per_second / reference_rate);
+    if (reference_rate > 0) std::printf(", %.0f %% of the ping-pong reference", 100.0 * loop.steps_per_second / reference_rate);
+    if (graph_rate > 0) std::printf(", %.0f %% of the raw graph", 100.0 * loop.steps_per_second / graph_rate);
     std::printf("\n      per hop (publish stamp of the sample written minus that of the sample it waited for):\n");
     print_hops(loop.hops);
     j["lockstep_steps_per_s"] = loop.steps_per_second;
+    if (graph_rate > 0) j["lockstep_percent_of_graph"] = 100.0 * loop.steps_per_second / graph_rate;
+    if (reference_rate > 0) j["lockstep_percent_of_reference"] = 100.0 * loop.steps_per_second / reference_rate;
     j["lockstep_hops"] = hops_json(loop.hops);
     const auto composed = lockstep_loop(scen, o.domain + 1, dir, kComposeLoop, secured);
     std::printf("      composed loop (plant+estimator+controller+loadgen in one process, logger apart): %.0f steps/s = %.2fx real time\n",
@@ -698,7 +725,8 @@ const bool registered = register_command(
        app.add_option("--compare", o->compare, "print new/old ratios against an earlier --json file")->check(CLI::ExistingFile);
        app.add_option("--with", o->with, "with --compare: compare this earlier result instead of measuring now")->check(CLI::ExistingFile);
        app.add_option("--hops-from", o->hops_from, "print the per-hop latencies of a lockstep run file and exit")->check(CLI::ExistingFile);
-       app.add_option("--only", o->only, "run only these parts: pingpong, loop, realtime, sim, nedc, steps, logger, protocol")->delimiter(',');
+       app.add_option("--graph-steps", o->graph_steps, "steps of the raw Fast DDS graph (default 20 000; --quick: 5 000)")->check(CLI::PositiveNumber);
+       app.add_option("--only", o->only, "run only these parts: pingpong, graph, loop, realtime, sim, nedc, steps, logger, protocol")->delimiter(',');
        app.add_option("--realtime-seconds", o->realtime_seconds, "seconds of each real-time run (default 10; --quick: 10 000 periods)")
            ->check(CLI::PositiveNumber);
        app.add_option("--nedc-seconds", o->nedc_seconds, "simulated seconds of the NEDC part (default: the whole cycle; --quick: 60)");
@@ -712,6 +740,9 @@ const bool registered = register_command(
        // The pong process of a ping-pong (started by the bench itself).
        app.add_flag("--pong", o->pong)->group("");
        app.add_option("--receive", o->receive)->group("")->check(CLI::IsMember({"wait", "waitset", "listener"}));
+       // One node of the raw graph (started by the bench itself).
+       app.add_option("--graph-node", o->graph_node)->group("")->check(CLI::IsMember(graph_roles()));
+       app.add_option("--graph-ready", o->graph_ready)->group("");
        app.callback([o] { run_bench(*o); });
      }});
 

@@ -1,0 +1,51 @@
+#pragma once
+// The raw Fast DDS graph of the five-process lockstep loop (`bench --only
+// graph`): five processes with the loop's topics, types, QoS and lockstep
+// order, the same 14 deliveries per step, but no step code, no component
+// runtime and no recording. Each node publishes step k of its outputs as soon
+// as the inputs step k waits for are at hand, from the Fast DDS callback that
+// delivered the last one (as the loop does). It is the reference "over the
+// same hops" for part (2): what Fast DDS itself allows for this graph on this
+// machine, where the ping-pong measures two hops of it.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "drivebench/config/config.hpp"
+
+namespace drivebench::cli {
+
+/// The roles of the graph, named after the components whose topics they use.
+const std::vector<std::string>& graph_roles();
+
+struct GraphSpec {
+  config::ScenarioConfig scenario;  ///< domain, drive, QoS (lockstep)
+  std::uint64_t steps = 5000;
+  /// Starts one node: this binary's `bench --graph-node` arguments; the role,
+  /// the steps and the ready file are appended.
+  std::vector<std::string> node_argv;
+  std::string dir;  ///< the nodes' logs and ready files
+};
+
+struct GraphResult {
+  std::uint64_t steps = 0;       ///< measurements the plant node published
+  double steps_per_second = 0;   ///< (steps - 1) / (last - first measurement), as part (2)
+  double cpu_seconds = 0;        ///< all five processes, from "ready" to their end
+  std::uint64_t logger_samples = 0;  ///< of the six topics; 6 x steps when nothing was lost
+  double cpu_us_per_step() const { return steps > 0 ? 1e6 * cpu_seconds / static_cast<double>(steps) : 0.0; }
+};
+
+/// Runs the plant node in this process and the other four as children;
+/// throws CommandFailure when a node fails or the graph stalls.
+GraphResult lockstep_graph(const GraphSpec& spec);
+
+/// One child node (`bench --graph-node ROLE`): touches `ready_file` once its
+/// endpoints matched, runs `steps` steps and prints "graph node ROLE: cpu_s=..
+/// samples=..". Exit code 0, or 1 after 10 s without progress.
+int graph_node_main(const config::ScenarioConfig& s, const std::string& role, std::uint64_t steps, const std::string& ready_file);
+
+/// CPU time of this process so far, all threads, from /proc/self/task/*/schedstat
+/// (the tick-based getrusage under-counts threads that sleep often on this VM).
+double process_cpu_seconds();
+
+}  // namespace drivebench::cli
