@@ -4,11 +4,13 @@
 #include <sys/wait.h>
 
 #include <algorithm>
-#include <condition_variable>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <latch>
 #include <mutex>
+#include <atomic>
+#include <memory>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -30,31 +32,35 @@ namespace {
 constexpr auto kStall = 30s;
 
 /// One node of the graph: step k publishes sample k on every output once each
-/// input holds step k - lag (an input with k < lag is not waited for). Passes
-/// run on whichever Fast DDS receive thread delivered a sample, under one lock.
+/// input holds step k - lag (an input with k < lag is not waited for). Steps
+/// run as the loop's do: on whichever Fast DDS receive thread delivered the
+/// last input (dds::LockstepTrigger; re-entrant deliveries in one process
+/// leave the stepping thread one more pass).
 class GraphNode {
  public:
-  GraphNode(dds::Participant& p, std::uint64_t steps) : participant_(p), steps_(steps) {}
-  ~GraphNode() {
-    for (auto* c : callbacks_) c->detach();
-  }
-  GraphNode(const GraphNode&) = delete;
-  GraphNode& operator=(const GraphNode&) = delete;
+  GraphNode(dds::Participant& p, std::uint64_t steps) : participant_(p), steps_(steps), trigger_(p, [this] { return try_step(); }) {}
 
+  /// An input that step k waits for, taken by the stepping thread.
   template <class Msg>
   void input(dds::Reader<Msg>& r, std::uint64_t lag) {
-    Input in;
-    in.lag = lag;
-    in.drain = [&r, m = Msg{}](std::uint64_t& count) mutable {
-      std::int64_t top = -1;
-      while (r.take(m)) {
-        top = std::max(top, static_cast<std::int64_t>(m.header().seq()));
-        ++count;
-      }
-      return top;
+    auto& in = add_input(r, lag);
+    in.attach = [this, &r] { trigger_.wake_on(r); };
+  }
+  /// An input taken by its own data callback, as the logger's recording
+  /// listeners do; step k then waits for its sample k.
+  template <class Msg>
+  void record(dds::Reader<Msg>& r) {
+    auto& in = add_input(r, 0);
+    in.in_callback = true;
+    in.attach = [this, &r, &in] {
+      in.callback = &participant_.on_data_available(r.raw(), [this, &in] {
+        {
+          std::lock_guard lock(in.mu);
+          in.drain_into_have();
+        }
+        trigger_.kick();
+      });
     };
-    in.raw = r.raw();
-    inputs_.push_back(std::move(in));
   }
   template <class Msg>
   void output(dds::Writer<Msg>& w) {
@@ -63,72 +69,76 @@ class GraphNode {
       w.write(m);
     });
   }
-  /// Attaches the callbacks and makes a first pass (the plant's step 0).
-  void start() {
-    for (auto& in : inputs_) callbacks_.push_back(&participant_.on_data_available(in.raw, [this] { pass(); }));
-    pass();
+  /// Runs every step (true), or gives up after kStall without one (false).
+  bool run() {
+    for (auto& in : inputs_) in->attach();
+    const bool done = trigger_.run([](std::chrono::nanoseconds idle) { return idle > kStall; }) == dds::LockstepTrigger::End::Finished;
+    // The recording callbacks are the participant's: stop them before the counts are read.
+    for (auto& in : inputs_)
+      if (in->callback) in->callback->detach();
+    return done;
   }
-  /// True once every step ran; false after kStall without progress. It looks
-  /// every 100 ms: a wake-up per step would cost as much as a delivery here.
-  bool wait() {
-    std::unique_lock lock(mu_);
-    std::uint64_t seen = next_;
-    auto progress = Clock::now();
-    while (next_ < steps_) {
-      cv_.wait_for(lock, 100ms);
-      if (next_ != seen) {
-        seen = next_;
-        progress = Clock::now();
-      } else if (Clock::now() - progress > kStall) {
-        return false;
-      }
-    }
-    return true;
+  std::uint64_t samples_taken() const {
+    std::uint64_t n = 0;
+    for (const auto& in : inputs_) n += in->count.load();
+    return n;
   }
-  std::uint64_t samples_taken() {
-    std::lock_guard lock(mu_);
-    return taken_;
-  }
-  std::uint64_t published() {
-    std::lock_guard lock(mu_);
-    return next_;
-  }
+  // Read after run() returned: no step runs then.
+  std::uint64_t published() const { return next_; }
   /// When step 0 and the last step ran.
   Clock::time_point first_step, last_step;
 
  private:
   struct Input {
-    std::function<std::int64_t(std::uint64_t&)> drain;  ///< takes everything; newest seq (-1: none)
-    std::int64_t have = -1;
+    std::function<std::int64_t()> take_all;  ///< takes everything; newest seq (-1: none)
+    std::function<void()> attach;
+    dds::DataCallback* callback = nullptr;  ///< in_callback: owned by the participant
+    std::atomic<std::int64_t> have{-1};
+    std::atomic<std::uint64_t> count{0};
     std::uint64_t lag = 0;
-    eprosima::fastdds::dds::DataReader* raw = nullptr;
-  };
-  bool ready(std::uint64_t k) const {
-    for (const auto& in : inputs_)
-      if (k >= in.lag && in.have < static_cast<std::int64_t>(k - in.lag)) return false;
-    return true;
-  }
-  void pass() {
-    std::lock_guard lock(mu_);
-    for (auto& in : inputs_) in.have = std::max(in.have, in.drain(taken_));
-    while (next_ < steps_ && ready(next_)) {
-      for (auto& out : outputs_) out(next_);
-      const auto now = Clock::now();
-      if (next_ == 0) first_step = now;
-      last_step = now;
-      ++next_;
+    bool in_callback = false;
+    std::mutex mu;  ///< in_callback: Fast DDS may deliver one reader's samples on two threads
+    void drain_into_have() {
+      const std::int64_t top = take_all();
+      if (top > have.load(std::memory_order_relaxed)) have.store(top, std::memory_order_release);
     }
-    if (next_ == steps_) cv_.notify_all();
+  };
+  template <class Msg>
+  Input& add_input(dds::Reader<Msg>& r, std::uint64_t lag) {
+    auto in = std::make_unique<Input>();
+    in->lag = lag;
+    in->take_all = [&r, m = Msg{}, count = &in->count]() mutable {
+      std::int64_t top = -1;
+      while (r.take(m)) {
+        top = std::max(top, static_cast<std::int64_t>(m.header().seq()));
+        count->fetch_add(1, std::memory_order_relaxed);
+      }
+      return top;
+    };
+    inputs_.push_back(std::move(in));
+    return *inputs_.back();
+  }
+  dds::LockstepTrigger::Step try_step() {
+    using Step = dds::LockstepTrigger::Step;
+    if (next_ == steps_) return Step::Finished;
+    for (auto& in : inputs_)
+      if (!in->in_callback) in->drain_into_have();
+    for (const auto& in : inputs_)
+      if (next_ >= in->lag && in->have.load(std::memory_order_acquire) < static_cast<std::int64_t>(next_ - in->lag)) return Step::Waiting;
+    for (auto& out : outputs_) out(next_);
+    const auto now = Clock::now();
+    if (next_ == 0) first_step = now;
+    last_step = now;
+    ++next_;
+    return Step::Stepped;
   }
 
   dds::Participant& participant_;
   const std::uint64_t steps_;
-  std::vector<Input> inputs_;
+  std::vector<std::unique_ptr<Input>> inputs_;
   std::vector<std::function<void(std::uint64_t)>> outputs_;
-  std::vector<dds::DataCallback*> callbacks_;  ///< owned by the participant
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::uint64_t next_ = 0, taken_ = 0;
+  std::uint64_t next_ = 0;
+  dds::LockstepTrigger trigger_;  ///< last: it detaches its callbacks before the rest goes
 };
 
 template <class Msg>
@@ -201,13 +211,17 @@ struct Role {
       writer(load_w, 2);  // plant, logger
       writer(ref_w, 3);   // estimator, controller, logger
     } else if (name == "logger") {
-      const auto R = dds::TopicClass::Record;
-      reader(meas_r, R, 0);
-      reader(truth_r, R, 0);
-      reader(est_r, R, 0);
-      reader(cmd_r, R, 0);
-      reader(load_r, R, 0);
-      reader(ref_r, R, 0);
+      auto record = [&]<class Msg>(dds::Reader<Msg>& r) {
+        r = p.reader<Msg>(topic<Msg>(s), dds::TopicClass::Record);
+        node.record(r);
+        matched.push_back({[&r] { return r.matched(); }, 1});
+      };
+      record(meas_r);
+      record(truth_r);
+      record(est_r);
+      record(cmd_r);
+      record(load_r);
+      record(ref_r);
     } else {
       throw CommandFailure(2, "bench: --graph-node: unknown role '" + name + "'");
     }
@@ -247,8 +261,7 @@ int graph_node_main(const config::ScenarioConfig& s, const std::string& role, st
   }
   std::ofstream(ready_file) << "ready\n";
   const double cpu0 = process_cpu_seconds();
-  r.node.start();
-  const bool done = r.node.wait();
+  const bool done = r.node.run();
   for (auto& f : r.flush) f();
   std::printf("graph node %s: cpu_s=%.6f samples=%llu steps=%llu\n", role.c_str(), process_cpu_seconds() - cpu0,
               static_cast<unsigned long long>(r.node.samples_taken()), static_cast<unsigned long long>(r.node.published()));
@@ -257,10 +270,13 @@ int graph_node_main(const config::ScenarioConfig& s, const std::string& role, st
 }
 
 GraphResult lockstep_graph(const GraphSpec& spec) {
+  // Composed: as drivebench-composite, plant first and controller next (the order the plant's writer matches them).
+  const std::vector<std::string> local = spec.composed ? std::vector<std::string>{"plant", "controller", "estimator", "loadgen"}
+                                                       : std::vector<std::string>{"plant"};
   std::vector<Child> children;
   std::vector<std::string> ready_files;
   for (const auto& role : graph_roles()) {
-    if (role == "plant") continue;
+    if (std::find(local.begin(), local.end(), role) != local.end()) continue;
     const std::string ready = spec.dir + "/graph-" + role + ".ready", log = spec.dir + "/graph-" + role + ".log";
     fs::remove(ready);
     auto argv = spec.node_argv;
@@ -276,12 +292,18 @@ GraphResult lockstep_graph(const GraphSpec& spec) {
   };
   GraphResult res;
   {
-    Role plant(spec.scenario, "plant", spec.steps);
+    std::vector<std::unique_ptr<Role>> roles;
+    for (const auto& name : local) {
+      if (!roles.empty() && name != "loadgen") std::this_thread::sleep_for(300ms);
+      roles.push_back(std::make_unique<Role>(spec.scenario, name, spec.steps));
+    }
     const auto deadline = Clock::now() + kStall;
+    for (const auto& r : roles)
+      if (!dds::wait_matched(r->matched, std::chrono::duration_cast<std::chrono::milliseconds>(kStall)))
+        throw fail("the endpoints of the nodes in this process did not match");
     auto all_ready = [&] {
       return std::all_of(ready_files.begin(), ready_files.end(), [](const std::string& f) { return fs::exists(f); });
     };
-    if (!dds::wait_matched(plant.matched, std::chrono::duration_cast<std::chrono::milliseconds>(kStall))) throw fail("the plant node's endpoints did not match");
     while (!all_ready()) {
       reap(children, false);
       for (const auto& c : children)
@@ -290,12 +312,32 @@ GraphResult lockstep_graph(const GraphSpec& spec) {
       std::this_thread::sleep_for(10ms);
     }
     const double cpu0 = process_cpu_seconds();
-    plant.node.start();
-    if (!plant.node.wait()) throw fail("stalled at step " + std::to_string(plant.node.published()));
-    res.steps = plant.node.published();
-    const double span = std::chrono::duration<double>(plant.node.last_step - plant.node.first_step).count();
+    // Each local node watches on a thread of its own, the plant on this one.
+    // Those threads stay until this process's CPU time is read: an ended
+    // thread's time leaves /proc/self/task with it.
+    std::vector<char> done(roles.size(), 0);
+    std::vector<std::thread> threads;
+    std::latch ran(static_cast<std::ptrdiff_t>(roles.size())), counted(1);
+    for (std::size_t i = 1; i < roles.size(); ++i)
+      threads.emplace_back([&, i] {
+        done[i] = roles[i]->node.run();
+        ran.count_down();
+        counted.wait();
+      });
+    done[0] = roles[0]->node.run();
+    ran.arrive_and_wait();
+    const double cpu_local = process_cpu_seconds() - cpu0;
+    counted.count_down();
+    for (auto& th : threads) th.join();
+    const auto& plant = roles[0]->node;
+    if (std::count(done.begin(), done.end(), 0) > 0) throw fail("stalled at step " + std::to_string(plant.published()));
+    std::string local_name;
+    for (const auto& n : local) local_name += (local_name.empty() ? "" : "+") + n;
+    res.cpu_by_process.push_back({local_name, cpu_local});
+    res.steps = plant.published();
+    const double span = std::chrono::duration<double>(plant.last_step - plant.first_step).count();
     if (res.steps > 1 && span > 0) res.steps_per_second = static_cast<double>(res.steps - 1) / span;
-    // Keep the participant until the children ended: the last commands still reach it.
+    // Keep the participants until the children ended: the last samples still reach them.
     const auto end = Clock::now() + kStall;
     for (;;) {
       reap(children, false);
@@ -303,8 +345,8 @@ GraphResult lockstep_graph(const GraphSpec& spec) {
       if (Clock::now() > end) throw fail("the nodes did not end");
       std::this_thread::sleep_for(5ms);
     }
-    for (auto& f : plant.flush) f();
-    res.cpu_seconds = process_cpu_seconds() - cpu0;
+    for (const auto& r : roles)
+      for (auto& f : r->flush) f();
   }
   const std::regex line(R"(graph node (\w+): cpu_s=([0-9.]+) samples=([0-9]+))");
   for (const auto& c : children) {
@@ -312,7 +354,7 @@ GraphResult lockstep_graph(const GraphSpec& spec) {
     const std::string text = read_text(c.log);
     std::smatch m;
     if (!std::regex_search(text, m, line)) throw fail("no result line from the " + c.name + " node");
-    res.cpu_seconds += std::stod(m[2]);
+    res.cpu_by_process.push_back({c.name, std::stod(m[2])});
     if (c.name == "logger") res.logger_samples = std::stoull(m[3]);
   }
   return res;

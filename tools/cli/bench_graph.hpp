@@ -9,6 +9,7 @@
 // machine, where the ping-pong measures two hops of it.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drivebench/config/config.hpp"
@@ -25,17 +26,27 @@ struct GraphSpec {
   /// the steps and the ready file are appended.
   std::vector<std::string> node_argv;
   std::string dir;  ///< the nodes' logs and ready files
+  /// As the composed loop: plant, controller, estimator and load generator in
+  /// this process (a participant each), the logger apart.
+  bool composed = false;
 };
 
 struct GraphResult {
   std::uint64_t steps = 0;       ///< measurements the plant node published
   double steps_per_second = 0;   ///< (steps - 1) / (last - first measurement), as part (2)
-  double cpu_seconds = 0;        ///< all five processes, from "ready" to their end
+  /// CPU s of each process from "ready" to the end of its steps (the local
+  /// nodes' process first, named "plant" or "plant+controller+...").
+  std::vector<std::pair<std::string, double>> cpu_by_process;
+  double cpu_seconds() const {
+    double s = 0;
+    for (const auto& [name, cpu] : cpu_by_process) s += cpu;
+    return s;
+  }
   std::uint64_t logger_samples = 0;  ///< of the six topics; 6 x steps when nothing was lost
-  double cpu_us_per_step() const { return steps > 0 ? 1e6 * cpu_seconds / static_cast<double>(steps) : 0.0; }
+  double cpu_us_per_step() const { return steps > 0 ? 1e6 * cpu_seconds() / static_cast<double>(steps) : 0.0; }
 };
 
-/// Runs the plant node in this process and the other four as children;
+/// Runs the plant node (composed: four nodes) in this process and the others as children;
 /// throws CommandFailure when a node fails or the graph stalls.
 GraphResult lockstep_graph(const GraphSpec& spec);
 

@@ -563,21 +563,33 @@ void run_bench(BenchOptions o) {
   }
 
   // (1b) The reference over the same hops: the loop's five-process graph in raw Fast DDS.
-  double graph_rate = 0.0;
+  double graph_rate = 0.0, composed_graph_rate = 0.0;
   if (o.part("graph")) {
-    GraphSpec g;
-    g.scenario = bench_scenario(o, "lockstep");
-    g.steps = o.graph_steps > 0 ? o.graph_steps : (o.quick ? 5000 : 20000);
-    g.node_argv = {self(), "bench", "--scenario", o.scenario, "--domain", std::to_string(o.domain)};
-    g.dir = dir;
-    const auto r = lockstep_graph(g);
-    graph_rate = r.steps_per_second;
-    std::printf("  (1b) raw Fast DDS graph of the lockstep loop (5 processes, 14 deliveries per step, no step code, no recording; %llu steps):"
-                " %.0f steps/s, %.0f us of CPU per step (all five), logger node took %llu of %llu samples\n",
-                static_cast<unsigned long long>(r.steps), r.steps_per_second, r.cpu_us_per_step(), static_cast<unsigned long long>(r.logger_samples),
-                static_cast<unsigned long long>(6 * r.steps));
-    j["graph"] = {{"steps", r.steps}, {"steps_per_s", r.steps_per_second}, {"cpu_seconds", r.cpu_seconds}, {"cpu_us_per_step", r.cpu_us_per_step()},
-                  {"logger_samples", r.logger_samples}};
+    for (const bool composed : {false, true}) {
+      GraphSpec g;
+      g.scenario = bench_scenario(o, "lockstep");
+      g.steps = o.graph_steps > 0 ? o.graph_steps : (o.quick ? 5000 : 20000);
+      g.node_argv = {self(), "bench", "--scenario", o.scenario, "--domain", std::to_string(o.domain)};
+      g.dir = dir;
+      g.composed = composed;
+      const auto r = lockstep_graph(g);
+      (composed ? composed_graph_rate : graph_rate) = r.steps_per_second;
+      std::printf("  (1b) raw Fast DDS graph of the lockstep loop (%s, 14 deliveries per step, no step code, no recording; %llu steps):"
+                  " %.0f steps/s, %.0f us of CPU per step (all processes), logger node took %llu of %llu samples\n",
+                  composed ? "composed: 4 nodes in one process, the logger apart" : "5 processes", static_cast<unsigned long long>(r.steps),
+                  r.steps_per_second, r.cpu_us_per_step(), static_cast<unsigned long long>(r.logger_samples),
+                  static_cast<unsigned long long>(6 * r.steps));
+      std::printf("       CPU us per step by process:");
+      nlohmann::json by;
+      for (const auto& [name, cpu] : r.cpu_by_process) {
+        std::printf(" %s %.0f", name.c_str(), r.steps > 0 ? 1e6 * cpu / static_cast<double>(r.steps) : 0.0);
+        by[name] = cpu;
+      }
+      std::printf("\n");
+      j[composed ? "graph_composed" : "graph"] = {{"steps", r.steps}, {"steps_per_s", r.steps_per_second}, {"cpu_seconds", r.cpu_seconds()},
+                                                 {"cpu_seconds_by_process", by}, {"cpu_us_per_step", r.cpu_us_per_step()},
+                                                 {"logger_samples", r.logger_samples}};
+    }
     part_done("graph");
   }
 
@@ -597,9 +609,12 @@ void run_bench(BenchOptions o) {
     if (reference_rate > 0) j["lockstep_percent_of_reference"] = 100.0 * loop.steps_per_second / reference_rate;
     j["lockstep_hops"] = hops_json(loop.hops);
     const auto composed = lockstep_loop(scen, o.domain + 1, dir, kComposeLoop, secured);
-    std::printf("      composed loop (plant+estimator+controller+loadgen in one process, logger apart): %.0f steps/s = %.2fx real time\n",
+    std::printf("      composed loop (plant+estimator+controller+loadgen in one process, logger apart): %.0f steps/s = %.2fx real time",
                 composed.steps_per_second, composed.steps_per_second / 10000.0);
+    if (composed_graph_rate > 0) std::printf(", %.0f %% of the composed raw graph", 100.0 * composed.steps_per_second / composed_graph_rate);
+    std::printf("\n");
     j["composed_steps_per_s"] = composed.steps_per_second;
+    if (composed_graph_rate > 0) j["composed_percent_of_graph"] = 100.0 * composed.steps_per_second / composed_graph_rate;
     part_done("loop");
   }
 
