@@ -8,9 +8,39 @@
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <!-- The built-in transports (shared memory and UDPv4), with a deeper
+         shared-memory transport: a 4 MB segment and 4096 cells per port
+         instead of 512 KB and 512. The composed lockstep loop sends the
+         logger about 100 samples per millisecond; with the defaults a burst
+         the logger did not take in time overflowed the transport, the
+         repairs waited for the 50 ms heartbeat, the writers' keep-all
+         histories filled (the plant's write waited in try_remove_change),
+         and the logger, once behind, spent 3x the CPU per sample. 60 000
+         composed lockstep steps: 6 469-8 003 steps/s in 5 of 6 runs with the
+         defaults, 15 906-19 144 in 8 of 8 with both changes (either alone
+         was not enough). Five processes and real time measured the same
+         (docs/performance.md, "The reference over the same hops"). tmpfs
+         uses a segment's pages only when they are written. -->
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>drivebench.shm</transport_id>
+        <type>SHM</type>
+        <segment_size>4194304</segment_size>
+        <port_queue_capacity>4096</port_queue_capacity>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>drivebench.udpv4</transport_id>
+        <type>UDPv4</type>
+      </transport_descriptor>
+    </transport_descriptors>
     <participant profile_name="drivebench.participant">
       <rtps>
         <name>drivebench</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>drivebench.shm</transport_id>
+          <transport_id>drivebench.udpv4</transport_id>
+        </userTransports>
       </rtps>
     </participant>
 

@@ -52,6 +52,13 @@ TEST(Launch, OneHostLockstepRunEqualsSim) {
   // The plant is started last (it waits for its peers anyway).
   EXPECT_GT(r.output.find("started plant"), r.output.find("started logger")) << r.output;
   ASSERT_TRUE(fs::exists(dir + "/launch/profiles.xml"));
+  // The generated participant keeps the base file's transports (its deeper shared memory).
+  const std::string profiles = read_file(dir + "/launch/profiles.xml");
+  const auto deployment = profiles.find("<participant profile_name=\"deployment.participant\">");
+  ASSERT_NE(deployment, std::string::npos) << profiles;
+  const std::string generated = profiles.substr(deployment, profiles.find("</participant>", deployment) - deployment);
+  EXPECT_NE(generated.find("<transport_id>drivebench.shm</transport_id>"), std::string::npos) << generated;
+  EXPECT_NE(generated.find("<useBuiltinTransports>false</useBuiltinTransports>"), std::string::npos) << generated;
   const auto sim = run_process({bin("drivebench"), "sim", "--scenario", scen, "--out", dir + "/sim.h5"});
   ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;
   expect_identical_loop_tables(dir + "/launch/run.h5", dir + "/sim.h5", 2000);

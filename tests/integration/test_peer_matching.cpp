@@ -229,18 +229,15 @@ TEST(ComponentParticipantIds, ANewParticipantDoesNotTakeTheIdOfAKilledOne) {
 // Domain 137.
 TEST(ComponentParticipantIds, ParticipantsWithoutUdpTakeDistinctIds) {
   constexpr int domain = 137;
+  // drivebench.xml's participant lists its own transports: keep the shared-memory one only.
   std::string xml = read_file(source("config/qos/drivebench.xml"));
-  const std::string profile = "<participant profile_name=\"drivebench.participant\">";
-  const std::string rtps = "<rtps>";
-  const auto at = xml.find(profile);
+  const auto at = xml.find("<participant profile_name=\"drivebench.participant\">");
   ASSERT_NE(at, std::string::npos);
-  const auto rtps_at = xml.find(rtps, at);
-  ASSERT_NE(rtps_at, std::string::npos);
-  xml.insert(rtps_at + rtps.size(),
-             "<useBuiltinTransports>false</useBuiltinTransports><userTransports><transport_id>test.shm</transport_id></userTransports>");
-  xml.insert(at,
-             "<transport_descriptors><transport_descriptor><transport_id>test.shm</transport_id><type>SHM</type>"
-             "</transport_descriptor></transport_descriptors>");
+  const std::string udp = "<transport_id>drivebench.udpv4</transport_id>";
+  const auto udp_at = xml.find(udp, at);
+  ASSERT_NE(udp_at, std::string::npos);
+  ASSERT_LT(udp_at, xml.find("</participant>", at));
+  xml.erase(udp_at, udp.size());
   const std::string qos = temp_dir("ids-without-udp") + "/shm-only.xml";
   write_file(qos, xml);
   auto options = bus::tool_participant("drive0/first", domain, qos, "monitor");

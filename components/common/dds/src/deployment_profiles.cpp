@@ -19,6 +19,21 @@ std::vector<std::string> discovery_server_argv(const config::Discovery& s) {
   return {s.binary, "-i", std::to_string(s.id), "-l", s.address, "-p", std::to_string(s.port)};
 }
 
+namespace {
+/// The transport lines (<useBuiltinTransports> to </userTransports>) of the
+/// base file's participant profile `drivebench.participant`, or "" when it
+/// keeps the built-in transports: drivebench.xml's deeper shared memory.
+std::string base_participant_transports(const std::string& xml) {
+  const auto begin = xml.find("<participant profile_name=\"drivebench.participant\">");
+  if (begin == std::string::npos) return {};
+  const auto end = xml.find("</participant>", begin);
+  const auto from = xml.find("<useBuiltinTransports>", begin);
+  const auto last = xml.find("</userTransports>", begin);
+  if (from == std::string::npos || last == std::string::npos || last > end || from > last) return {};
+  return "        " + xml.substr(from, last + std::string("</userTransports>").size() - from) + "\n";
+}
+}  // namespace
+
 std::string deployment_profiles_xml(const config::Deployment& d) {
   std::ifstream in(d.qos_file);
   if (!in) throw config::ConfigError(d.qos_file + ": cannot read the profiles file named by " + d.file + ": qos");
@@ -52,6 +67,8 @@ std::string deployment_profiles_xml(const config::Deployment& d) {
     // No shared memory: it matches neither across hosts nor across network namespaces.
     p << "        <useBuiltinTransports>false</useBuiltinTransports>\n"
       << "        <userTransports><transport_id>deployment.udpv4</transport_id></userTransports>\n";
+  else
+    p << base_participant_transports(xml);
   if (d.discovery.kind == config::Discovery::Kind::Server)
     p << "        <builtin>\n"
       << "          <discovery_config>\n"

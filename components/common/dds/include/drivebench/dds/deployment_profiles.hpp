@@ -13,8 +13,9 @@ namespace drivebench::dds {
 inline constexpr const char* kDeploymentParticipant = "deployment.participant";
 
 /// The base profiles file of `d` with the participant profile
-/// kDeploymentParticipant added: shm / auto keep Fast DDS's built-in transports
-/// (shared memory within a host, UDP between hosts), udpv4 uses UDPv4 only;
+/// kDeploymentParticipant added: shm / auto keep the transports of the base
+/// file's `drivebench.participant` (shared memory within a host, UDP between
+/// hosts; Fast DDS's built-in ones when it names none), udpv4 uses UDPv4 only;
 /// a discovery server makes every participant its CLIENT (no multicast discovery).
 /// Throws config::ConfigError when the base file cannot be read or has no </profiles>.
 std::string deployment_profiles_xml(const config::Deployment& d);
