@@ -1,16 +1,13 @@
 #include "bench_graph.hpp"
 
-#include <signal.h>
-#include <sys/wait.h>
-
 #include <algorithm>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <latch>
-#include <mutex>
-#include <atomic>
 #include <memory>
+#include <mutex>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -294,6 +291,7 @@ GraphResult lockstep_graph(const GraphSpec& spec) {
   {
     std::vector<std::unique_ptr<Role>> roles;
     for (const auto& name : local) {
+      // In groups 300 ms apart, as drivebench-composite: plant, controller, the rest.
       if (!roles.empty() && name != "loadgen") std::this_thread::sleep_for(300ms);
       roles.push_back(std::make_unique<Role>(spec.scenario, name, spec.steps));
     }

@@ -385,6 +385,13 @@ struct RealtimeResult {
   std::uint64_t periods = 0;  ///< the plant's periods
   std::uint64_t late = 0;     ///< of the plant's periods
   double p50_us = 0, p99_us = 0, p999_us = 0, max_us = 0;
+  /// Measurements published more than one period behind the plant's schedule
+  /// (stamp of measurement k later than stamp of the first + (k + 1) periods):
+  /// a plant that cannot keep the period catches up with back-to-back steps,
+  /// and commands computed inside its write are never "late" meanwhile.
+  std::uint64_t behind = 0;
+  double max_lag_ms = 0;           ///< the largest lag behind the schedule
+  double real_time_factor = 0;     ///< simulated s per wall s over the recorded measurements
 };
 
 /// A real-time run of the bench scenario at `period` for `duration` s of wall
@@ -421,6 +428,14 @@ RealtimeResult realtime_run(const BenchOptions& o, const std::string& dir, doubl
     if (j < ms.size() && ms[j] == cs[i]) lat.push_back(static_cast<double>(ct[i] - mt[j]) * 1e-3);
   }
   r.steps = ms.size();
+  const double period_ns = period * 1e9;
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    const double lag = static_cast<double>(mt[i] - mt[0]) - static_cast<double>(ms[i] - ms[0]) * period_ns;
+    if (lag > period_ns) ++r.behind;
+    r.max_lag_ms = std::max(r.max_lag_ms, lag * 1e-6);
+  }
+  if (ms.size() > 1 && mt.back() > mt.front())
+    r.real_time_factor = static_cast<double>(ms.back() - ms.front()) * period_ns / static_cast<double>(mt.back() - mt.front());
   r.p50_us = percentile(lat, 0.5);
   r.p99_us = percentile(lat, 0.99);
   r.p999_us = percentile(lat, 0.999);
@@ -630,12 +645,15 @@ void run_bench(BenchOptions o) {
         const double seconds = o.realtime_seconds > 0 ? o.realtime_seconds : o.quick ? 10000.0 * period : 10.0;
         const auto r = realtime_run(o, dir, period, seconds, composed ? kComposeLoop : "");
         const double late = r.periods > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.periods) : 0.0;
-        std::printf("  (3) real time %.0f kHz%s (%llu periods, %llu recorded): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%\n",
+        const double behind = r.steps > 0 ? 100.0 * static_cast<double>(r.behind) / static_cast<double>(r.steps) : 0.0;
+        std::printf("  (3) real time %.0f kHz%s (%llu periods, %llu recorded): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%;"
+                    " plant %.2fx real time, %.2f %% of the measurements more than a period behind schedule (at most %.1f ms)\n",
                     r.rate_hz / 1000.0, composed ? ", composed" : "", static_cast<unsigned long long>(r.periods), static_cast<unsigned long long>(r.steps),
-                    r.p50_us, r.p99_us, r.p999_us, r.max_us, late);
+                    r.p50_us, r.p99_us, r.p999_us, r.max_us, late, r.real_time_factor, behind, r.max_lag_ms);
         const std::string key = std::string(composed ? "realtime_composed_" : "realtime_") + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
         j[key] = {{"seconds", seconds}, {"steps", r.steps}, {"plant_periods", r.periods}, {"late_commands", r.late}, {"late_percent", late}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
-                  {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us}};
+                  {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us},
+                  {"behind_schedule", r.behind}, {"behind_schedule_percent", behind}, {"max_lag_ms", r.max_lag_ms}, {"real_time_factor", r.real_time_factor}};
       }
     }
     part_done("realtime");
