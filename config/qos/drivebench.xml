@@ -44,6 +44,23 @@
       </rtps>
     </participant>
 
+    <!-- Shared memory only: every participant of the run must be on this
+         host, and nothing on another machine (a monitor, `topic echo`) can
+         see them. In real time a writer also sends each sample to a reader on
+         the same host over UDP loopback when UDP is there
+         (docs/fastdds-findings.md); without it the composed loop keeps a
+         10 kHz period on the 2-core VM (0.97-1.00x real time against
+         0.55-0.67x). Select it with `qos: {participant: drivebench.shm}`. -->
+    <participant profile_name="drivebench.shm">
+      <rtps>
+        <name>drivebench</name>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <userTransports>
+          <transport_id>drivebench.shm</transport_id>
+        </userTransports>
+      </rtps>
+    </participant>
+
     <!-- Lockstep: no step may be lost. Reliable + keep-all: a slow reader
          (the logger) back-pressures the loop instead of losing samples.
          Data-sharing is OFF: a data-sharing reader in another process sends

@@ -222,6 +222,22 @@ TEST(WalkingSkeleton, ComposedComponentsEqualSim) {
   expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 10000);
 }
 
+// The shared-memory-only participant profile (drivebench.shm in
+// config/qos/drivebench.xml): discovery and every sample go over shared
+// memory, within the composite and to the logger in its own process.
+// Domain 129.
+TEST(WalkingSkeleton, SharedMemoryOnlyParticipantsRunTheComposedLoop) {
+  TempScenario s{variant("shm-only", {{"duration: 6.0", "duration: 0.2"}, {"  file: ../qos/drivebench.xml", "  file: ../qos/drivebench.xml\n  participant: drivebench.shm"}})};
+  ASSERT_NE(read_file(s.path).find("participant: drivebench.shm"), std::string::npos) << read_file(s.path);
+  const std::string dir = temp_dir("shm-only");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--out", dir + "/run.h5", "--domain", "129", "--compose",
+                                "plant,estimator,controller,loadgen", "--report-only"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto sim = run_process({bin("drivebench"), "sim", "--scenario", s.path, "--out", dir + "/sim.h5"});
+  ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;
+  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 2000);
+}
+
 // Real time with the plant composed in: the estimator, controller and load
 // generator step inside the plant's write of each measurement (Fast DDS
 // delivers within a process on the writer's thread; Follow::RealTimeOnDelivery).
