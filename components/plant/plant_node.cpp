@@ -93,6 +93,8 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   const std::uint64_t steps = s.steps();
   const bool has_loadgen = expected_writers("load_command", present_nodes()) > 0;
   std::uint64_t late = 0, k = 0;
+  std::uint64_t overruns = 0;     // real time: periods that began after their deadline
+  std::int64_t max_behind_ns = 0;  // and the most the plant was behind its schedule
   std::uint32_t reported_faults = 0;
   core::CommandScreen screen;
   std::uint64_t reported_rejections = 0, status_at = 0;
@@ -232,6 +234,17 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
       // The command computed from this step's measurement applies at the next period.
       next.tv_nsec += period_ns;
       while (next.tv_nsec >= 1000000000) { next.tv_nsec -= 1000000000; ++next.tv_sec; }
+      // A period that starts after its deadline is an overrun: the plant has
+      // fallen behind its schedule (and catches up with back-to-back periods),
+      // which late commands alone do not show when the commands are computed
+      // inside its own write (the composed loop).
+      timespec now{};
+      clock_gettime(CLOCK_MONOTONIC, &now);
+      const std::int64_t behind_ns = (now.tv_sec - next.tv_sec) * 1000000000LL + (now.tv_nsec - next.tv_nsec);
+      if (behind_ns > 0) {
+        ++overruns;
+        max_behind_ns = std::max(max_behind_ns, behind_ns);
+      }
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
       bool fresh = false, bad = false;
       while (cmd_r.take(cmd)) {
@@ -274,9 +287,11 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   const std::string counts = describe_counts(screen.counts());
   status.publish(exit_code == kExitOk ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, last, k, late, plant.measure().faults,
                  "late_commands=" + std::to_string(late) + " max_late_run=" + std::to_string(max_late_run) + " " + counts);
-  spdlog::info("finished: {} steps, {} late commands (longest run {}), {}", k, late, max_late_run, counts);
-  std::printf("plant: steps=%llu late_commands=%llu max_late_run=%llu faults=0x%x %s\n", static_cast<unsigned long long>(k),
-              static_cast<unsigned long long>(late), static_cast<unsigned long long>(max_late_run), plant.measure().faults, counts.c_str());
+  spdlog::info("finished: {} steps, {} late commands (longest run {}), {} overruns (at most {:.1f} ms behind), {}", k, late, max_late_run, overruns,
+               static_cast<double>(max_behind_ns) * 1e-6, counts);
+  std::printf("plant: steps=%llu late_commands=%llu max_late_run=%llu overruns=%llu max_behind_us=%lld faults=0x%x %s\n",
+              static_cast<unsigned long long>(k), static_cast<unsigned long long>(late), static_cast<unsigned long long>(max_late_run),
+              static_cast<unsigned long long>(overruns), static_cast<long long>(max_behind_ns / 1000), plant.measure().faults, counts.c_str());
   status.drain(3s);
   return exit_code;
 }

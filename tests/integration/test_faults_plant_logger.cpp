@@ -160,7 +160,7 @@ TEST(FaultsLogger, KilledLoggerLeavesTheLoopRunning) {
   for (const std::string n : {"controller", "estimator", "loadgen"}) EXPECT_EQ(b[n].wait(60), 0) << n << "\n" << b.logs();
   const std::string plant = b["plant"].output();
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(plant, m, std::regex("plant: steps=(\\d+) late_commands=(\\d+) max_late_run=(\\d+) faults=0x([0-9a-f]+)"))) << plant;
+  ASSERT_TRUE(std::regex_search(plant, m, std::regex("plant: steps=(\\d+) late_commands=(\\d+) max_late_run=(\\d+) overruns=\\d+ max_behind_us=\\d+ faults=0x([0-9a-f]+)"))) << plant;
   EXPECT_GE(static_cast<double>(std::stoull(m[1])), killed_at + 1.5 / kPeriod) << "the loop ran on after the kill";
   EXPECT_EQ(m[4].str(), "0") << "no trip: " << plant;
   // The late-command count is printed for a qualitative comparison with a run

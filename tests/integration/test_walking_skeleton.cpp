@@ -1,6 +1,8 @@
 // Acceptance of the walking skeleton (issue 2), against the real processes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <signal.h>
 #include <unistd.h>
 
@@ -99,6 +101,22 @@ TEST(WalkingSkeleton, RealtimeModeRunsAndReportsLateCommands) {
   const auto stamps = r.read_i64("drive0/measurements", "publish_time_ns");
   ASSERT_GT(stamps.size(), 100u);
   EXPECT_GE(static_cast<double>(stamps.back() - stamps.front()) * 1e-9, 1.9 * static_cast<double>(stamps.size()) / 20000.0);
+  // Overruns: periods the plant began after their deadline. A measurement
+  // recorded more than 1 ms behind the schedule of the first one means the
+  // next period's deadline had passed before the plant slept: it must show.
+  ASSERT_TRUE(std::regex_search(run.output, m, std::regex(R"(plant overruns: (\d+) of (\d+) periods began after their deadline \([0-9.]+ %\), at most ([0-9.]+) ms behind)")))
+      << run.output;
+  const auto overruns = std::stoull(m[1]);
+  EXPECT_LE(overruns, std::stoull(m[2]));
+  const auto seq = r.read_u64("drive0/measurements", "seq");
+  double max_lag_ms = 0;
+  for (std::size_t i = 0; i + 1 < seq.size(); ++i)
+    max_lag_ms = std::max(max_lag_ms, (static_cast<double>(stamps[i] - stamps[0]) - static_cast<double>(seq[i] - seq[0]) * 1e5) * 1e-6);
+  if (max_lag_ms > 1.0) {
+    EXPECT_GT(overruns, 0u) << "recorded up to " << max_lag_ms << " ms behind\n" << run.output;
+    EXPECT_GT(std::stod(m[3]), 0.0) << run.output;
+  }
+  std::printf("real time, five processes: %llu overruns, recorded up to %.1f ms behind the schedule\n", static_cast<unsigned long long>(overruns), max_lag_ms);
 }
 
 // Bad configuration: each process exits non-zero with one message naming the key.

@@ -11,7 +11,6 @@
 #include <map>
 #include <sstream>
 #include <thread>
-#include <tuple>
 
 #include "child_process.hpp"
 #include "command.hpp"
@@ -35,16 +34,20 @@ struct RunOptions {
   bool components_given = false;     ///< --components on the command line (else telemetry.enabled may add telemetry)
 };
 
-/// The plant's last line, "plant: steps=N late_commands=L ...": its periods and the late ones among them.
-std::pair<std::uint64_t, std::uint64_t> parse_plant_periods(const std::string& log) {
+/// The plant's last line, "plant: steps=N late_commands=L ... overruns=O max_behind_us=B ...":
+/// its periods, the late commands among them, and (real time) how far it fell behind its schedule.
+void parse_plant_periods(const std::string& log, RunSummary& summary) {
   std::ifstream in(log);
-  std::uint64_t steps = 0, late = 0;
+  auto field = [](const std::string& l, const std::string& key, std::uint64_t& out) {
+    if (const auto p = l.find(" " + key + "="); p != std::string::npos) out = std::stoull(l.substr(p + key.size() + 2));
+  };
   for (std::string l; std::getline(in, l);) {
     if (l.rfind("plant:", 0) != 0) continue;
-    if (const auto p = l.find("steps="); p != std::string::npos) steps = std::stoull(l.substr(p + 6));
-    if (const auto p = l.find("late_commands="); p != std::string::npos) late = std::stoull(l.substr(p + 14));
+    field(l, "steps", summary.plant_periods);
+    field(l, "late_commands", summary.late_commands);
+    field(l, "overruns", summary.plant_overruns);
+    field(l, "max_behind_us", summary.plant_max_behind_us);
   }
-  return {steps, late};
 }
 
 void run(const RunOptions& options) {
@@ -156,7 +159,7 @@ void run(const RunOptions& options) {
   if (!ok) throw CommandFailure(1, aborted ? "run aborted: a component failed" : "run failed: see the component logs above");
 
   auto summary = summarize_run(out, s);
-  std::tie(summary.plant_periods, summary.late_commands) = parse_plant_periods(find(ender).log);
+  parse_plant_periods(find(ender).log, summary);
   print_summary(summary, s, "run");
   std::printf("  recorded: %s\n", out.c_str());
   if (!summary.passed && !o.report_only) throw CommandFailure(6, "scenario criteria failed");

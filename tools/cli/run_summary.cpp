@@ -261,6 +261,11 @@ void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const s
     std::printf("  late commands: %llu of %llu plant periods (%.2f %%)\n", static_cast<unsigned long long>(r.late_commands),
                 static_cast<unsigned long long>(r.plant_periods),
                 r.plant_periods > 0 ? 100.0 * static_cast<double>(r.late_commands) / static_cast<double>(r.plant_periods) : 0.0);
+  if (s.mode == config::TimingMode::Realtime)
+    std::printf("  plant overruns: %llu of %llu periods began after their deadline (%.2f %%), at most %.1f ms behind the schedule\n",
+                static_cast<unsigned long long>(r.plant_overruns), static_cast<unsigned long long>(r.plant_periods),
+                r.plant_periods > 0 ? 100.0 * static_cast<double>(r.plant_overruns) / static_cast<double>(r.plant_periods) : 0.0,
+                static_cast<double>(r.plant_max_behind_us) * 1e-3);
   const auto& rep = r.report;
   std::printf("  report: distance %.3f km, energy drawn %.2f Wh, regenerated %.2f Wh (%.1f Wh/km net), peak torque %.2f N m, "
               "peak power %.0f W drawn / %.0f W regenerated, %.2f s outside the %.1f %% band\n",

@@ -48,6 +48,8 @@ struct RunSummary {
   double max_current = 0.0;            ///< A peak, plant truth
   std::vector<SegmentResult> segments;
   std::uint64_t late_commands = 0;     ///< real time only: plant periods without a fresh command
+  std::uint64_t plant_overruns = 0;      ///< real time only: plant periods that began after their deadline
+  std::uint64_t plant_max_behind_us = 0;  ///< real time only: the most the plant was behind its schedule
   std::uint64_t plant_periods = 0;     ///< real time only: the plant's periods (the logger may have missed some)
   core::ScenarioSummary report;        ///< distance, energy, peaks (vehicle terms through the scenario's R and gr)
   RunQuality quality;
