@@ -271,5 +271,34 @@
         </liveliness>
       </qos>
     </data_reader>
+    <!-- The plant topics without a failover lease, for a real-time bench
+         with one plant (no standby plant to take over). With a finite lease
+         every sample the plant writes restarts its liveliness timer, and
+         every reader's, on Fast DDS's event thread: a thread wake-up per
+         sample (`perf` on the composed real-time loop: 44 % of the plant's
+         thread). Select them with `qos: {plant_writer: plant.steady.writer,
+         plant_reader: plant.steady.reader}`; a SIGKILLed plant then keeps
+         ownership, so a standby plant never takes over
+         (docs/performance.md, "Real time: the plant does not keep the
+         period"). -->
+    <data_writer profile_name="plant.steady.writer">
+      <qos>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <ownershipStrength><value>10</value></ownershipStrength>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>DURATION_INFINITY</sec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_writer>
+    <data_reader profile_name="plant.steady.reader">
+      <qos>
+        <ownership><kind>EXCLUSIVE</kind></ownership>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration><sec>DURATION_INFINITY</sec></lease_duration>
+        </liveliness>
+      </qos>
+    </data_reader>
   </profiles>
 </dds>

@@ -263,17 +263,14 @@ TEST(WalkingSkeleton, SharedMemoryOnlyParticipantsRunTheComposedLoop) {
 // plant publishes measurement k+1 and the plant finds it fresh, whatever the
 // machine's load. Only a step that a watchdog kick happened to run, and the
 // periods before the components were ready, can be late.
-TEST(WalkingSkeleton, ComposedRealtimeComponentsStepInsideThePlantsWrite) {
-  TempScenario s{variant("compose-rt", {{"duration: 6.0", "duration: 1.0"}})};
-  const std::string dir = temp_dir("compose-rt");
-  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--mode", "realtime", "--out", dir + "/run.h5", "--domain",
-                                "80", "--compose", "plant,estimator,controller,loadgen", "--report-only"});
-  ASSERT_EQ(run.exit_code, 0) << run.output;
+// At least 99 % of the commands of a composed real-time run were published
+// before the plant's next measurement, and under 1 % of the periods were late.
+void expect_commands_inside_the_plants_write(const ProcessResult& run, const std::string& file) {
   std::smatch m;
   ASSERT_TRUE(std::regex_search(run.output, m, std::regex(R"(late commands: (\d+) of (\d+) plant periods)"))) << run.output;
   ASSERT_EQ(std::stoull(m[2]), 10000u) << run.output;
   EXPECT_LT(std::stoull(m[1]), 100u) << "more than 1 % of the periods without a fresh command\n" << run.output;
-  record::H5Reader r(dir + "/run.h5");
+  record::H5Reader r(file);
   const auto ms = r.read_u64("drive0/measurements", "seq");
   const auto mt = r.read_i64("drive0/measurements", "publish_time_ns");
   const auto cs = r.read_u64("drive0/inverter_command", "seq");
@@ -289,6 +286,35 @@ TEST(WalkingSkeleton, ComposedRealtimeComponentsStepInsideThePlantsWrite) {
   ASSERT_GT(compared, 9000u);
   EXPECT_GE(static_cast<double>(before_next), 0.99 * static_cast<double>(compared))
       << before_next << " of " << compared << " commands were published before the next measurement";
+}
+
+TEST(WalkingSkeleton, ComposedRealtimeComponentsStepInsideThePlantsWrite) {
+  TempScenario s{variant("compose-rt", {{"duration: 6.0", "duration: 1.0"}})};
+  const std::string dir = temp_dir("compose-rt");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--mode", "realtime", "--out", dir + "/run.h5", "--domain",
+                                "80", "--compose", "plant,estimator,controller,loadgen", "--report-only"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  expect_commands_inside_the_plants_write(run, dir + "/run.h5");
+}
+
+// The one-host real-time profiles (docs/performance.md, "Real time: the plant
+// does not keep the period"): shared memory only, and the plant topics without
+// the failover lease. They survive the switch to real time (set_mode maps only
+// the lockstep and real-time defaults), the run file records them, and the
+// composed loop still steps inside the plant's write. Domain 132.
+TEST(WalkingSkeleton, ComposedRealtimeOnOneHostWithoutTheFailoverLease) {
+  TempScenario s{variant("compose-rt-onehost", {{"duration: 6.0", "duration: 1.0"},
+                                                {"  file: ../qos/drivebench.xml", "  file: ../qos/drivebench.xml\n  participant: drivebench.shm\n"
+                                                                                  "  plant_writer: plant.steady.writer\n  plant_reader: plant.steady.reader"}})};
+  const std::string dir = temp_dir("compose-rt-onehost");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--mode", "realtime", "--out", dir + "/run.h5", "--domain",
+                                "132", "--compose", "plant,estimator,controller,loadgen", "--report-only"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  expect_commands_inside_the_plants_write(run, dir + "/run.h5");
+  const auto attrs = record::H5Reader(dir + "/run.h5").file_attributes();
+  const auto qos = attrs.count("qos_profiles") ? attrs.at("qos_profiles") : std::string();
+  for (const std::string p : {"participant=drivebench.shm", "loop_writer=loop.writer", "plant_writer=plant.steady.writer", "plant_reader=plant.steady.reader"})
+    EXPECT_NE(qos.find(p), std::string::npos) << p << " not in " << qos;
 }
 
 // A protection trip through the processes (over-speed: the 1400 rpm step at

@@ -210,7 +210,8 @@ record::H5Writer create_run_file(const std::string& path, const config::Scenario
       {"qos_profiles", "participant=" + s.qos.participant + " loop_writer=" + s.qos.loop_writer + " loop_reader=" + s.qos.loop_reader +
                            " record_reader=" + s.qos.record_reader + " state=" + s.qos.state_writer +
                            " state_reader=" + s.qos.state_reader + " events=" + s.qos.event_writer +
-                           " event_reader=" + s.qos.event_reader + " monitor_reader=" + s.qos.monitor_reader},
+                           " event_reader=" + s.qos.event_reader + " monitor_reader=" + s.qos.monitor_reader +
+                           " plant_writer=" + s.qos.plant_writer + " plant_reader=" + s.qos.plant_reader},
   };
   record::H5Writer::Options opts;
   opts.swmr = swmr;
