@@ -124,7 +124,8 @@ int shell(const std::string& cmd, std::string* out) {
 
 /// A copy of the bench scenario in `dir` with `control_period` / `duration`
 /// replaced (0: kept); relative paths point back to the scenario's folder.
-std::string scenario_copy(const BenchOptions& o, const std::string& dir, const std::string& name, double period, double duration) {
+std::string scenario_copy(const BenchOptions& o, const std::string& dir, const std::string& name, double period, double duration,
+                          const std::string& qos_lines = "") {
   std::ifstream in(o.scenario);
   if (!in) throw CommandFailure(2, "bench: cannot read " + o.scenario);
   std::stringstream ss;
@@ -138,6 +139,13 @@ std::string scenario_copy(const BenchOptions& o, const std::string& dir, const s
   if (duration > 0.0) {
     std::snprintf(line, sizeof line, "duration: %.9g", duration);
     text = std::regex_replace(text, std::regex(R"((^|\n)duration:[^\n]*)"), std::string("$1") + line);
+  }
+  if (!qos_lines.empty()) {
+    // Keys added to the scenario's qos section (one is made when it has none).
+    if (std::regex_search(text, std::regex(R"((^|\n)qos:[ \t]*\n)")))
+      text = std::regex_replace(text, std::regex(R"((^|\n)qos:[ \t]*\n)"), "$1qos:\n" + qos_lines, std::regex_constants::format_first_only);
+    else
+      text += "\nqos:\n" + qos_lines;
   }
   const std::string base = fs::absolute(o.scenario).parent_path().string();
   text = std::regex_replace(text, std::regex(R"(: \.\./)"), ": " + base + "/../");
@@ -398,8 +406,9 @@ struct RealtimeResult {
 /// time: sample-to-command latency = publish time of inverter command k minus
 /// that of measurement k (both CLOCK_MONOTONIC on this host), from the logger's
 /// file. `run_args`: extra `run` options (the composed loop).
-RealtimeResult realtime_run(const BenchOptions& o, const std::string& dir, double period, double duration, const std::string& run_args = "") {
-  const std::string file = scenario_copy(o, dir, "rt", period, duration), run = dir + "/rt.h5";
+RealtimeResult realtime_run(const BenchOptions& o, const std::string& dir, double period, double duration, const std::string& run_args = "",
+                            const std::string& qos_lines = "") {
+  const std::string file = scenario_copy(o, dir, "rt", period, duration, qos_lines), run = dir + "/rt.h5";
   std::string out;
   // A five-process loop at 20 kHz runs at about a third of real time here
   // (the plant does not skip periods): `run`'s default budget is too short for it.
@@ -635,22 +644,38 @@ void run_bench(BenchOptions o) {
 
   // (3) Real time at 10 and 20 kHz: five processes, then the composed loop
   // (plant, estimator, controller and load generator in one process, whose
-  // components step inside the plant's write: no thread wake-up in a period).
+  // components step inside the plant's write: no thread wake-up in a period),
+  // then the composed loop with the one-host profiles at 10 kHz (shared memory
+  // only, no failover lease on the plant topics; docs/performance.md).
   if (o.part("realtime")) {
-    for (const bool composed : {false, true}) {
-      for (double period : {1e-4, 5e-5}) {
+    struct Variant {
+      const char* label;
+      const char* key;
+      std::string run_args, qos_lines;
+      std::vector<double> periods;
+    };
+    const std::vector<Variant> variants{
+        // --quick: the five processes at 10 kHz only (at 20 kHz they run at a
+        // fifth of real time on the 2-core VM, and the run cost 4-6 s).
+        {"", "realtime_", "", "", o.quick ? std::vector<double>{1e-4} : std::vector<double>{1e-4, 5e-5}},
+        {", composed", "realtime_composed_", kComposeLoop, "", {1e-4, 5e-5}},
+        {", composed, one host (drivebench.shm, plant.steady)", "realtime_composed_onehost_", kComposeLoop,
+         "  participant: drivebench.shm\n  plant_writer: plant.steady.writer\n  plant_reader: plant.steady.reader\n", {1e-4}},
+    };
+    for (const auto& v : variants) {
+      for (double period : v.periods) {
         // --quick: 10 000 steps at each rate (1 s at 10 kHz, 0.5 s at 20 kHz). On
         // the 2-core VM the five processes run the 20 kHz loop at about a third
         // of real time, so 2 s at 20 kHz alone took about 13 s of the quick run.
         const double seconds = o.realtime_seconds > 0 ? o.realtime_seconds : o.quick ? 10000.0 * period : 10.0;
-        const auto r = realtime_run(o, dir, period, seconds, composed ? kComposeLoop : "");
+        const auto r = realtime_run(o, dir, period, seconds, v.run_args, v.qos_lines);
         const double late = r.periods > 0 ? 100.0 * static_cast<double>(r.late) / static_cast<double>(r.periods) : 0.0;
         const double behind = r.steps > 0 ? 100.0 * static_cast<double>(r.behind) / static_cast<double>(r.steps) : 0.0;
         std::printf("  (3) real time %.0f kHz%s (%llu periods, %llu recorded): sample-to-command latency p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.0f us; late commands %.2f %%;"
                     " plant %.2fx real time, %.2f %% of the measurements more than a period behind schedule (at most %.1f ms)\n",
-                    r.rate_hz / 1000.0, composed ? ", composed" : "", static_cast<unsigned long long>(r.periods), static_cast<unsigned long long>(r.steps),
+                    r.rate_hz / 1000.0, v.label, static_cast<unsigned long long>(r.periods), static_cast<unsigned long long>(r.steps),
                     r.p50_us, r.p99_us, r.p999_us, r.max_us, late, r.real_time_factor, behind, r.max_lag_ms);
-        const std::string key = std::string(composed ? "realtime_composed_" : "realtime_") + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
+        const std::string key = v.key + std::to_string(static_cast<int>(r.rate_hz / 1000.0)) + "khz";
         j[key] = {{"seconds", seconds}, {"steps", r.steps}, {"plant_periods", r.periods}, {"late_commands", r.late}, {"late_percent", late}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
                   {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us},
                   {"behind_schedule", r.behind}, {"behind_schedule_percent", behind}, {"max_lag_ms", r.max_lag_ms}, {"real_time_factor", r.real_time_factor}};
@@ -695,7 +720,7 @@ void run_bench(BenchOptions o) {
 
   // (6) Logger throughput.
   if (o.part("logger")) {
-    const auto l = logger_throughput(bench_scenario(o, "lockstep"), dir, o.quick ? 1.0 : 5.0);
+    const auto l = logger_throughput(bench_scenario(o, "lockstep"), dir, o.quick ? 0.5 : 5.0);
     const double drop_pct = l.paced_samples > 0 ? 100.0 * static_cast<double>(l.paced_drops) / static_cast<double>(l.paced_samples) : 0.0;
     std::printf("  (6) logger recording path (6 loop topics, run-file layout, 64k-row queue, HDF5): at most %.0f samples/s, %.1f MB/s written"
                 " (= %.0f steps/s of all six topics; %.0f samples per CPU second); paced at %.0f kHz control: %llu samples, %llu dropped (%.2f %%), %.1f MB/s\n",
@@ -709,7 +734,7 @@ void run_bench(BenchOptions o) {
 
   // The lockstep protocol candidates on the ping-pong (docs/performance.md).
   if (o.part("protocol")) {
-    const int n = o.quick ? 1000 : std::min(o.samples, 10000);
+    const int n = o.quick ? 500 : std::min(o.samples, 10000);
     std::printf("  protocol candidates (ping-pong, %d round trips each; steps/s = 1 / mean RTT):\n", n);
     std::printf("    %-36s %9s %9s %9s %9s %10s %8s\n", "protocol / receive", "p50 us", "p99 us", "max us", "mean us", "steps/s", "resends");
     for (const bool resend : {false, true}) {
