@@ -48,9 +48,10 @@
          host, and nothing on another machine (a monitor, `topic echo`) can
          see them. In real time a writer also sends each sample to a reader on
          the same host over UDP loopback when UDP is there
-         (docs/fastdds-findings.md); without it the composed loop keeps a
-         10 kHz period on the 2-core VM (0.97-1.00x real time against
-         0.55-0.67x). Select it with `qos: {participant: drivebench.shm}`. -->
+         (docs/fastdds-findings.md). Without it the composed 10 kHz loop ran
+         at 0.97-1.00x real time in 1 s runs (0.55-0.67x with UDP) and 0.83x
+         over 60 s; with plant.steady.* as well, 1.00x over 60 s.
+         Select it with `qos: {participant: drivebench.shm}`. -->
     <participant profile_name="drivebench.shm">
       <rtps>
         <name>drivebench</name>
