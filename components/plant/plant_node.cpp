@@ -286,7 +286,8 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   truth_w.wait_for_acknowledgments(5s);
   const std::string counts = describe_counts(screen.counts());
   status.publish(exit_code == kExitOk ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, last, k, late, plant.measure().faults,
-                 "late_commands=" + std::to_string(late) + " max_late_run=" + std::to_string(max_late_run) + " " + counts);
+                 "late_commands=" + std::to_string(late) + " max_late_run=" + std::to_string(max_late_run) + " overruns=" + std::to_string(overruns) +
+                     " " + counts);
   spdlog::info("finished: {} steps, {} late commands (longest run {}), {} overruns (at most {:.1f} ms behind), {}", k, late, max_late_run, overruns,
                static_cast<double>(max_behind_ns) * 1e-6, counts);
   std::printf("plant: steps=%llu late_commands=%llu max_late_run=%llu overruns=%llu max_behind_us=%lld faults=0x%x %s\n",
