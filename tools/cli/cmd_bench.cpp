@@ -1,5 +1,6 @@
 // drivebench bench: measures, in one run on this machine, (1) the raw Fast
-// DDS ping-pong round trip with the loop QoS (the reference), (2) the
+// DDS ping-pong round trip with the loop QoS (the reference), (1b) the raw
+// Fast DDS graph of the lockstep loop (the reference over the same hops), (2) the
 // five-process lockstep loop (steps/s and the latency of every hop), (3)
 // real-time runs at 10 and 20 kHz (sample-to-command latency, late commands),
 // (4) the in-process sim (the default scenario and the NEDC with sensorless
