@@ -167,7 +167,7 @@ struct Role {
   dds::Writer<msg::Reference> ref_w;
   GraphNode node;
   std::vector<std::pair<std::function<int()>, int>> matched;
-  std::vector<std::function<void()>> flush;
+  std::vector<std::function<void()>> flush;  ///< a child node's writers, before it exits
 
   static dds::ParticipantOptions options(const config::ScenarioConfig& s, const std::string& name) {
     auto o = dds::participant_options(s, "graph-" + name);
@@ -343,8 +343,6 @@ GraphResult lockstep_graph(const GraphSpec& spec) {
       if (Clock::now() > end) throw fail("the nodes did not end");
       std::this_thread::sleep_for(5ms);
     }
-    for (const auto& r : roles)
-      for (auto& f : r->flush) f();
   }
   const std::regex line(R"(graph node (\w+): cpu_s=([0-9.]+) samples=([0-9]+))");
   for (const auto& c : children) {

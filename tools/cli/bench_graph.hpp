@@ -43,7 +43,9 @@ struct GraphResult {
     return s;
   }
   std::uint64_t logger_samples = 0;  ///< of the six topics; 6 x steps when nothing was lost
-  double cpu_us_per_step() const { return steps > 0 ? 1e6 * cpu_seconds() / static_cast<double>(steps) : 0.0; }
+  /// `cpu_s` of CPU time spread over the steps, in us per step.
+  double per_step_us(double cpu_s) const { return steps > 0 ? 1e6 * cpu_s / static_cast<double>(steps) : 0.0; }
+  double cpu_us_per_step() const { return per_step_us(cpu_seconds()); }
 };
 
 /// Runs the plant node (composed: four nodes) in this process and the others as children;

@@ -607,7 +607,7 @@ void run_bench(BenchOptions o) {
       std::printf("       CPU us per step by process:");
       nlohmann::json by;
       for (const auto& [name, cpu] : r.cpu_by_process) {
-        std::printf(" %s %.0f", name.c_str(), r.steps > 0 ? 1e6 * cpu / static_cast<double>(r.steps) : 0.0);
+        std::printf(" %s %.0f", name.c_str(), r.per_step_us(cpu));
         by[name] = cpu;
       }
       std::printf("\n");
