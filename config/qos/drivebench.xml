@@ -170,6 +170,13 @@
 
     <!-- Component state: late joiners get the latest status of every node. -->
     <data_writer profile_name="state.writer">
+      <!-- At the default 3 s heartbeat, a reader that had taken nothing since
+           the last write acknowledged it only when the heartbeat asked: every
+           component's final status drain (wait_for_acknowledgments) waited the
+           full 3 s, and every run ended 3 s late. -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
@@ -190,6 +197,10 @@
 
     <!-- Events and parameter requests: reliable, the last 100 kept for late joiners. -->
     <data_writer profile_name="events.writer">
+      <!-- 100 ms heartbeat: see state.writer. -->
+      <times>
+        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+      </times>
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>100</depth></historyQos>
       </topic>
