@@ -30,9 +30,11 @@ struct TopicCounters {
   std::atomic<std::uint64_t> gaps{0};       ///< missing seq numbers between consecutive samples
   std::atomic<std::uint64_t> last_seq{0};
   std::atomic<bool> any{false};
-  std::atomic<std::uint64_t> pushed{0};     ///< rows handed to the recorder (after decimation)
+  std::atomic<std::uint64_t> pushed{0};     ///< rows handed to the recorder
 };
 
+/// Records what its reader gets: with decimation N the reader is filtered to
+/// seq 0, N, 2N, ... (Participant::reader), so a gap is a missing multiple of N.
 template <class Msg>
 class RecordingListener : public fdds::DataReaderListener {
  public:
@@ -43,16 +45,16 @@ class RecordingListener : public fdds::DataReaderListener {
     while (reader->take_next_sample(&msg_, &info) == ReturnCode::RETCODE_OK) {
       if (!info.valid_data) continue;
       const std::uint64_t seq = msg_.header().seq();
+      if (!recorded_step(seq, decimation_)) continue;  // the filter let a sample without a header through
       if (c_.any.load(std::memory_order_relaxed)) {
         const std::uint64_t last = c_.last_seq.load(std::memory_order_relaxed);
-        if (seq > last + 1) c_.gaps.fetch_add(seq - last - 1, std::memory_order_relaxed);
+        if (seq > last + decimation_) c_.gaps.fetch_add((seq - last) / decimation_ - 1, std::memory_order_relaxed);
       } else if (seq > 0) {
-        c_.gaps.fetch_add(seq, std::memory_order_relaxed);
+        c_.gaps.fetch_add(seq / decimation_, std::memory_order_relaxed);
       }
       c_.last_seq.store(seq, std::memory_order_relaxed);
       c_.any.store(true, std::memory_order_relaxed);
       c_.received.fetch_add(1, std::memory_order_relaxed);
-      if (!recorded_step(seq, decimation_)) continue;
       record_cells(msg_, cells_);
       rec_.push(table_, cells_);
       c_.pushed.fetch_add(1, std::memory_order_relaxed);
@@ -104,20 +106,24 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   std::vector<fdds::DataReader*> readers;
   // Readers come from the participant's profiles; the listener is attached
   // after creation so no sample arrives before the recorder is ready.
-  auto attach = [&](auto reader, LoopTopic t, auto tag) {
+  // A decimated topic's reader is filtered to every Nth step, so the writers
+  // do not send the steps the file would drop.
+  auto attach = [&](LoopTopic t, auto tag) {
     using Msg = decltype(tag);
-    auto l = std::make_unique<RecordingListener<Msg>>(rec, static_cast<int>(t), counters[static_cast<int>(t)], record_decimation(s, t));
+    const std::uint32_t every = record_decimation(s, t);
+    auto reader = p.reader<Msg>(topic_name<Msg>(s.drive), TopicClass::Record, every);
+    auto l = std::make_unique<RecordingListener<Msg>>(rec, static_cast<int>(t), counters[static_cast<int>(t)], every);
     reader.raw()->set_listener(l.get());
     readers.push_back(reader.raw());
     listeners.push_back(std::move(l));
     return reader;
   };
-  auto r0 = attach(p.reader<msg::Measurements>(topic_name<msg::Measurements>(s.drive), TopicClass::Record), LoopTopic::Measurements, msg::Measurements{});
-  auto r1 = attach(p.reader<msg::PlantTruth>(topic_name<msg::PlantTruth>(s.drive), TopicClass::Record), LoopTopic::PlantTruth, msg::PlantTruth{});
-  auto r2 = attach(p.reader<msg::Estimate>(topic_name<msg::Estimate>(s.drive), TopicClass::Record), LoopTopic::Estimate, msg::Estimate{});
-  auto r3 = attach(p.reader<msg::InverterCommand>(topic_name<msg::InverterCommand>(s.drive), TopicClass::Record), LoopTopic::InverterCommand, msg::InverterCommand{});
-  auto r4 = attach(p.reader<msg::LoadCommand>(topic_name<msg::LoadCommand>(s.drive), TopicClass::Record), LoopTopic::LoadCommand, msg::LoadCommand{});
-  auto r5 = attach(p.reader<msg::Reference>(topic_name<msg::Reference>(s.drive), TopicClass::Record), LoopTopic::Reference, msg::Reference{});
+  auto r0 = attach(LoopTopic::Measurements, msg::Measurements{});
+  auto r1 = attach(LoopTopic::PlantTruth, msg::PlantTruth{});
+  auto r2 = attach(LoopTopic::Estimate, msg::Estimate{});
+  auto r3 = attach(LoopTopic::InverterCommand, msg::InverterCommand{});
+  auto r4 = attach(LoopTopic::LoadCommand, msg::LoadCommand{});
+  auto r5 = attach(LoopTopic::Reference, msg::Reference{});
   // Events are durable (transient-local, last 100 per writer), so those raised before this
   // reader matched still arrive.
   EventListener event_listener(rec, s.control_period);
@@ -150,8 +156,10 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
     if (!final_seq) continue;
     if (!drain_deadline) drain_deadline = std::chrono::steady_clock::now() + 5s;
     bool complete = true;
-    for (int t = 0; t < kTopics; ++t)
-      if (expected_topic(t) && (!counters[t].any || counters[t].last_seq < *final_seq)) complete = false;
+    for (int t = 0; t < kTopics; ++t) {
+      const std::uint32_t every = record_decimation(s, static_cast<LoopTopic>(t));
+      if (expected_topic(t) && (!counters[t].any || counters[t].last_seq < *final_seq / every * every)) complete = false;
+    }
     if (complete || std::chrono::steady_clock::now() > *drain_deadline) break;
   }
   // Events published at the very end (a trip in the last step) still get a moment to arrive.
@@ -166,21 +174,22 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   bool ok = true;
   std::printf("logger: %s\n", out.c_str());
   std::printf("  %-18s %10s %10s %8s %10s %6s %8s\n", "topic", "received", "expected", "gaps", "recorded", "every", "drops");
+  // With decimation N the reader gets, and the file holds, seq 0, N, 2N, ...: "expected" counts those.
   for (int t = 0; t < kTopics; ++t) {
     const bool present = expected_topic(t);
-    const std::uint64_t expected = present && final_seq ? *final_seq + 1 : 0;
-    const std::uint64_t rec_n = counters[t].received;
-    std::uint64_t gaps = counters[t].gaps + (expected > 0 && counters[t].any && counters[t].last_seq + 1 < expected ? expected - counters[t].last_seq - 1 : 0);
-    if (expected > 0 && !counters[t].any) gaps = expected;
     const std::uint32_t every = record_decimation(s, static_cast<LoopTopic>(t));
+    const std::uint64_t expected = present && final_seq ? *final_seq / every + 1 : 0;
+    const std::uint64_t rec_n = counters[t].received;
+    const std::uint64_t last_expected = expected == 0 ? 0 : (expected - 1) * every;
+    std::uint64_t gaps = counters[t].gaps + (expected > 0 && counters[t].any && counters[t].last_seq < last_expected ? (last_expected - counters[t].last_seq) / every : 0);
+    if (expected > 0 && !counters[t].any) gaps = expected;
     const std::uint64_t drops = stats.dropped[static_cast<std::size_t>(t)];
     const std::uint64_t recorded = counters[t].pushed >= drops ? counters[t].pushed - drops : 0;
     std::printf("  %-18s %10llu %10llu %8llu %10llu %6u %8llu\n", loop_topic_suffix(static_cast<LoopTopic>(t)), static_cast<unsigned long long>(rec_n),
                 static_cast<unsigned long long>(expected), static_cast<unsigned long long>(gaps), static_cast<unsigned long long>(recorded), every,
                 static_cast<unsigned long long>(drops));
-    // In lockstep every step arrives; with decimation N the file holds seq 0, N, 2N, ...
-    const std::uint64_t expected_rows = expected == 0 ? 0 : (expected - 1) / every + 1;
-    if (lockstep && present && (gaps > 0 || rec_n != expected || drops > 0 || recorded != expected_rows)) ok = false;
+    // In lockstep every one of them arrives.
+    if (lockstep && present && (gaps > 0 || rec_n != expected || drops > 0 || recorded != expected)) ok = false;
   }
   std::printf("  %-18s %10llu %10s %8s %10llu %6u %8llu\n", "events", static_cast<unsigned long long>(event_listener.pushed + event_listener.dropped), "-", "-",
               static_cast<unsigned long long>(stats.written[kEventsTable]), 1u, static_cast<unsigned long long>(stats.dropped[kEventsTable]));

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <regex>
 
 #include "drivebench/record/h5_reader.hpp"
 #include "process.hpp"
@@ -42,12 +43,22 @@ TEST(RecordingDecimation, LoggerAndSimRecordEveryNthStepAndStillJudgeTheRun) {
     EXPECT_EQ(a.read_f64("drive0/plant_truth", field), b.read_f64("drive0/plant_truth", field)) << field;
   EXPECT_EQ(a.read_f64("drive0/measurements", "i_a"), b.read_f64("drive0/measurements", "i_a"));
 
+  // The logger's readers are filtered to every Nth step, and in lockstep the
+  // plant's writers did the filtering: they sent the logger 2 500 of 25 000
+  // measurements and 6 250 of 25 000 truths, so the logger filtered nothing.
+  const std::string logger_report = read_file(dir + "/logger.log");
+  EXPECT_TRUE(std::regex_search(logger_report, std::regex(R"(measurements\s+2500\s+2500\s+0\s+2500\s+10\s+0)"))) << logger_report;
+  EXPECT_TRUE(std::regex_search(logger_report, std::regex(R"(plant_truth\s+6250\s+6250\s+0\s+6250\s+4\s+0)"))) << logger_report;
+  EXPECT_TRUE(std::regex_search(logger_report, std::regex(R"(estimate\s+25000\s+25000\s+0\s+25000\s+1\s+0)"))) << logger_report;
+  EXPECT_EQ(logger_report.find("every-Nth-step filters"), std::string::npos) << logger_report;
+  const std::string plant_log = read_file(dir + "/plant.log");
+  EXPECT_NE(plant_log.find("every-Nth-step filters let 8750 of 50000 samples through"), std::string::npos) << plant_log;
+
   // The logger stored what each component announced, and reported its cost.
   const auto attrs = a.file_attributes();
   for (const char* node : {"plant", "estimator", "controller", "loadgen"})
     EXPECT_NE(attrs.count(std::string("component_config_") + node), 0u) << node;
   EXPECT_NE(attrs.at("component_config_controller").find("controller:"), std::string::npos);
-  const std::string logger_log = read_file(dir + "/logger.log");
-  EXPECT_NE(logger_log.find("per simulated s"), std::string::npos) << logger_log;
-  EXPECT_NE(logger_log.find("recorded"), std::string::npos) << logger_log;
+  EXPECT_NE(logger_report.find("per simulated s"), std::string::npos) << logger_report;
+  EXPECT_NE(logger_report.find("recorded"), std::string::npos) << logger_report;
 }

@@ -180,6 +180,8 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
                                               : ""));
   }
   id_lock.reset();
+  if (participant_->register_content_filter_factory(kStepFilterClass, step_filter_.get()) != ReturnCode::RETCODE_OK)
+    throw DdsError("cannot register the " + std::string(kStepFilterClass) + " content filter on '" + options_.name + "'");
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (!publisher_ || !subscriber_) throw DdsError("cannot create publisher/subscriber for '" + options_.name + "'");
@@ -187,6 +189,10 @@ Participant::Participant(const ParticipantOptions& options) : options_(options) 
 
 Participant::~Participant() {
   for (auto& c : data_callbacks_) c->detach();
+  // Which side filtered a decimated recorder's samples: on a writer's
+  // participant the skipped steps were never sent.
+  if (step_filter_->evaluated() > 0)
+    spdlog::info("{}: every-Nth-step filters let {} of {} samples through", options_.name, step_filter_->passed(), step_filter_->evaluated());
   if (participant_) {
     participant_->set_listener(nullptr);
     participant_->delete_contained_entities();
@@ -284,7 +290,16 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, TopicClass cls, Match
   return w;
 }
 
-fdds::DataReader* Participant::make_reader(fdds::Topic* t, TopicClass cls) {
+fdds::TopicDescription* Participant::every_nth_step(fdds::Topic* t, std::uint32_t every_nth) {
+  const std::string name = t->get_name() + "/every_" + std::to_string(every_nth);
+  if (auto it = filtered_topics_.find(name); it != filtered_topics_.end()) return it->second;
+  auto* cft = participant_->create_contentfilteredtopic(name, t, step_filter_expression(every_nth), {}, kStepFilterClass);
+  if (!cft) throw DdsError("cannot create the every-" + std::to_string(every_nth) + "-steps filter on '" + t->get_name() + "'");
+  filtered_topics_[name] = cft;
+  return cft;
+}
+
+fdds::DataReader* Participant::make_reader(fdds::TopicDescription* t, const std::string& topic_name, TopicClass cls) {
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   const std::string profile = reader_profile(cls);
   if (!options_.qos.file.empty() &&
@@ -292,7 +307,7 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* t, TopicClass cls) {
     throw DdsError(options_.qos.file + ": no data_reader profile named '" + profile + "'");
   // A reader requests a deadline no shorter than the writer offers (else incompatible).
   if (cls == TopicClass::Loop && options_.qos.deadline > 0.0) q.deadline().period = seconds_to_duration(options_.qos.deadline);
-  if (plant_owned(t->get_name()) && !options_.qos.file.empty()) {
+  if (plant_owned(topic_name) && !options_.qos.file.empty()) {
     // Every reader of a plant topic (loop, record or monitor) must be EXCLUSIVE
     // too: an ownership kind that differs from the writer's does not match.
     fdds::DataReaderQos overlay;
@@ -311,7 +326,7 @@ fdds::DataReader* Participant::make_reader(fdds::Topic* t, TopicClass cls) {
   // turning it back on for the recorder.
   if (cls == TopicClass::Record) q.data_sharing().off();
   fdds::DataReader* r = subscriber_->create_datareader(t, q);
-  if (!r) throw DdsError("cannot create reader on '" + t->get_name() + "' with profile '" + profile + "'" + permission_hint("subscribe"));
+  if (!r) throw DdsError("cannot create reader on '" + topic_name + "' with profile '" + profile + "'" + permission_hint("subscribe"));
   return r;
 }
 

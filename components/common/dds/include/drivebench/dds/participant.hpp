@@ -9,6 +9,7 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
@@ -25,6 +26,7 @@
 #include <string>
 
 #include "drivebench/config/config.hpp"
+#include "drivebench/dds/step_filter.hpp"
 
 namespace drivebench::dds {
 
@@ -219,8 +221,11 @@ class Participant {
 
   template <class Msg>
   Writer<Msg> writer(const std::string& topic, TopicClass cls);
+  /// A reader of `topic`; with `every_nth` > 1 it gets only the samples whose
+  /// header.seq is a multiple of it, filtered by the writers where they can
+  /// (dds/step_filter.hpp).
   template <class Msg>
-  Reader<Msg> reader(const std::string& topic, TopicClass cls);
+  Reader<Msg> reader(const std::string& topic, TopicClass cls, std::uint32_t every_nth = 1);
 
   /// Calls `on_data` on the receive thread that delivered samples to
   /// `reader` (dds/reader_wakeup.hpp). The callback object lives as long as
@@ -235,11 +240,16 @@ class Participant {
   /// Profile name used for a class of topic on the writer / reader side.
   std::string writer_profile(TopicClass cls) const;
   std::string reader_profile(TopicClass cls) const;
+  /// The every-Nth-step filters of this participant: evaluated on its writers
+  /// for remote decimated readers, and on its own decimated readers.
+  const StepFilterFactory& step_filter() const { return *step_filter_; }
 
  private:
   fdds::Topic* topic(const std::string& name, fdds::TypeSupport type);
   fdds::DataWriter* make_writer(fdds::Topic* t, TopicClass cls, MatchedReaders* listener);
-  fdds::DataReader* make_reader(fdds::Topic* t, TopicClass cls);
+  /// `t` is the topic or a content-filtered topic of it; `topic_name` the topic's name.
+  fdds::DataReader* make_reader(fdds::TopicDescription* t, const std::string& topic_name, TopicClass cls);
+  fdds::TopicDescription* every_nth_step(fdds::Topic* t, std::uint32_t every_nth);
   /// Appended to a refused writer/reader error when access control may be the cause.
   std::string permission_hint(const std::string& action) const;
 
@@ -249,6 +259,8 @@ class Participant {
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, fdds::Topic*> topics_;
+  std::map<std::string, fdds::ContentFilteredTopic*> filtered_topics_;
+  std::unique_ptr<StepFilterFactory> step_filter_ = std::make_unique<StepFilterFactory>();  ///< outlives participant_ (destructor)
   std::vector<std::unique_ptr<MatchedReaders>> match_listeners_;  ///< destroyed after the entities (destructor)
   std::vector<std::unique_ptr<DataCallback>> data_callbacks_;     ///< detached before, destroyed after the entities
 };
@@ -267,9 +279,10 @@ Writer<Msg> Participant::writer(const std::string& name, TopicClass cls) {
 }
 
 template <class Msg>
-Reader<Msg> Participant::reader(const std::string& name, TopicClass cls) {
+Reader<Msg> Participant::reader(const std::string& name, TopicClass cls, std::uint32_t every_nth) {
   Reader<Msg> r;
-  r.reader_ = make_reader(topic(name, fdds::TypeSupport(new typename TopicType<Msg>::PubSub())), cls);
+  fdds::Topic* t = topic(name, fdds::TypeSupport(new typename TopicType<Msg>::PubSub()));
+  r.reader_ = make_reader(every_nth > 1 ? every_nth_step(t, every_nth) : t, name, cls);
   r.topic_ = name;
   return r;
 }
