@@ -126,7 +126,7 @@ int shell(const std::string& cmd, std::string* out) {
 /// A copy of the bench scenario in `dir` with `control_period` / `duration`
 /// replaced (0: kept); relative paths point back to the scenario's folder.
 std::string scenario_copy(const BenchOptions& o, const std::string& dir, const std::string& name, double period, double duration,
-                          const std::string& qos_lines = "") {
+                          const std::string& qos_lines = "", const std::string& appended = "") {
   std::ifstream in(o.scenario);
   if (!in) throw CommandFailure(2, "bench: cannot read " + o.scenario);
   std::stringstream ss;
@@ -148,6 +148,7 @@ std::string scenario_copy(const BenchOptions& o, const std::string& dir, const s
     else
       text += "\nqos:\n" + qos_lines;
   }
+  text += appended;
   const std::string base = fs::absolute(o.scenario).parent_path().string();
   text = std::regex_replace(text, std::regex(R"(: \.\./)"), ": " + base + "/../");
   const std::string file = dir + "/" + name + ".yaml";
@@ -156,8 +157,9 @@ std::string scenario_copy(const BenchOptions& o, const std::string& dir, const s
 }
 
 /// The five-process lockstep loop (`run`, logger included) of `scenario`;
-/// steps/s from the measurement stamps, the hops from every topic's stamps.
-LoopResult lockstep_loop(const std::string& scenario, int domain, const std::string& dir, const std::string& extra, bool secured) {
+/// steps/s from the measurement stamps, the hops from every topic's stamps
+/// (only when every step is recorded: `hops`).
+LoopResult lockstep_loop(const std::string& scenario, int domain, const std::string& dir, const std::string& extra, bool secured, bool hops = true) {
   std::string out;
   const std::string file = dir + "/loop.h5";
   std::string timeout;
@@ -176,11 +178,14 @@ LoopResult lockstep_loop(const std::string& scenario, int domain, const std::str
                        &out);
   if (rc != 0) throw CommandFailure(1, "bench: lockstep run failed:\n" + out);
   record::H5Reader r(file);
-  const auto stamps = r.read_i64(r.tables().front().substr(0, r.tables().front().find('/')) + "/measurements", "publish_time_ns");
+  const std::string measurements = r.tables().front().substr(0, r.tables().front().find('/')) + "/measurements";
+  const auto stamps = r.read_i64(measurements, "publish_time_ns");
+  const auto seq = r.read_u64(measurements, "seq");  // every Nth step when the recording is decimated
   LoopResult l;
-  l.steps = stamps.size();
-  if (stamps.size() > 1) l.steps_per_second = static_cast<double>(stamps.size() - 1) / (static_cast<double>(stamps.back() - stamps.front()) * 1e-9);
-  l.hops = lockstep_hops(file);
+  l.steps = seq.empty() ? 0 : seq.back() + 1;
+  if (stamps.size() > 1)
+    l.steps_per_second = static_cast<double>(seq.back() - seq.front()) / (static_cast<double>(stamps.back() - stamps.front()) * 1e-9);
+  if (hops) l.hops = lockstep_hops(file);
   return l;
 }
 
@@ -640,6 +645,23 @@ void run_bench(BenchOptions o) {
     std::printf("\n");
     j["composed_steps_per_s"] = composed.steps_per_second;
     if (composed_graph_rate > 0) j["composed_percent_of_graph"] = 100.0 * composed.steps_per_second / composed_graph_rate;
+    // Recording every 100th step: the writers do not send the others to the
+    // logger (docs/performance.md, "Decimated recording filtered by the writers").
+    if (std::regex_search(config::load_scenario(scen).text, std::regex(R"((^|\n)recording:)"))) {
+      std::printf("      five processes, every 100th step recorded: skipped (the scenario has its own recording: section)\n");
+    } else {
+      std::string every_100th = "\nrecording:\n  decimation: {";
+      for (int t = 0; t < static_cast<int>(dds::LoopTopic::Count); ++t)
+        every_100th += std::string(t ? ", " : "") + dds::loop_topic_suffix(static_cast<dds::LoopTopic>(t)) + ": 100";
+      every_100th += "}\n";
+      const auto decimated = lockstep_loop(scenario_copy(o, dir, "loop_every_100th", 0.0, o.quick ? 0.5 : 0.0, "", every_100th), o.domain + 1, dir, "",
+                                           secured, /*hops=*/false);
+      std::printf("      five processes, every 100th step recorded: %.0f steps/s = %.2fx real time", decimated.steps_per_second,
+                  decimated.steps_per_second / 10000.0);
+      if (graph_rate > 0) std::printf(", %.0f %% of the raw graph", 100.0 * decimated.steps_per_second / graph_rate);
+      std::printf("\n");
+      j["lockstep_every_100th_recorded_steps_per_s"] = decimated.steps_per_second;
+    }
     part_done("loop");
   }
 
