@@ -240,6 +240,25 @@ TEST(WalkingSkeleton, ComposedComponentsEqualSim) {
   expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 10000);
 }
 
+// Every component in one process, the logger included: Fast DDS delivers
+// every sample within the process, the logger's callbacks queue them on the
+// writer's thread, and the file is the same as sim's. Domain 139.
+TEST(WalkingSkeleton, EveryComponentComposedWithTheLoggerEqualsSim) {
+  TempScenario s{variant("compose-all", {{"duration: 6.0", "duration: 1.0"}})};
+  const std::string dir = temp_dir("compose-all");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--out", dir + "/run.h5", "--domain", "139", "--compose",
+                                "plant,estimator,controller,loadgen,logger", "--report-only"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("1 components"), std::string::npos) << run.output;  // the composite alone
+  const auto sim = run_process({bin("drivebench"), "sim", "--scenario", s.path, "--out", dir + "/sim.h5"});
+  ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;
+  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 10000);
+  // The logger's completeness report, from inside the composite; its CPU line says whose time it is.
+  const std::string log = read_file(dir + "/composite.log");
+  EXPECT_TRUE(std::regex_search(log, std::regex(R"(measurements\s+10000\s+10000\s+0\s+10000\s+1\s+0)"))) << log;
+  EXPECT_NE(log.find("of the composed process"), std::string::npos) << log;
+}
+
 // The shared-memory-only participant profile (drivebench.shm in
 // config/qos/drivebench.xml): discovery and every sample go over shared
 // memory, within the composite and to the logger in its own process.
@@ -293,6 +312,18 @@ TEST(WalkingSkeleton, ComposedRealtimeComponentsStepInsideThePlantsWrite) {
   const std::string dir = temp_dir("compose-rt");
   const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--mode", "realtime", "--out", dir + "/run.h5", "--domain",
                                 "80", "--compose", "plant,estimator,controller,loadgen", "--report-only"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  expect_commands_inside_the_plants_write(run, dir + "/run.h5");
+}
+
+// Real time with every component composed, the logger included, and the
+// default profiles: the logger's callbacks run inside the plant's write too,
+// and the commands are still computed there. Domain 142.
+TEST(WalkingSkeleton, ComposedRealtimeWithTheLoggerStepsInsideThePlantsWrite) {
+  TempScenario s{variant("compose-rt-all", {{"duration: 6.0", "duration: 1.0"}})};
+  const std::string dir = temp_dir("compose-rt-all");
+  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--mode", "realtime", "--out", dir + "/run.h5", "--domain",
+                                "142", "--compose", "plant,estimator,controller,loadgen,logger", "--report-only"});
   ASSERT_EQ(run.exit_code, 0) << run.output;
   expect_commands_inside_the_plants_write(run, dir + "/run.h5");
 }

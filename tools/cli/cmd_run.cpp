@@ -78,7 +78,7 @@ void run(const RunOptions& options) {
 
   auto composed = [&](const std::string& c) { return std::find(o.compose.begin(), o.compose.end(), c) != o.compose.end(); };
   for (const auto& c : o.compose) {
-    if (c == "logger" || c == "telemetry") throw CommandFailure(2, "--compose: the " + c + " runs in its own process");
+    if (c == "telemetry") throw CommandFailure(2, "--compose: the telemetry runs in its own process");
     if (std::find(o.components.begin(), o.components.end(), c) == o.components.end())
       throw CommandFailure(2, "--compose: '" + c + "' is not among the components to start");
   }
@@ -101,7 +101,7 @@ void run(const RunOptions& options) {
       argv.insert(argv.end(), {"--nodes", list});
     }
     if (!o.mode.empty()) argv.insert(argv.end(), {"--mode", o.mode});
-    if (name == "logger") argv.insert(argv.end(), {"--out", fs::absolute(out).string()});
+    if (name == "logger" || (name == "composite" && composed("logger"))) argv.insert(argv.end(), {"--out", fs::absolute(out).string()});
     Child c{name, -1, 0, false, (logdir / (name + ".log")).string()};
     c.pid = spawn(argv, c.log, env);
     children.push_back(c);

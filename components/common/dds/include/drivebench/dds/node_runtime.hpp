@@ -36,6 +36,8 @@ struct NodeArgs {
   std::chrono::milliseconds peer_timeout_ms() const { return std::chrono::milliseconds(static_cast<long>(peer_timeout * 1000)); }
   /// Set by drivebench-composite when the plant runs in the same process.
   bool plant_in_process = false;
+  /// Set by drivebench-composite: other components share this process (and its CPU time).
+  bool composed = false;
 };
 
 /// Parses the command line, loads and validates the scenario, installs the

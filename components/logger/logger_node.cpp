@@ -1,0 +1,241 @@
+// The logger component: subscribes to every loop topic of the drive like any
+// other component and records them into one HDF5 file (layout in README).
+// DDS callbacks only copy samples into a lock-free queue; one thread writes
+// the file (SWMR, flushed every second, so a killed logger loses at most the
+// last second). At close it prints a completeness report per topic; a gap in
+// lockstep mode is an error.
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <spdlog/spdlog.h>
+
+#include <sys/resource.h>
+
+#include <atomic>
+#include <filesystem>
+#include <map>
+#include <thread>
+
+#include "logger_node.hpp"
+#include "drivebench/dds/node_runtime.hpp"
+#include "drivebench/dds/recording.hpp"
+
+using namespace drivebench;
+using namespace drivebench::dds;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct TopicCounters {
+  std::atomic<std::uint64_t> received{0};
+  std::atomic<std::uint64_t> gaps{0};       ///< missing seq numbers between consecutive samples
+  std::atomic<std::uint64_t> last_seq{0};
+  std::atomic<bool> any{false};
+  std::atomic<std::uint64_t> pushed{0};     ///< rows handed to the recorder
+};
+
+/// Records what its reader gets: with decimation N the reader is filtered to
+/// seq 0, N, 2N, ... (Participant::reader), so a gap is a missing multiple of N.
+template <class Msg>
+class RecordingListener : public fdds::DataReaderListener {
+ public:
+  RecordingListener(record::AsyncRecorder& rec, int table, TopicCounters& c, std::uint32_t decimation)
+      : rec_(rec), table_(table), c_(c), decimation_(decimation) {}
+  void on_data_available(fdds::DataReader* reader) override {
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&msg_, &info) == ReturnCode::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      const std::uint64_t seq = msg_.header().seq();
+      if (!recorded_step(seq, decimation_)) continue;  // the filter let a sample without a header through
+      if (c_.any.load(std::memory_order_relaxed)) {
+        const std::uint64_t last = c_.last_seq.load(std::memory_order_relaxed);
+        if (seq > last + decimation_) c_.gaps.fetch_add((seq - last) / decimation_ - 1, std::memory_order_relaxed);
+      } else if (seq > 0) {
+        c_.gaps.fetch_add(seq / decimation_, std::memory_order_relaxed);
+      }
+      c_.last_seq.store(seq, std::memory_order_relaxed);
+      c_.any.store(true, std::memory_order_relaxed);
+      c_.received.fetch_add(1, std::memory_order_relaxed);
+      record_cells(msg_, cells_);
+      rec_.push(table_, cells_);
+      c_.pushed.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+
+ private:
+  record::AsyncRecorder& rec_;
+  int table_;
+  TopicCounters& c_;
+  std::uint32_t decimation_;
+  Msg msg_;
+  std::vector<record::Cell> cells_;
+};
+
+/// Events (faults, trips, refusals) into the events table: every sample, in arrival order.
+class EventListener : public fdds::DataReaderListener {
+ public:
+  EventListener(record::AsyncRecorder& rec, double control_period) : rec_(rec), period_(control_period) {}
+  void on_data_available(fdds::DataReader* reader) override {
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&msg_, &info) == ReturnCode::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      event_cells(msg_, period_, monotonic_ns(), cells_);
+      (rec_.push(kEventsTable, cells_) ? pushed : dropped).fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  std::atomic<std::uint64_t> pushed{0}, dropped{0};
+
+ private:
+  record::AsyncRecorder& rec_;
+  double period_;
+  msg::Event msg_;
+  std::vector<record::Cell> cells_;
+};
+
+constexpr int kTopics = static_cast<int>(LoopTopic::Count);
+const char* const kSuffix[kTopics] = {"measurements", "plant_truth", "estimate", "inverter_command", "load_command", "reference"};
+
+}  // namespace
+
+namespace drivebench::nodes {
+
+int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
+  const std::string out = args.out.empty() ? "run.h5" : args.out;
+  record::AsyncRecorder rec(create_run_file(out, s, "drivebench-logger", /*swmr=*/true), 1 << 16);
+  Participant p(participant_options(s, "logger"));
+  StatusReporter status(p, s, "logger");
+  PeerWatch peers(p, s);
+  std::array<TopicCounters, kTopics> counters;
+
+  std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners;
+  std::vector<fdds::DataReader*> readers;
+  // Readers come from the participant's profiles; the listener is attached
+  // after creation so no sample arrives before the recorder is ready.
+  // A decimated topic's reader is filtered to every Nth step, so the writers
+  // do not send the steps the file would drop.
+  auto attach = [&](LoopTopic t, auto tag) {
+    using Msg = decltype(tag);
+    const std::uint32_t every = record_decimation(s, t);
+    auto reader = p.reader<Msg>(topic_name<Msg>(s.drive), TopicClass::Record, every);
+    auto l = std::make_unique<RecordingListener<Msg>>(rec, static_cast<int>(t), counters[static_cast<int>(t)], every);
+    reader.raw()->set_listener(l.get());
+    readers.push_back(reader.raw());
+    listeners.push_back(std::move(l));
+    return reader;
+  };
+  auto r0 = attach(LoopTopic::Measurements, msg::Measurements{});
+  auto r1 = attach(LoopTopic::PlantTruth, msg::PlantTruth{});
+  auto r2 = attach(LoopTopic::Estimate, msg::Estimate{});
+  auto r3 = attach(LoopTopic::InverterCommand, msg::InverterCommand{});
+  auto r4 = attach(LoopTopic::LoadCommand, msg::LoadCommand{});
+  auto r5 = attach(LoopTopic::Reference, msg::Reference{});
+  // Events are durable (transient-local, last 100 per writer), so those raised before this
+  // reader matched still arrive.
+  EventListener event_listener(rec, s.control_period);
+  auto events_r = p.reader<msg::Event>(topic_name<msg::Event>(s.drive), TopicClass::Event);
+  events_r.raw()->set_listener(&event_listener);
+  status.publish(msg::ComponentState::STARTING);
+  const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
+  if (!wait_matched({reader_match(r0), reader_match(r1), reader_match(r2), reader_match(r3),
+                     reader_match(r4), reader_match(r5)},
+                    timeout)) {
+    rec.stop();
+    if (stop_requested()) return kExitOk;  // asked to stop before the run began: an empty, valid file
+    spdlog::error("topics not matched within {} s", args.ready_timeout);
+    return kExitTimeout;
+  }
+  status.publish(msg::ComponentState::READY);
+
+  // Run until the plant finished and every present producer's samples up to
+  // its final seq arrived (or a drain timeout passed), or until signalled.
+  std::optional<std::uint64_t> final_seq;
+  std::optional<std::chrono::steady_clock::time_point> drain_deadline;
+  // plant_truth comes only from an emulator (a hardware bridge or `drivebench
+  // replay` may not publish it): it is expected only once a sample of it arrived.
+  auto expected_topic = [&](int t) {
+    return expected_writers(kSuffix[t], present_nodes()) > 0 && (t != static_cast<int>(LoopTopic::PlantTruth) || counters[t].any);
+  };
+  while (!stop_requested()) {
+    std::this_thread::sleep_for(20ms);
+    if (!final_seq) final_seq = peers.plant_finished();
+    if (!final_seq) continue;
+    if (!drain_deadline) drain_deadline = std::chrono::steady_clock::now() + 5s;
+    bool complete = true;
+    for (int t = 0; t < kTopics; ++t) {
+      const std::uint32_t every = record_decimation(s, static_cast<LoopTopic>(t));
+      if (expected_topic(t) && (!counters[t].any || counters[t].last_seq < *final_seq / every * every)) complete = false;
+    }
+    if (complete || std::chrono::steady_clock::now() > *drain_deadline) break;
+  }
+  // Events published at the very end (a trip in the last step) still get a moment to arrive.
+  std::this_thread::sleep_for(100ms);
+  for (auto* r : readers) r->set_listener(nullptr);
+  events_r.raw()->set_listener(nullptr);
+  rec.stop();
+  const auto stats = rec.stats();
+
+  // Completeness report.
+  const bool lockstep = s.mode == config::TimingMode::Lockstep;
+  bool ok = true;
+  std::printf("logger: %s\n", out.c_str());
+  std::printf("  %-18s %10s %10s %8s %10s %6s %8s\n", "topic", "received", "expected", "gaps", "recorded", "every", "drops");
+  // With decimation N the reader gets, and the file holds, seq 0, N, 2N, ...: "expected" counts those.
+  for (int t = 0; t < kTopics; ++t) {
+    const bool present = expected_topic(t);
+    const std::uint32_t every = record_decimation(s, static_cast<LoopTopic>(t));
+    const std::uint64_t expected = present && final_seq ? *final_seq / every + 1 : 0;
+    const std::uint64_t rec_n = counters[t].received;
+    const std::uint64_t last_expected = expected == 0 ? 0 : (expected - 1) * every;
+    std::uint64_t gaps = counters[t].gaps + (expected > 0 && counters[t].any && counters[t].last_seq < last_expected ? (last_expected - counters[t].last_seq) / every : 0);
+    if (expected > 0 && !counters[t].any) gaps = expected;
+    const std::uint64_t drops = stats.dropped[static_cast<std::size_t>(t)];
+    const std::uint64_t recorded = counters[t].pushed >= drops ? counters[t].pushed - drops : 0;
+    std::printf("  %-18s %10llu %10llu %8llu %10llu %6u %8llu\n", loop_topic_suffix(static_cast<LoopTopic>(t)), static_cast<unsigned long long>(rec_n),
+                static_cast<unsigned long long>(expected), static_cast<unsigned long long>(gaps), static_cast<unsigned long long>(recorded), every,
+                static_cast<unsigned long long>(drops));
+    // In lockstep every one of them arrives.
+    if (lockstep && present && (gaps > 0 || rec_n != expected || drops > 0 || recorded != expected)) ok = false;
+  }
+  std::printf("  %-18s %10llu %10s %8s %10llu %6u %8llu\n", "events", static_cast<unsigned long long>(event_listener.pushed + event_listener.dropped), "-", "-",
+              static_cast<unsigned long long>(stats.written[kEventsTable]), 1u, static_cast<unsigned long long>(stats.dropped[kEventsTable]));
+  if (!final_seq) std::printf("  (stopped before the plant finished)\n");
+  // What recording costs, per simulated second (the README's logger benchmark);
+  // composed, the process's CPU time is every component's.
+  {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    const double cpu = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    std::error_code ec;
+    const auto bytes = std::filesystem::file_size(out, ec);
+    const double sim_s = final_seq ? static_cast<double>(*final_seq + 1) * s.control_period : 0.0;
+    if (sim_s > 0.0 && !ec)
+      std::printf("  cpu %.2f s%s (%.3f s per simulated s), file %.1f MB (%.2f MB per simulated s)\n", cpu, args.composed ? " of the composed process" : "",
+                  cpu / sim_s, static_cast<double>(bytes) / 1e6, static_cast<double>(bytes) / 1e6 / sim_s);
+  }
+  // The effective configuration each component announced on its status topic.
+  {
+    std::map<std::string, std::string> configs;
+    // Host of every component (they may run on several machines), the logger's own included.
+    std::string hosts = "logger=" + host_name();
+    configs["component_host_logger"] = host_name();
+    for (const auto& [node, st] : peers.poll()) {
+      if (!st.config().empty()) configs["component_config_" + node] = st.config();
+      if (node == "logger") continue;
+      configs["component_host_" + node] = st.host().to_string();
+      hosts += " " + node + "=" + st.host().to_string();
+    }
+    configs["hosts"] = hosts;
+    try {
+      record::add_file_attributes(out, configs);
+    } catch (const std::exception& e) {
+      spdlog::warn("component configurations not stored: {}", e.what());
+    }
+  }
+  status.publish(ok ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, final_seq.value_or(0), counters[0].received);
+  status.drain(2s);
+  if (!ok) {
+    std::fprintf(stderr, "drivebench-logger: lockstep recording is incomplete (gaps or drops above)\n");
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace drivebench::nodes
