@@ -46,6 +46,8 @@ using namespace std::chrono_literals;
 const std::vector<std::string> kParts{"pingpong", "graph", "loop", "realtime", "sim", "nedc", "steps", "logger", "protocol"};
 /// The composed loop of parts (2) and (3): everything but the logger in one process.
 const std::string kComposeLoop = "--compose plant,estimator,controller,loadgen";
+/// Every component in one process, the logger included: no sample leaves the process.
+const std::string kComposeAll = "--compose plant,estimator,controller,loadgen,logger";
 
 struct BenchOptions {
   std::string scenario = "config/scenarios/vf-speed-steps.yaml";
@@ -645,6 +647,10 @@ void run_bench(BenchOptions o) {
     std::printf("\n");
     j["composed_steps_per_s"] = composed.steps_per_second;
     if (composed_graph_rate > 0) j["composed_percent_of_graph"] = 100.0 * composed.steps_per_second / composed_graph_rate;
+    const auto all = lockstep_loop(scen, o.domain + 1, dir, kComposeAll, secured, /*hops=*/false);
+    std::printf("      every component in one process, the logger too: %.0f steps/s = %.2fx real time\n", all.steps_per_second,
+                all.steps_per_second / 10000.0);
+    j["composed_all_steps_per_s"] = all.steps_per_second;
     // Recording every 100th step: the writers do not send the others to the
     // logger (docs/performance.md, "Decimated recording filtered by the writers").
     if (std::regex_search(config::load_scenario(scen).text, std::regex(R"((^|\n)recording:)"))) {
@@ -669,7 +675,8 @@ void run_bench(BenchOptions o) {
   // (plant, estimator, controller and load generator in one process, whose
   // components step inside the plant's write: no thread wake-up in a period),
   // then the composed loop with the one-host profiles at 10 kHz (shared memory
-  // only, no failover lease on the plant topics; docs/performance.md).
+  // only, no failover lease on the plant topics; docs/performance.md), then
+  // every component composed, the logger too, with the default profiles.
   if (o.part("realtime")) {
     struct Variant {
       const char* label;
@@ -681,9 +688,12 @@ void run_bench(BenchOptions o) {
         // --quick: the five processes at 10 kHz only (at 20 kHz they run at a
         // fifth of real time on the 2-core VM, and the run cost 4-6 s).
         {"", "realtime_", "", "", o.quick ? std::vector<double>{1e-4} : std::vector<double>{1e-4, 5e-5}},
-        {", composed", "realtime_composed_", kComposeLoop, "", {1e-4, 5e-5}},
+        // --quick: the composed loops at 10 kHz only, but for the one with the
+        // logger (with the logger apart, 20 kHz ran at a quarter of real time).
+        {", composed", "realtime_composed_", kComposeLoop, "", o.quick ? std::vector<double>{1e-4} : std::vector<double>{1e-4, 5e-5}},
         {", composed, one host (drivebench.shm, plant.steady)", "realtime_composed_onehost_", kComposeLoop,
          "  participant: drivebench.shm\n  plant_writer: plant.steady.writer\n  plant_reader: plant.steady.reader\n", {1e-4}},
+        {", every component composed, the logger too", "realtime_composed_all_", kComposeAll, "", {1e-4, 5e-5}},
     };
     for (const auto& v : variants) {
       for (double period : v.periods) {
