@@ -74,6 +74,30 @@ std::vector<std::uint64_t> multiples(std::uint64_t steps, std::uint64_t every) {
   return v;
 }
 
+struct FilterCounts {
+  std::uint64_t writer_evaluated, writer_passed, reader_evaluated, reader_passed;
+};
+
+/// `writer_node` writes seq 0..steps-1 of Msg, a recorder's reader filtered to
+/// every `every`th step takes them; checks it got exactly the multiples, and
+/// returns what each participant's filters evaluated. Intraprocess delivery is
+/// off, so the two participants meet as the components do, in separate processes
+/// (within one, Fast DDS 2.9 hands a sample to a local reader directly and
+/// leaves the filter to it).
+template <class Msg>
+FilterCounts filtered_delivery(config::TimingMode mode, const std::string& writer_node, std::uint64_t steps, std::uint32_t every) {
+  EXPECT_EQ(eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->load_XML_profiles_string(kNoIntraprocess, std::strlen(kNoIntraprocess)),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  const auto s = scenario(mode);
+  bus::Participant writer_side(bus::participant_options(s, writer_node));
+  bus::Participant reader_side(bus::participant_options(s, "recorder"));
+  auto w = writer_side.writer<Msg>(bus::topic_name<Msg>(s.drive), bus::TopicClass::Loop);
+  auto r = reader_side.reader<Msg>(bus::topic_name<Msg>(s.drive), bus::TopicClass::Record, every);
+  EXPECT_EQ(decimated_delivery(w, r, steps, every), multiples(steps, every));
+  return {writer_side.step_filter().evaluated(), writer_side.step_filter().passed(), reader_side.step_filter().evaluated(),
+          reader_side.step_filter().passed()};
+}
+
 }  // namespace
 
 TEST(StepFilter, ReadsTheHeaderSeqAndRefusesABadExpression) {
@@ -105,33 +129,18 @@ TEST(StepFilter, ReadsTheHeaderSeqAndRefusesABadExpression) {
 }
 
 TEST(StepFilter, LockstepWritersSendOnlyEveryNthStep) {
-  // Between processes, as the components are; within one, Fast DDS 2.9 hands a
-  // sample to a local reader directly and leaves the filter to it.
-  ASSERT_EQ(eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->load_XML_profiles_string(
-                kNoIntraprocess, std::strlen(kNoIntraprocess)),
-            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
-  const auto s = scenario(config::TimingMode::Lockstep);
-  bus::Participant writer_side(bus::participant_options(s, "writer"));
-  bus::Participant reader_side(bus::participant_options(s, "recorder"));
-  auto w = writer_side.writer<msg::Estimate>(bus::topic_name<msg::Estimate>(s.drive), bus::TopicClass::Loop);
-  auto r = reader_side.reader<msg::Estimate>(bus::topic_name<msg::Estimate>(s.drive), bus::TopicClass::Record, 10);
-  EXPECT_EQ(decimated_delivery(w, r, 95, 10), multiples(95, 10));
+  const auto c = filtered_delivery<msg::Estimate>(config::TimingMode::Lockstep, "controller", 95, 10);
   // The writer evaluated every sample for the filtered reader; the reader had nothing left to filter.
-  EXPECT_EQ(writer_side.step_filter().evaluated(), 95u);
-  EXPECT_EQ(writer_side.step_filter().passed(), 10u);
-  EXPECT_EQ(reader_side.step_filter().evaluated(), 0u);
+  EXPECT_EQ(c.writer_evaluated, 95u);
+  EXPECT_EQ(c.writer_passed, 10u);
+  EXPECT_EQ(c.reader_evaluated, 0u);
 }
 
 TEST(StepFilter, AFiniteLeaseLeavesTheFilterToTheReader) {
   // Real time: the plant topics carry the 0.5 s failover lease, and Fast DDS
   // 2.9 filters on the writer only when the lease is infinite.
-  const auto s = scenario(config::TimingMode::Realtime);
-  bus::Participant writer_side(bus::participant_options(s, "plant"));
-  bus::Participant reader_side(bus::participant_options(s, "recorder"));
-  auto w = writer_side.writer<msg::Measurements>(bus::topic_name<msg::Measurements>(s.drive), bus::TopicClass::Loop);
-  auto r = reader_side.reader<msg::Measurements>(bus::topic_name<msg::Measurements>(s.drive), bus::TopicClass::Record, 4);
-  EXPECT_EQ(decimated_delivery(w, r, 40, 4), multiples(40, 4));
-  EXPECT_EQ(writer_side.step_filter().evaluated(), 0u);
-  EXPECT_EQ(reader_side.step_filter().evaluated(), 40u);
-  EXPECT_EQ(reader_side.step_filter().passed(), 10u);
+  const auto c = filtered_delivery<msg::Measurements>(config::TimingMode::Realtime, "plant", 40, 4);
+  EXPECT_EQ(c.writer_evaluated, 0u);
+  EXPECT_EQ(c.reader_evaluated, 40u);
+  EXPECT_EQ(c.reader_passed, 10u);
 }

@@ -307,25 +307,30 @@ void expect_commands_inside_the_plants_write(const ProcessResult& run, const std
       << before_next << " of " << compared << " commands were published before the next measurement";
 }
 
-TEST(WalkingSkeleton, ComposedRealtimeComponentsStepInsideThePlantsWrite) {
-  TempScenario s{variant("compose-rt", {{"duration: 6.0", "duration: 1.0"}})};
-  const std::string dir = temp_dir("compose-rt");
+/// A composed real-time run of 1 s of the default scenario (with `edits`) on
+/// `domain`, checked by expect_commands_inside_the_plants_write; its file is `dir`/run.h5.
+void composed_realtime_run(const std::string& name, const std::string& domain, const std::string& compose,
+                           std::vector<std::pair<std::string, std::string>> edits, std::string& dir) {
+  edits.insert(edits.begin(), {"duration: 6.0", "duration: 1.0"});
+  TempScenario s{variant(name, edits)};
+  dir = temp_dir(name);
   const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--mode", "realtime", "--out", dir + "/run.h5", "--domain",
-                                "80", "--compose", "plant,estimator,controller,loadgen", "--report-only"});
+                                domain, "--compose", compose, "--report-only"});
   ASSERT_EQ(run.exit_code, 0) << run.output;
   expect_commands_inside_the_plants_write(run, dir + "/run.h5");
+}
+
+TEST(WalkingSkeleton, ComposedRealtimeComponentsStepInsideThePlantsWrite) {
+  std::string dir;
+  composed_realtime_run("compose-rt", "80", "plant,estimator,controller,loadgen", {}, dir);
 }
 
 // Real time with every component composed, the logger included, and the
 // default profiles: the logger's callbacks run inside the plant's write too,
 // and the commands are still computed there. Domain 142.
 TEST(WalkingSkeleton, ComposedRealtimeWithTheLoggerStepsInsideThePlantsWrite) {
-  TempScenario s{variant("compose-rt-all", {{"duration: 6.0", "duration: 1.0"}})};
-  const std::string dir = temp_dir("compose-rt-all");
-  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--mode", "realtime", "--out", dir + "/run.h5", "--domain",
-                                "142", "--compose", "plant,estimator,controller,loadgen,logger", "--report-only"});
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  expect_commands_inside_the_plants_write(run, dir + "/run.h5");
+  std::string dir;
+  composed_realtime_run("compose-rt-all", "142", "plant,estimator,controller,loadgen,logger", {}, dir);
 }
 
 // The one-host real-time profiles (docs/performance.md, "Real time: the plant
@@ -334,14 +339,12 @@ TEST(WalkingSkeleton, ComposedRealtimeWithTheLoggerStepsInsideThePlantsWrite) {
 // the lockstep and real-time defaults), the run file records them, and the
 // composed loop still steps inside the plant's write. Domain 132.
 TEST(WalkingSkeleton, ComposedRealtimeOnOneHostWithoutTheFailoverLease) {
-  TempScenario s{variant("compose-rt-onehost", {{"duration: 6.0", "duration: 1.0"},
-                                                {"  file: ../qos/drivebench.xml", "  file: ../qos/drivebench.xml\n  participant: drivebench.shm\n"
-                                                                                  "  plant_writer: plant.steady.writer\n  plant_reader: plant.steady.reader"}})};
-  const std::string dir = temp_dir("compose-rt-onehost");
-  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--mode", "realtime", "--out", dir + "/run.h5", "--domain",
-                                "132", "--compose", "plant,estimator,controller,loadgen", "--report-only"});
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  expect_commands_inside_the_plants_write(run, dir + "/run.h5");
+  std::string dir;
+  composed_realtime_run("compose-rt-onehost", "132", "plant,estimator,controller,loadgen",
+                        {{"  file: ../qos/drivebench.xml", "  file: ../qos/drivebench.xml\n  participant: drivebench.shm\n"
+                                                           "  plant_writer: plant.steady.writer\n  plant_reader: plant.steady.reader"}},
+                        dir);
+  if (::testing::Test::HasFatalFailure()) return;
   const auto attrs = record::H5Reader(dir + "/run.h5").file_attributes();
   const auto qos = attrs.count("qos_profiles") ? attrs.at("qos_profiles") : std::string();
   for (const std::string p : {"participant=drivebench.shm", "loop_writer=loop.writer", "plant_writer=plant.steady.writer", "plant_reader=plant.steady.reader"})
