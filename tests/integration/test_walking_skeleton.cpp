@@ -226,33 +226,40 @@ TEST(WalkingSkeleton, LoggerClosesItsFileOnSigterm) {
   EXPECT_GT(r.rows("drive0/measurements"), 1000u);
 }
 
+/// A composed lockstep run of the default scenario with `edits` (`steps` steps)
+/// on `domain`, and sim of the same: every loop table identical. `run` and
+/// `dir` (run.h5, sim.h5, the logs) are left for further checks.
+void composed_lockstep_equals_sim(const std::string& name, const std::string& domain, const std::string& compose,
+                                  const std::vector<std::pair<std::string, std::string>>& edits, std::uint64_t steps, ProcessResult& run,
+                                  std::string& dir) {
+  TempScenario s{variant(name, edits)};
+  dir = temp_dir(name);
+  run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--out", dir + "/run.h5", "--domain", domain, "--compose", compose, "--report-only"});
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto sim = run_process({bin("drivebench"), "sim", "--scenario", s.path, "--out", dir + "/sim.h5"});
+  ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;  // a short run is too short for every window's criterion
+  // Checks seq and the integer fields too, as the other equality tests do.
+  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", steps);
+}
+
 // The same components composed into one process (drivebench-composite) give
 // the same numbers as the separate processes and as sim.
 TEST(WalkingSkeleton, ComposedComponentsEqualSim) {
-  TempScenario s{variant("compose", {{"duration: 6.0", "duration: 1.0"}})};
-  const std::string dir = temp_dir("compose");
-  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--out", dir + "/run.h5", "--domain", "45", "--compose",
-                                "plant,estimator,controller,loadgen", "--report-only"});
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  const auto sim = run_process({bin("drivebench"), "sim", "--scenario", s.path, "--out", dir + "/sim.h5"});
-  ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;  // 1 s is too short for every window's criterion
-  // Now also checks seq and the integer fields, as the other equality tests do.
-  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 10000);
+  ProcessResult run;
+  std::string dir;
+  composed_lockstep_equals_sim("compose", "45", "plant,estimator,controller,loadgen", {{"duration: 6.0", "duration: 1.0"}}, 10000, run, dir);
 }
 
 // Every component in one process, the logger included: Fast DDS delivers
 // every sample within the process, the logger's callbacks queue them on the
 // writer's thread, and the file is the same as sim's. Domain 139.
 TEST(WalkingSkeleton, EveryComponentComposedWithTheLoggerEqualsSim) {
-  TempScenario s{variant("compose-all", {{"duration: 6.0", "duration: 1.0"}})};
-  const std::string dir = temp_dir("compose-all");
-  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--out", dir + "/run.h5", "--domain", "139", "--compose",
-                                "plant,estimator,controller,loadgen,logger", "--report-only"});
-  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ProcessResult run;
+  std::string dir;
+  composed_lockstep_equals_sim("compose-all", "139", "plant,estimator,controller,loadgen,logger", {{"duration: 6.0", "duration: 1.0"}}, 10000, run,
+                               dir);
+  if (HasFatalFailure()) return;
   EXPECT_NE(run.output.find("1 components"), std::string::npos) << run.output;  // the composite alone
-  const auto sim = run_process({bin("drivebench"), "sim", "--scenario", s.path, "--out", dir + "/sim.h5"});
-  ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;
-  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 10000);
   // The logger's completeness report, from inside the composite; its CPU line says whose time it is.
   const std::string log = read_file(dir + "/composite.log");
   EXPECT_TRUE(std::regex_search(log, std::regex(R"(measurements\s+10000\s+10000\s+0\s+10000\s+1\s+0)"))) << log;
@@ -264,15 +271,14 @@ TEST(WalkingSkeleton, EveryComponentComposedWithTheLoggerEqualsSim) {
 // memory, within the composite and to the logger in its own process.
 // Domain 129.
 TEST(WalkingSkeleton, SharedMemoryOnlyParticipantsRunTheComposedLoop) {
-  TempScenario s{variant("shm-only", {{"duration: 6.0", "duration: 0.2"}, {"  file: ../qos/drivebench.xml", "  file: ../qos/drivebench.xml\n  participant: drivebench.shm"}})};
-  ASSERT_NE(read_file(s.path).find("participant: drivebench.shm"), std::string::npos) << read_file(s.path);
-  const std::string dir = temp_dir("shm-only");
-  const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--out", dir + "/run.h5", "--domain", "129", "--compose",
-                                "plant,estimator,controller,loadgen", "--report-only"});
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  const auto sim = run_process({bin("drivebench"), "sim", "--scenario", s.path, "--out", dir + "/sim.h5"});
-  ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;
-  expect_identical_loop_tables(dir + "/run.h5", dir + "/sim.h5", 2000);
+  ProcessResult run;
+  std::string dir;
+  composed_lockstep_equals_sim("shm-only", "129", "plant,estimator,controller,loadgen",
+                               {{"duration: 6.0", "duration: 0.2"}, {"  file: ../qos/drivebench.xml", "  file: ../qos/drivebench.xml\n  participant: drivebench.shm"}},
+                               2000, run, dir);
+  if (HasFatalFailure()) return;
+  const auto attrs = record::H5Reader(dir + "/run.h5").file_attributes();
+  EXPECT_NE(attrs.count("qos_profiles") ? attrs.at("qos_profiles").find("participant=drivebench.shm") : std::string::npos, std::string::npos);
 }
 
 // Real time with the plant composed in: the estimator, controller and load
