@@ -5,8 +5,9 @@
 // liveliness lease is infinite (every lockstep writer, and the best-effort
 // loop writers other than the plant's) evaluates it for that reader and does
 // not send the skipped steps at all. Writers with a finite lease (the plant
-// topics in real time) send everything; the reader then applies the same
-// filter itself, so the reader sees the same samples either way.
+// topics in real time) send everything, and so does any writer to a reader in
+// its own process (Fast DDS 2.9's intraprocess delivery); the reader then
+// applies the same filter itself, so it sees the same samples either way.
 #include <fastdds/dds/topic/IContentFilter.hpp>
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>
 
