@@ -284,6 +284,9 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   const std::uint64_t last = k == 0 ? 0 : k - 1;
   meas_w.wait_for_acknowledgments(5s);
   truth_w.wait_for_acknowledgments(5s);
+  // plant.end_run ends the run right after its answer: the tool that asked
+  // must get it before this participant goes.
+  params.drain(2s);
   const std::string counts = describe_counts(screen.counts());
   status.publish(exit_code == kExitOk ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, last, k, late, plant.measure().faults,
                  "late_commands=" + std::to_string(late) + " max_late_run=" + std::to_string(max_late_run) + " overruns=" + std::to_string(overruns) +

@@ -39,7 +39,7 @@ add_dependencies(integration_tests drivebench drivebench-plant drivebench-estima
 gtest_discover_tests(integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 600)
 
 # The start-up contract of the loop topics, in one process (no component binaries).
-add_executable(dds_tests test_peer_matching.cpp test_lockstep_trigger.cpp test_step_filter.cpp test_thread_id_cache.cpp test_secure_match_lock.cpp process.cpp)
+add_executable(dds_tests test_peer_matching.cpp test_lockstep_trigger.cpp test_step_filter.cpp test_parameter_server.cpp test_thread_id_cache.cpp test_secure_match_lock.cpp process.cpp)
 target_link_libraries(dds_tests PRIVATE drivebench_dds drivebench_record drivebench_config GTest::gtest_main)
 target_compile_definitions(dds_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")

@@ -56,4 +56,6 @@ TEST(Operator, NoAnswerIsReported) {
   const auto r = run_process({bin("drivebench"), "param", "set", "controller.kp", "1", "--domain", "48", "--timeout", "1"});
   EXPECT_EQ(r.exit_code, 4) << r.output;
   EXPECT_NE(r.output.find("no answer from 'controller'"), std::string::npos) << r.output;
+  // How far discovery got: nothing runs on domain 48.
+  EXPECT_NE(r.output.find("0 participants discovered (0 still there), requests matched 0 readers"), std::string::npos) << r.output;
 }

@@ -260,7 +260,8 @@ ParameterServer::ParameterServer(Participant& p, const config::ScenarioConfig& s
 
 void ParameterServer::poll(const Handler& handler, const Lister& lister) {
   msg::ParameterRequest req;
-  while (requests_.take(req)) {
+  ParticipantKey from{};
+  while (requests_.take(req, from)) {
     if (req.node().to_string() != node_) continue;
     if (auto it = answered_.find(req.request_id()); it != answered_.end()) {
       acks_.write(it->second);
@@ -282,11 +283,33 @@ void ParameterServer::poll(const Handler& handler, const Lister& lister) {
     ack.value(r.value);
     ack.reason(r.reason);
     acks_.write(ack);
+    const auto matched = acks_.matched_participants();
+    if (std::find(matched.begin(), matched.end(), from) == matched.end())
+      unmatched_requesters_[from] = std::chrono::steady_clock::now();
+    else
+      unmatched_requesters_.erase(from);
     if (answered_.size() >= 256) answered_.erase(answered_.begin());
     answered_.emplace(req.request_id(), ack);
     if (name != "*")
       spdlog::info("parameter {}.{} = {}: {}{}", node_, name, req.value(), r.accepted ? "accepted" : "refused: ", r.reason);
   }
+}
+
+void ParameterServer::drain(std::chrono::milliseconds timeout) {
+  const auto now = std::chrono::steady_clock::now();
+  const auto deadline = now + timeout;
+  std::vector<ParticipantKey> waiting;
+  for (const auto& [who, when] : unmatched_requesters_)
+    if (now - when < std::chrono::seconds(10)) waiting.push_back(who);
+  for (;;) {
+    const auto matched = acks_.matched_participants();
+    const bool all = std::all_of(waiting.begin(), waiting.end(),
+                                 [&](const ParticipantKey& k) { return std::find(matched.begin(), matched.end(), k) != matched.end(); });
+    if (all || std::chrono::steady_clock::now() >= deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+  if (left.count() > 0) acks_.wait_for_acknowledgments(left);
 }
 
 Follow follow_mode(bool lockstep, const NodeArgs& args) {

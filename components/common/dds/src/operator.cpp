@@ -11,7 +11,8 @@ namespace drivebench::dds {
 using namespace std::chrono_literals;
 
 ParameterClient::ParameterClient(Participant& p, const std::string& drive)
-    : w_(p.writer<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(drive), TopicClass::Event)),
+    : p_(p),
+      w_(p.writer<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(drive), TopicClass::Event)),
       r_(p.reader<msg::ParameterAck>(topic_name<msg::ParameterAck>(drive), TopicClass::Event)) {}
 
 ParameterAnswer ParameterClient::request(const std::string& node, const std::string& name, double value, std::chrono::milliseconds timeout,
@@ -45,7 +46,8 @@ ParameterAnswer ParameterClient::request(const std::string& node, const std::str
 }
 
 std::string ParameterClient::matching() const {
-  return "requests matched " + std::to_string(w_.matched()) + " readers, answers matched " + std::to_string(r_.matched_writers()) + " writers";
+  return std::to_string(p_.discovered_participants()) + " participants discovered (" + std::to_string(p_.present_participants()) +
+         " still there), requests matched " + std::to_string(w_.matched()) + " readers, answers matched " + std::to_string(r_.matched_writers()) + " writers";
 }
 
 bool FaultResetAnswer::accepted() const {

@@ -72,6 +72,9 @@ class ParticipantEvents : public fdds::DomainParticipantListener {
                        : info.status == S::DROPPED_PARTICIPANT  ? "dropped (lease expired)"
                                                                 : nullptr;
     if (!what) return;  // CHANGED_QOS_PARTICIPANT: every re-announcement
+    const bool found = info.status == S::DISCOVERED_PARTICIPANT;
+    present_.fetch_add(found ? 1 : -1, std::memory_order_relaxed);
+    if (found) discovered_.fetch_add(1, std::memory_order_relaxed);
     spdlog::log(level_, "DDS participant '{}' {}: {} {}", name_, what, guid_text(info.info.m_guid), info.info.m_participantName.to_string());
   }
 
@@ -91,6 +94,8 @@ class ParticipantEvents : public fdds::DomainParticipantListener {
   }
 #endif
   int authenticated() const { return authenticated_.load(std::memory_order_relaxed); }
+  int discovered() const { return discovered_.load(std::memory_order_relaxed); }
+  int present() const { return present_.load(std::memory_order_relaxed); }
 
  private:
   static std::string guid_text(const eprosima::fastrtps::rtps::GUID_t& g) {
@@ -101,6 +106,8 @@ class ParticipantEvents : public fdds::DomainParticipantListener {
   std::string name_;
   spdlog::level::level_enum level_;
   std::atomic<int> authenticated_{0};
+  std::atomic<int> discovered_{0};  ///< remote participants discovered so far
+  std::atomic<int> present_{0};     ///< of those, not removed or dropped since
   std::mutex mutex_;
   std::set<std::string> refused_;
 };
@@ -201,6 +208,10 @@ Participant::~Participant() {
 }
 
 int Participant::authenticated_participants() const { return events_->authenticated(); }
+
+int Participant::discovered_participants() const { return events_->discovered(); }
+
+int Participant::present_participants() const { return events_->present(); }
 
 DataCallback& Participant::on_data_available(fdds::DataReader* reader, std::function<void()> on_data) {
   data_callbacks_.push_back(std::make_unique<DataCallback>(reader, std::move(on_data)));

@@ -143,11 +143,20 @@ class ParameterServer {
   ParameterServer(Participant& p, const config::ScenarioConfig& s, const std::string& node);
   /// Handles whatever arrived since the last call (cheap when nothing did).
   void poll(const Handler& handler, const Lister& lister);
+  /// Before the component leaves: waits (at most `timeout`) until every tool
+  /// whose answer was written before the answers' writer had matched it (in
+  /// the last 10 s) has matched, and every answer is acknowledged. A tool that
+  /// joins and asks at once may get its request through before the answer's
+  /// path exists (plant.end_run then ends the run), and an answer not yet
+  /// delivered is lost with the writer.
+  void drain(std::chrono::milliseconds timeout);
 
  private:
   std::string node_;
   Reader<msg::ParameterRequest> requests_;
   Writer<msg::ParameterAck> acks_;
+  /// Tools answered before the answers' writer matched them, and when.
+  std::map<ParticipantKey, std::chrono::steady_clock::time_point> unmatched_requesters_;
   /// Answers already given, by request id: a repeated request (the operator
   /// tool resends until it hears back) gets the same answer, applied once.
   std::map<std::uint64_t, msg::ParameterAck> answered_;

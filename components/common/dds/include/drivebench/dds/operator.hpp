@@ -33,12 +33,16 @@ class ParameterClient {
   ParameterAnswer request(const std::string& node, const std::string& name, double value, std::chrono::milliseconds timeout,
                           const std::function<bool()>& stop = {});
   std::string request_topic() const { return w_.topic_name(); }
-  /// How far discovery got, for a "no answer": "requests matched R readers,
-  /// answers matched W writers" (a bench has one of each per component with
-  /// parameters: plant, controller, loadgen).
+  /// How far discovery got, for a "no answer": "N participants discovered (P
+  /// still there), requests matched R readers, answers matched W writers" (a
+  /// bench has one of each per component with parameters: plant, controller,
+  /// loadgen). No participant: the announcements (SPDP) did not get through;
+  /// participants but no match: the endpoint exchange (EDP) did not; none
+  /// still there: the bench ended meanwhile.
   std::string matching() const;
 
  private:
+  const Participant& p_;
   Writer<msg::ParameterRequest> w_;
   Reader<msg::ParameterAck> r_;
 };

@@ -236,6 +236,10 @@ class Participant {
   fdds::DomainParticipant* raw() const { return participant_; }
   /// DDS Security: remote participants this one has authenticated so far.
   int authenticated_participants() const;
+  /// Remote participants discovered so far on this domain (any drive), and
+  /// how many of them are still there (not removed or dropped since).
+  int discovered_participants() const;
+  int present_participants() const;
   const ParticipantOptions& options() const { return options_; }
   /// Profile name used for a class of topic on the writer / reader side.
   std::string writer_profile(TopicClass cls) const;
