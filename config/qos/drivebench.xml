@@ -33,6 +33,11 @@
         <type>UDPv4</type>
       </transport_descriptor>
     </transport_descriptors>
+    <!-- Announcements every 0.5 s instead of Fast DDS's 3 s: a participant
+         created beside others (two components started together in one
+         drivebench-composite) at times missed the answers to its first
+         announcements and heard the others only at their next periodic one,
+         3 s later; every such run started 3 s late. -->
     <participant profile_name="drivebench.participant">
       <rtps>
         <name>drivebench</name>
@@ -41,6 +46,11 @@
           <transport_id>drivebench.shm</transport_id>
           <transport_id>drivebench.udpv4</transport_id>
         </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
 
@@ -59,6 +69,11 @@
         <userTransports>
           <transport_id>drivebench.shm</transport_id>
         </userTransports>
+        <builtin>
+          <discovery_config>
+            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
 

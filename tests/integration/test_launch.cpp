@@ -59,6 +59,8 @@ TEST(Launch, OneHostLockstepRunEqualsSim) {
   const std::string generated = profiles.substr(deployment, profiles.find("</participant>", deployment) - deployment);
   EXPECT_NE(generated.find("<transport_id>drivebench.shm</transport_id>"), std::string::npos) << generated;
   EXPECT_NE(generated.find("<useBuiltinTransports>false</useBuiltinTransports>"), std::string::npos) << generated;
+  // ... and announces every 0.5 s, as drivebench.xml's participants do.
+  EXPECT_NE(generated.find("<leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>"), std::string::npos) << generated;
   const auto sim = run_process({bin("drivebench"), "sim", "--scenario", scen, "--out", dir + "/sim.h5"});
   ASSERT_TRUE(sim.exit_code == 0 || sim.exit_code == 6) << sim.output;
   expect_identical_loop_tables(dir + "/launch/run.h5", dir + "/sim.h5", 2000);

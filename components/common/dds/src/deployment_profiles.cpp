@@ -83,6 +83,15 @@ std::string deployment_profiles_xml(const config::Deployment& d) {
       << "            </discoveryServersList>\n"
       << "          </discovery_config>\n"
       << "        </builtin>\n";
+  else
+    // As drivebench.xml's participants: announcements every 0.5 s, so that a
+    // participant that missed the answers to its first ones hears the others
+    // in 0.5 s rather than at Fast DDS's 3 s period.
+    p << "        <builtin>\n"
+      << "          <discovery_config>\n"
+      << "            <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>\n"
+      << "          </discovery_config>\n"
+      << "        </builtin>\n";
   p << "      </rtps>\n"
     << "    </participant>\n";
   xml.insert(xml.rfind("</profiles>"), p.str() + "  ");
