@@ -91,7 +91,6 @@ class EventListener : public fdds::DataReaderListener {
 };
 
 constexpr int kTopics = static_cast<int>(LoopTopic::Count);
-const char* const kSuffix[kTopics] = {"measurements", "plant_truth", "estimate", "inverter_command", "load_command", "reference"};
 
 }  // namespace
 
@@ -104,6 +103,9 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   StatusReporter status(p, s, "logger");
   PeerWatch peers(p, s);
   std::array<TopicCounters, kTopics> counters;
+  // Decimation N per topic: its reader gets, and the file holds, seq 0, N, 2N, ...
+  std::array<std::uint32_t, kTopics> every{};
+  for (int t = 0; t < kTopics; ++t) every[t] = record_decimation(s, static_cast<LoopTopic>(t));
 
   std::vector<std::unique_ptr<fdds::DataReaderListener>> listeners;
   std::vector<fdds::DataReader*> readers;
@@ -113,9 +115,9 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   // do not send the steps the file would drop.
   auto attach = [&](LoopTopic t, auto tag) {
     using Msg = decltype(tag);
-    const std::uint32_t every = record_decimation(s, t);
-    auto reader = p.reader<Msg>(topic_name<Msg>(s.drive), TopicClass::Record, every);
-    auto l = std::make_unique<RecordingListener<Msg>>(rec, static_cast<int>(t), counters[static_cast<int>(t)], every);
+    const int i = static_cast<int>(t);
+    auto reader = p.reader<Msg>(topic_name<Msg>(s.drive), TopicClass::Record, every[i]);
+    auto l = std::make_unique<RecordingListener<Msg>>(rec, i, counters[i], every[i]);
     reader.raw()->set_listener(l.get());
     readers.push_back(reader.raw());
     listeners.push_back(std::move(l));
@@ -151,18 +153,18 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   // plant_truth comes only from an emulator (a hardware bridge or `drivebench
   // replay` may not publish it): it is expected only once a sample of it arrived.
   auto expected_topic = [&](int t) {
-    return expected_writers(kSuffix[t], present_nodes()) > 0 && (t != static_cast<int>(LoopTopic::PlantTruth) || counters[t].any);
+    return expected_writers(loop_topic_suffix(static_cast<LoopTopic>(t)), present_nodes()) > 0 && (t != static_cast<int>(LoopTopic::PlantTruth) || counters[t].any);
   };
+  // The last step of topic t the file should hold, once the plant finished.
+  auto last_recorded_step = [&](int t) { return *final_seq / every[t] * every[t]; };
   while (!stop_requested()) {
     std::this_thread::sleep_for(20ms);
     if (!final_seq) final_seq = peers.plant_finished();
     if (!final_seq) continue;
     if (!drain_deadline) drain_deadline = std::chrono::steady_clock::now() + 5s;
     bool complete = true;
-    for (int t = 0; t < kTopics; ++t) {
-      const std::uint32_t every = record_decimation(s, static_cast<LoopTopic>(t));
-      if (expected_topic(t) && (!counters[t].any || counters[t].last_seq < *final_seq / every * every)) complete = false;
-    }
+    for (int t = 0; t < kTopics; ++t)
+      if (expected_topic(t) && (!counters[t].any || counters[t].last_seq < last_recorded_step(t))) complete = false;
     if (complete || std::chrono::steady_clock::now() > *drain_deadline) break;
   }
   // Events published at the very end (a trip in the last step) still get a moment to arrive.
@@ -177,19 +179,19 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   bool ok = true;
   std::printf("logger: %s\n", out.c_str());
   std::printf("  %-18s %10s %10s %8s %10s %6s %8s\n", "topic", "received", "expected", "gaps", "recorded", "every", "drops");
-  // With decimation N the reader gets, and the file holds, seq 0, N, 2N, ...: "expected" counts those.
+  // "expected" counts the decimated steps (seq 0, N, 2N, ...).
   for (int t = 0; t < kTopics; ++t) {
     const bool present = expected_topic(t);
-    const std::uint32_t every = record_decimation(s, static_cast<LoopTopic>(t));
-    const std::uint64_t expected = present && final_seq ? *final_seq / every + 1 : 0;
+    const std::uint64_t expected = present && final_seq ? *final_seq / every[t] + 1 : 0;
     const std::uint64_t rec_n = counters[t].received;
-    const std::uint64_t last_expected = expected == 0 ? 0 : (expected - 1) * every;
-    std::uint64_t gaps = counters[t].gaps + (expected > 0 && counters[t].any && counters[t].last_seq < last_expected ? (last_expected - counters[t].last_seq) / every : 0);
+    const std::uint64_t last_expected = expected == 0 ? 0 : last_recorded_step(t);
+    std::uint64_t gaps =
+        counters[t].gaps + (expected > 0 && counters[t].any && counters[t].last_seq < last_expected ? (last_expected - counters[t].last_seq) / every[t] : 0);
     if (expected > 0 && !counters[t].any) gaps = expected;
     const std::uint64_t drops = stats.dropped[static_cast<std::size_t>(t)];
     const std::uint64_t recorded = counters[t].pushed >= drops ? counters[t].pushed - drops : 0;
     std::printf("  %-18s %10llu %10llu %8llu %10llu %6u %8llu\n", loop_topic_suffix(static_cast<LoopTopic>(t)), static_cast<unsigned long long>(rec_n),
-                static_cast<unsigned long long>(expected), static_cast<unsigned long long>(gaps), static_cast<unsigned long long>(recorded), every,
+                static_cast<unsigned long long>(expected), static_cast<unsigned long long>(gaps), static_cast<unsigned long long>(recorded), every[t],
                 static_cast<unsigned long long>(drops));
     // In lockstep every one of them arrives.
     if (lockstep && present && (gaps > 0 || rec_n != expected || drops > 0 || recorded != expected)) ok = false;
