@@ -14,7 +14,7 @@
 #include "drivebench/dds/node_runtime.hpp"
 #include "drivebench/dds/reader_wakeup.hpp"
 #include "drivebench/dds/topics.hpp"
-#include "process.hpp"
+#include "in_process_dds.hpp"
 
 using namespace drivebench;
 namespace bus = drivebench::dds;
@@ -24,12 +24,7 @@ using End = bus::LockstepTrigger::End;
 
 namespace {
 
-config::ScenarioConfig scenario() {
-  config::ScenarioConfig s = config::load_scenario(source("config/scenarios/vf-speed-steps.yaml"));
-  s.domain = 134;
-  s.qos.file = source("config/qos/drivebench.xml");
-  return s;
-}
+config::ScenarioConfig scenario() { return in_process_scenario(134); }
 
 bus::ParticipantOptions options(const config::ScenarioConfig& s, const std::string& name) { return bus::participant_options(s, name); }
 

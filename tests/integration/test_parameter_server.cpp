@@ -5,18 +5,15 @@
 // separate processes), on domain 143.
 #include <gtest/gtest.h>
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-
 #include <atomic>
 #include <chrono>
-#include <cstring>
 #include <memory>
 #include <thread>
 
 #include "drivebench/config/config.hpp"
 #include "drivebench/dds/node_runtime.hpp"
 #include "drivebench/dds/topics.hpp"
-#include "process.hpp"
+#include "in_process_dds.hpp"
 
 using namespace drivebench;
 namespace bus = drivebench::dds;
@@ -24,15 +21,8 @@ using namespace drivebench::testing;
 using namespace std::chrono_literals;
 
 TEST(ParameterServer, DrainWaitsUntilALateToolHasItsAnswer) {
-  constexpr const char* kNoIntraprocess = R"(<?xml version="1.0" encoding="UTF-8" ?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <library_settings><intraprocess_delivery>OFF</intraprocess_delivery></library_settings>
-</dds>)";
-  ASSERT_EQ(eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->load_XML_profiles_string(kNoIntraprocess, std::strlen(kNoIntraprocess)),
-            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
-  config::ScenarioConfig s = config::load_scenario(source("config/scenarios/vf-speed-steps.yaml"));
-  s.domain = 143;
-  s.qos.file = source("config/qos/drivebench.xml");
+  ASSERT_TRUE(intraprocess_delivery_off());
+  const config::ScenarioConfig s = in_process_scenario(143);
 
   auto component = std::make_unique<bus::Participant>(bus::participant_options(s, "plant"));
   auto server = std::make_unique<bus::ParameterServer>(*component, s, "plant");

@@ -28,7 +28,7 @@
 #include "drivebench/dds/participant_ids.hpp"
 #include "drivebench/dds/topic_registry.hpp"
 #include "drivebench/dds/topics.hpp"
-#include "process.hpp"
+#include "in_process_dds.hpp"
 
 using namespace drivebench;
 namespace bus = drivebench::dds;
@@ -49,9 +49,7 @@ bool eventually(const std::function<bool()>& ok, double limit_s = 30) {
 
 TEST(PeerMatching, AMonitorsReaderDoesNotCountAsOneOfTheDrivesReaders) {
   ::setenv("DRIVEBENCH_PEERS", "controller", 1);  // the drive: plant and controller
-  config::ScenarioConfig s = config::load_scenario(source("config/scenarios/vf-speed-steps.yaml"));
-  s.domain = 133;
-  s.qos.file = source("config/qos/drivebench.xml");
+  const config::ScenarioConfig s = in_process_scenario(133);
   const std::string topic = bus::topic_name<msg::Measurements>(s.drive);
   ASSERT_EQ(bus::expected_readers("measurements", bus::present_nodes()), 1);
 

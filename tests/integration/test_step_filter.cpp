@@ -5,10 +5,7 @@
 // real time) sends everything and the reader filters. In one process, on domain 138.
 #include <gtest/gtest.h>
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-
 #include <chrono>
-#include <cstring>
 #include <thread>
 #include <vector>
 
@@ -17,7 +14,7 @@
 #include "drivebench/config/config.hpp"
 #include "drivebench/dds/node_runtime.hpp"
 #include "drivebench/dds/topics.hpp"
-#include "process.hpp"
+#include "in_process_dds.hpp"
 
 using namespace drivebench;
 namespace bus = drivebench::dds;
@@ -27,9 +24,7 @@ using namespace std::chrono_literals;
 namespace {
 
 config::ScenarioConfig scenario(config::TimingMode mode) {
-  config::ScenarioConfig s = config::load_scenario(source("config/scenarios/vf-speed-steps.yaml"));
-  s.domain = 138;
-  s.qos.file = source("config/qos/drivebench.xml");
+  config::ScenarioConfig s = in_process_scenario(138);
   config::set_mode(s, mode);
   return s;
 }
@@ -63,11 +58,6 @@ std::vector<std::uint64_t> decimated_delivery(bus::Writer<Msg>& w, bus::Reader<M
   return got;
 }
 
-constexpr const char* kNoIntraprocess = R"(<?xml version="1.0" encoding="UTF-8" ?>
-<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
-  <library_settings><intraprocess_delivery>OFF</intraprocess_delivery></library_settings>
-</dds>)";
-
 std::vector<std::uint64_t> multiples(std::uint64_t steps, std::uint64_t every) {
   std::vector<std::uint64_t> v;
   for (std::uint64_t k = 0; k < steps; k += every) v.push_back(k);
@@ -86,8 +76,7 @@ struct FilterCounts {
 /// leaves the filter to it).
 template <class Msg>
 FilterCounts filtered_delivery(config::TimingMode mode, const std::string& writer_node, std::uint64_t steps, std::uint32_t every) {
-  EXPECT_EQ(eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->load_XML_profiles_string(kNoIntraprocess, std::strlen(kNoIntraprocess)),
-            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  EXPECT_TRUE(intraprocess_delivery_off());
   const auto s = scenario(mode);
   bus::Participant writer_side(bus::participant_options(s, writer_node));
   bus::Participant reader_side(bus::participant_options(s, "recorder"));
