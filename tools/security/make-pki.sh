@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# make-pki.sh OUTDIR [--drive NAME] [--days N] [--domains MIN-MAX]
+# make-pki.sh OUTDIR [--ca-dir DIR] [--drive NAME] [--days N] [--domains MIN-MAX]
 #
-# Creates everything DDS Security needs for a drivebench bench, with openssl:
-#   ca.key.pem, ca.cert.pem                 one ECDSA P-256 CA, used as identity CA and as permissions CA
+# Creates everything DDS Security needs for a drivebench bench, with openssl. OUTDIR is the
+# runtime directory that the bench reads (security.dir, DRIVEBENCH_SECURITY_DIR):
+#   ca.cert.pem                             one ECDSA P-256 CA, used as identity CA and as permissions CA
 #   <identity>.key.pem, <identity>.cert.pem a certificate per component / tool identity (subject CN=<identity>, O=drivebench)
 #   <identity>.permissions.xml / .p7s       what that identity may publish and subscribe (S/MIME-signed by the CA)
 #   governance-<name>.xml / .p7s            the domain rules; three choices (docs/security.md):
@@ -12,15 +13,19 @@
 #
 # Topic names are "<drive>/<suffix>" (components/common/dds/include/drivebench/dds/topics.hpp);
 # --drive limits the permissions to one drive instance (default: any drive, "*").
-# Keys are unencrypted PEM: Fast DDS reads them without a password. Keep OUTDIR private.
+# The CA's private key goes to the CA directory (--ca-dir, default OUTDIR-ca, mode 0700, key 0600),
+# never to OUTDIR: whoever holds it can mint any identity, and drivebench refuses a runtime
+# directory that holds it. Keep the CA directory off the bench (or at least away from its user).
+# Keys are unencrypted PEM (mode 0600): Fast DDS reads them without a password. Keep OUTDIR private.
 set -euo pipefail
 
-usage() { echo "usage: $0 OUTDIR [--drive NAME] [--days N] [--domains MIN-MAX]" >&2; exit 2; }
+usage() { echo "usage: $0 OUTDIR [--ca-dir DIR] [--drive NAME] [--days N] [--domains MIN-MAX]" >&2; exit 2; }
 [ $# -ge 1 ] || usage
 OUT="$1"; shift
-DRIVE="*"; DAYS=3650; DOM_MIN=0; DOM_MAX=232
+CA_DIR=""; DRIVE="*"; DAYS=3650; DOM_MIN=0; DOM_MAX=232
 while [ $# -gt 0 ]; do
   case "$1" in
+    --ca-dir) CA_DIR="${2:?--ca-dir needs a directory}"; shift 2 ;;
     --drive) DRIVE="${2:?--drive needs a name}"; shift 2 ;;
     --days) DAYS="${2:?--days needs a number}"; shift 2 ;;
     --domains) r="${2:?--domains needs MIN-MAX}"; DOM_MIN="${r%-*}"; DOM_MAX="${r#*-}"; shift 2 ;;
@@ -30,9 +35,24 @@ done
 case "$DRIVE" in */*|*" "*) echo "make-pki.sh: --drive: a drive name has no '/' or spaces (got '$DRIVE')" >&2; exit 2 ;; esac
 command -v openssl >/dev/null || { echo "make-pki.sh: openssl not found (Debian package openssl)" >&2; exit 1; }
 
+umask 077
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
-umask 077
+[ -n "$CA_DIR" ] || CA_DIR="$OUT-ca"
+mkdir -p "$CA_DIR"
+CA_DIR="$(cd "$CA_DIR" && pwd)"
+case "$CA_DIR/" in "$OUT"/*) echo "make-pki.sh: --ca-dir: $CA_DIR is inside the runtime directory $OUT; the CA key must stay out of it" >&2; exit 2 ;; esac
+chmod 700 "$OUT" "$CA_DIR"
+CA_KEY="$CA_DIR/ca.key.pem"
+# A directory made before the CA key was kept apart: move the key out of the runtime directory.
+if [ -f "$OUT/ca.key.pem" ]; then
+  if [ -f "$CA_KEY" ]; then
+    echo "make-pki.sh: $OUT/ca.key.pem: a CA key in the runtime directory, and $CA_KEY exists too; remove the one that did not sign $OUT/ca.cert.pem" >&2
+    exit 2
+  fi
+  mv "$OUT/ca.key.pem" "$CA_KEY"
+  echo "make-pki.sh: moved the CA key out of the runtime directory: $OUT/ca.key.pem -> $CA_KEY"
+fi
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
 
@@ -72,13 +92,13 @@ topics_xml() {  # suffixes -> <topic> lines
 }
 
 sign() {  # in.xml out.p7s: S/MIME (clear-signed) by the CA, as the builtin plugins read it
-  openssl smime -sign -in "$1" -text -out "$2" -signer "$OUT/ca.cert.pem" -inkey "$OUT/ca.key.pem"
+  openssl smime -sign -in "$1" -text -out "$2" -signer "$OUT/ca.cert.pem" -inkey "$CA_KEY"
 }
 
 # --- CA -------------------------------------------------------------------------------------------
-if [ ! -f "$OUT/ca.key.pem" ] || [ ! -f "$OUT/ca.cert.pem" ]; then
-  openssl ecparam -name prime256v1 -genkey -noout -out "$OUT/ca.key.pem"
-  openssl req -new -x509 -sha256 -key "$OUT/ca.key.pem" -out "$OUT/ca.cert.pem" -days "$DAYS" \
+if [ ! -f "$CA_KEY" ] || [ ! -f "$OUT/ca.cert.pem" ]; then
+  openssl ecparam -name prime256v1 -genkey -noout -out "$CA_KEY"
+  openssl req -new -x509 -sha256 -key "$CA_KEY" -out "$OUT/ca.cert.pem" -days "$DAYS" \
     -subj "/CN=drivebench CA/O=drivebench" 2>/dev/null
 fi
 
@@ -90,7 +110,7 @@ for entry in "${RIGHTS[@]}"; do
   IFS='|' read -r name pub sub <<<"$entry"
   openssl ecparam -name prime256v1 -genkey -noout -out "$OUT/$name.key.pem"
   openssl req -new -sha256 -key "$OUT/$name.key.pem" -out "$TMP/$name.csr" -subj "/CN=$name/O=drivebench" 2>/dev/null
-  openssl x509 -req -sha256 -in "$TMP/$name.csr" -CA "$OUT/ca.cert.pem" -CAkey "$OUT/ca.key.pem" -CAcreateserial \
+  openssl x509 -req -sha256 -in "$TMP/$name.csr" -CA "$OUT/ca.cert.pem" -CAkey "$CA_KEY" -CAcreateserial \
     -CAserial "$TMP/ca.srl" -out "$OUT/$name.cert.pem" -days "$DAYS" 2>/dev/null
   # Fast DDS matches the grant's subject_name against the certificate's subject in
   # RFC 2253 order (last RDN first: "O=drivebench,CN=plant"); take it from the certificate.
@@ -173,4 +193,5 @@ governance loop-open NONE
 governance loop-sign SIGN
 governance encrypt-all ENCRYPT
 
-echo "make-pki.sh: $OUT: CA, ${#RIGHTS[@]} identities, governance loop-open / loop-sign / encrypt-all (drive '$DRIVE', domains $DOM_MIN-$DOM_MAX)"
+chmod 600 "$CA_KEY" "$OUT"/*.key.pem
+echo "make-pki.sh: $OUT: CA certificate, ${#RIGHTS[@]} identities, governance loop-open / loop-sign / encrypt-all (drive '$DRIVE', domains $DOM_MIN-$DOM_MAX); CA key in $CA_DIR"
