@@ -12,7 +12,7 @@
 name: secured-bench
 scenario: ../config/scenarios/vf-speed-steps.yaml
 domain: 0
-transport: shm             # one host: shared memory
+transport: udpv4           # security: no shared memory, whose segments every local user can read (docs/security.md)
 security:                  # false: off, even if the scenario turns it on
   dir: ../pki              # OUTDIR of tools/security/make-pki.sh, relative to this file
   governance: loop-open    # loop-open (one host) | loop-sign | encrypt-all (several hosts); docs/security.md

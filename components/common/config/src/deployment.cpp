@@ -177,7 +177,13 @@ Deployment load_deployment(const std::string& path) {
   }
   hosts.finish();
 
-  d.transport = root.choice("transport", d.hosts.size() > 1 ? "udpv4" : "shm", {"shm", "udpv4", "auto"});
+  // Secured: no shared memory. Fast DDS 2.9 makes its segments readable by
+  // every local user (mode 0644 whatever the umask), outside DDS Security.
+  const bool secured = d.security_from_manifest && d.security.enabled;
+  d.transport = root.choice("transport", d.hosts.size() > 1 || secured ? "udpv4" : "shm", {"shm", "udpv4", "auto"});
+  if (d.transport == "shm" && secured)
+    root.fail("transport", "shm is refused with security: Fast DDS 2.9 creates its shared-memory segments in /dev/shm readable by every "
+                           "local user (mode 0644, whatever the umask), so the loop samples would be open to them; use udpv4 (the default with security)");
   if (d.transport == "shm" && d.hosts.size() > 1)
     root.fail("transport", "shm does not cross hosts (the manifest has " + std::to_string(d.hosts.size()) + "); use udpv4 or auto");
   if (auto dn = root.optional_child("discovery")) {

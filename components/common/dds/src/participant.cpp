@@ -10,6 +10,8 @@
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <spdlog/cfg/env.h>
 #include <spdlog/spdlog.h>
@@ -112,8 +114,48 @@ class ParticipantEvents : public fdds::DomainParticipantListener {
   std::set<std::string> refused_;
 };
 
+namespace {
+
+/// Fast DDS 2.9 creates its shared-memory segments (the transport's
+/// /dev/shm/fastrtps_*, data-sharing's fast_datasharing_*) with mode 0644 and
+/// forces it with fchmod whatever the umask: every local user could read the
+/// loop samples there, outside DDS Security. A secured participant therefore
+/// keeps only its other transports, UDPv4 (loopback on one host) where that
+/// leaves none; its writers and readers turn data-sharing off (make_writer,
+/// make_reader). True if it dropped a shared-memory transport.
+bool drop_shared_memory(fdds::DomainParticipantQos& q) {
+  namespace rtps = eprosima::fastdds::rtps;
+  auto& t = q.transport();
+  std::vector<std::shared_ptr<rtps::TransportDescriptorInterface>> kept;
+  bool udpv4 = false;
+  bool dropped = t.use_builtin_transports;
+  for (const auto& d : t.user_transports) {
+    if (std::dynamic_pointer_cast<rtps::SharedMemTransportDescriptor>(d)) {
+      dropped = true;
+      continue;
+    }
+    udpv4 = udpv4 || std::dynamic_pointer_cast<rtps::UDPv4TransportDescriptor>(d) != nullptr;
+    kept.push_back(d);
+  }
+  // The built-in transports are shared memory and UDPv4: keep the UDPv4 one, as Fast DDS would build it.
+  if ((t.use_builtin_transports || kept.empty()) && !udpv4) {
+    auto d = std::make_shared<rtps::UDPv4TransportDescriptor>();
+    d->sendBufferSize = t.send_socket_buffer_size;
+    d->receiveBufferSize = t.listen_socket_buffer_size;
+    kept.push_back(d);
+  }
+  t.use_builtin_transports = false;
+  t.user_transports = std::move(kept);
+  return dropped;
+}
+
+}  // namespace
+
 void apply_security(fdds::DomainParticipantQos& q, const config::SecurityConfig& security, const std::string& identity) {
   if (!security.enabled) return;
+  if (drop_shared_memory(q))
+    spdlog::info("DDS Security on: shared-memory transport and data-sharing off, UDP instead "
+                 "(Fast DDS creates its /dev/shm segments readable by every local user)");
   const std::string who = security.identity.empty() ? identity : security.identity;
   const auto f = config::security_files(security, who);
   auto& props = q.properties().properties();
@@ -296,6 +338,7 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, TopicClass cls, Match
     q.liveliness() = overlay.liveliness();
     if (options_.qos.ownership_strength >= 0) q.ownership_strength().value = static_cast<uint32_t>(options_.qos.ownership_strength);
   }
+  if (options_.security.enabled) q.data_sharing().off();  // its segments are readable by every local user (drop_shared_memory)
   fdds::DataWriter* w = publisher_->create_datawriter(t, q, listener, fdds::StatusMask::publication_matched());
   if (!w) throw DdsError("cannot create writer on '" + t->get_name() + "' with profile '" + profile + "'" + permission_hint("publish"));
   return w;
@@ -335,7 +378,7 @@ fdds::DataReader* Participant::make_reader(fdds::TopicDescription* t, const std:
   // steps (docs/performance.md). The shipped profiles are all off data-sharing
   // now (fastdds-findings.md); this keeps a lab's own profile file from
   // turning it back on for the recorder.
-  if (cls == TopicClass::Record) q.data_sharing().off();
+  if (cls == TopicClass::Record || options_.security.enabled) q.data_sharing().off();  // secured: see drop_shared_memory
   fdds::DataReader* r = subscriber_->create_datareader(t, q);
   if (!r) throw DdsError("cannot create reader on '" + topic_name + "' with profile '" + profile + "'" + permission_hint("subscribe"));
   return r;
