@@ -25,6 +25,7 @@ add_executable(integration_tests
   test_estimator_cli.cpp
   test_security.cpp
   test_secured_launch.cpp
+  test_security_local.cpp
   test_reproduce.cpp
   test_run_file_events.cpp
   test_feedback_switch.cpp

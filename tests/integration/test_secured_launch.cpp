@@ -167,6 +167,7 @@ TEST(SecuredLaunch, BadSecurityKeysAreRefusedWithClearErrors) {
       {head + sec + "transport: udpv4\ndiscovery: {kind: server, host: bench, address: 127.0.0.1}\n" + bench,
        "security: DDS Security with `discovery: {kind: server}` is not supported (Fast DDS 2.9.1"},
       {head + sec + "environment: {DRIVEBENCH_IDENTITY: operator}\n" + bench, "environment.DRIVEBENCH_IDENTITY: set by launch from the manifest"},
+      {head + sec + "transport: shm\n" + bench, "transport: shm is refused with security: Fast DDS 2.9 creates its shared-memory segments"},
   };
   for (std::size_t i = 0; i < cases.size(); ++i) {
     SCOPED_TRACE(cases[i].expected);
