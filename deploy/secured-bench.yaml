@@ -1,6 +1,7 @@
 # Deployment manifest: the five-process lockstep bench on one host with DDS Security on.
 # Make the PKI once (CA, a certificate per identity, signed permissions and governances):
 #   tools/security/make-pki.sh pki            # from the repository root: ./pki next to deploy/
+#   (its CA key goes to ./pki-ca, which the bench never reads: keep it off the bench host)
 #   drivebench launch deploy/secured-bench.yaml
 # or, for a bench host that should start at boot:
 #   drivebench deploy systemd deploy/secured-bench.yaml --host bench --out /etc/drivebench/secured-bench
