@@ -34,7 +34,15 @@ struct ShmAccess {
   std::set<std::string> seen;      ///< every entry listed while the run ran
   std::set<std::string> readable;  ///< entries nobody opened and read a byte of
   int looks = 0;
+  int looks_with_plant = 0;  ///< looks while a drivebench-plant process ran: during the loop
 };
+
+bool plant_running() {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator("/proc", ec))
+    if (read_file((e.path() / "comm").string()).rfind("drivebench-pla", 0) == 0) return true;  // comm is cut at 15 characters
+  return false;
+}
 
 /// One look: the entries are listed here, then a forked child that has become
 /// nobody tries to open and read each one (only open/read/write after fork).
@@ -46,8 +54,10 @@ void look_as_nobody(ShmAccess& a) {
     paths.push_back(e.path().string());
   }
   a.seen.insert(names.begin(), names.end());
+  const bool plant = plant_running();
   int p[2];
-  ASSERT_EQ(pipe(p), 0);
+  // Close-on-exec: the run's processes, forked meanwhile by the other thread, must not hold the write end.
+  ASSERT_EQ(pipe2(p, O_CLOEXEC), 0);
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
@@ -77,6 +87,7 @@ void look_as_nobody(ShmAccess& a) {
   for (std::size_t i = 0; i < names.size(); ++i)
     if (verdicts[i] == 'R') a.readable.insert(names[i]);
   ++a.looks;
+  if (plant) ++a.looks_with_plant;
 }
 
 /// Runs `drivebench run` of `scenario` on `domain` and looks at /dev/shm as nobody until it exits.
@@ -134,6 +145,7 @@ TEST(SecurityLocal, OnAnOpenDomainAnotherUserReadsTheSharedMemory) {
   ProcessResult run;
   const ShmAccess a = watch_run(short_scenario(dir, "0.3"), dir, "160", run);
   ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_GE(a.looks_with_plant, 10) << a.looks << " looks";
   std::set<std::string> segments;
   for (const auto& n : a.readable)
     if (fast_dds_segment(n)) segments.insert(n);
@@ -151,7 +163,7 @@ TEST(SecurityLocal, NoOtherUserReadsTheSharedMemoryOfASecuredRun) {
   ProcessResult run;
   const ShmAccess a = watch_run(short_secured_scenario(dir, pki()), dir, "161", run);
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_GT(a.looks, 0);
+  EXPECT_GE(a.looks_with_plant, 10) << a.looks << " looks";  // the looks covered the loop
   std::set<std::string> segments, readable_data;
   for (const auto& n : a.seen)
     if (fast_dds_segment(n)) segments.insert(n);
