@@ -37,6 +37,14 @@ std::string describe(const Child& c) {
   return "unknown status";
 }
 
+std::string end_cause(const Child& c) {
+  if (c.exited && WIFSIGNALED(c.status)) {
+    const char* abbrev = sigabbrev_np(WTERMSIG(c.status));
+    return abbrev ? std::string("SIG") + abbrev : "signal " + std::to_string(WTERMSIG(c.status));
+  }
+  return describe(c);
+}
+
 bool failed(const Child& c) { return !c.exited || !WIFEXITED(c.status) || WEXITSTATUS(c.status) != 0; }
 
 pid_t spawn(const std::vector<std::string>& argv, const std::string& log, const std::vector<std::string>& extra_env) {
@@ -78,6 +86,17 @@ void reap(std::vector<Child>& children, bool block_one) {
     }
     block_one = false;
   }
+}
+
+void stop_all(std::vector<Child>& children, const std::string& first) {
+  std::vector<Child> one;
+  for (auto& c : children)
+    if (c.name == first) one.push_back(c);
+  stop_all(one);
+  for (auto& c : children)
+    for (const auto& o : one)
+      if (c.name == o.name) c = o;
+  stop_all(children);
 }
 
 void stop_all(std::vector<Child>& children) {

@@ -26,7 +26,12 @@ pid_t spawn(const std::vector<std::string>& argv, const std::string& log, const 
 void reap(std::vector<Child>& children, bool block_one);
 /// Sends SIGTERM, then SIGKILL, to children still running (5 s each).
 void stop_all(std::vector<Child>& children);
+/// The same for the child named `first` alone, before the others: `drivebench run`
+/// stops the plant first, so that no other component's end trips it.
+void stop_all(std::vector<Child>& children, const std::string& first);
 std::string describe(const Child& c);
+/// How a child ended, in a report's words: "SIGKILL", "exit code 5".
+std::string end_cause(const Child& c);
 bool failed(const Child& c);
 /// The last `lines` lines of a file, indented for a report.
 std::string tail(const std::string& file, std::size_t lines);

@@ -14,6 +14,7 @@
 
 #include "child_process.hpp"
 #include "command.hpp"
+#include "component_deaths.hpp"
 #include "run_paths.hpp"
 #include "run_summary.hpp"
 
@@ -48,6 +49,15 @@ void parse_plant_periods(const std::string& log, RunSummary& summary) {
     field(l, "overruns", summary.plant_overruns);
     field(l, "max_behind_us", summary.plant_max_behind_us);
   }
+}
+
+/// True once the plant's log says its loop runs ("running: N steps"): from then
+/// on the motor may turn and a component's death is the fault reactions' to handle.
+bool loop_started(const std::string& log) {
+  std::ifstream in(log);
+  for (std::string l; std::getline(in, l);)
+    if (l.find("] running: ") != std::string::npos) return true;
+  return false;
 }
 
 void run(const RunOptions& options) {
@@ -118,12 +128,27 @@ void run(const RunOptions& options) {
       if (c.name == n) return c;
     throw std::logic_error(n);
   };
-  // Wait for the plant (it ends the scenario); a component failing earlier aborts the run.
+  // The run lasts as long as the plant: once its loop runs, a component's death
+  // is the fault reactions' to handle (a dead estimator: the controller disables
+  // the inverter or falls back to the encoder; a dead controller: the plant
+  // trips; a dead logger: nothing changes for the loop), and stopping the plant
+  // then would stop it with the inverter as it was. Before the loop runs nothing
+  // moves, so a component that fails then ends the run at once.
   bool aborted = false;
+  std::vector<std::string> dead;  ///< in the order their deaths were seen
   while (!find(ender).exited && elapsed() < budget) {
     reap(children, false);
-    for (auto& c : children)
-      if (c.exited && failed(c) && c.name != ender) aborted = true;
+    for (auto& c : children) {
+      if (!c.exited || !failed(c) || c.name == ender || std::find(dead.begin(), dead.end(), c.name) != dead.end()) continue;
+      dead.push_back(c.name);
+      if (!loop_started(find(ender).log)) {
+        aborted = true;
+      } else {
+        std::printf("run: %s ended (%s) while the loop runs; the run goes on until the %s stops\n", c.name.c_str(), end_cause(c).c_str(),
+                    ender.c_str());
+        std::fflush(stdout);
+      }
+    }
     if (aborted) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
@@ -141,7 +166,8 @@ void run(const RunOptions& options) {
     if (all || elapsed() > grace_end || aborted || over_budget) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  stop_all(children);
+  // The plant first, so that no other component's end trips a plant still running.
+  stop_all(children, ender);
   if (over_budget) {
     char why[256];
     std::snprintf(why, sizeof why, "run: the wall-clock budget of %.0f s passed before the %s finished", budget, ender.c_str());
@@ -149,12 +175,20 @@ void run(const RunOptions& options) {
                                 " holds only part of the run; raise --timeout, default 60 s + 30 s per simulated s in lockstep)");
   }
   bool ok = true;
+  std::vector<ComponentDeath> deaths;
   for (auto& c : children) {
     if (failed(c)) {
       ok = false;
+      deaths.push_back({c.name, end_cause(c)});
       std::fprintf(stderr, "run: component %s failed (%s); last lines of %s:\n%s", c.name.c_str(), describe(c).c_str(), c.log.c_str(),
                    tail(c.log, 8).c_str());
     }
+  }
+  if (!ok && !aborted) {
+    RunSummary periods;
+    parse_plant_periods(find(ender).log, periods);
+    const PlantAccount plant{!failed(find(ender)), periods.plant_periods};
+    for (const auto& line : describe_deaths(out, s.drive, deaths, plant)) std::fprintf(stderr, "run: %s\n", line.c_str());
   }
   if (!ok) throw CommandFailure(1, aborted ? "run aborted: a component failed" : "run failed: see the component logs above");
 
