@@ -53,27 +53,37 @@ class Recording {
     return std::to_string(mseq_.size()) + " rows of " + d_ + "measurements (steps " + std::to_string(mseq_.front()) + "-" +
            std::to_string(mseq_.back()) + ")";
   }
+  /// The inverter as the plant's measurement of step `k` shows it.
+  std::string inverter_at(std::uint64_t k) const {
+    for (std::size_t i = 0; i < mseq_.size(); ++i)
+      if (mseq_[i] == k) return std::string("; the inverter was ") + (enabled_[i] ? "on" : "off") + " at that step";
+    return "";
+  }
   /// What the fault reactions did from step `from` on: the controller's fault
-  /// events, the plant's trip, and when the plant's measurements show the inverter off.
-  std::string reactions(std::uint64_t from) const {
+  /// events, the plant's trip, and (`inverter`) when the plant's measurements
+  /// show the inverter off.
+  std::string reactions(std::uint64_t from, bool inverter) const {
     std::string out;
-    bool controller_said = false, plant_said = false;
+    std::vector<std::uint64_t> said;  // controller codes already reported: the first of each
+    bool plant_said = false;
     for (std::size_t i = 0; i < enode_.size(); ++i) {
       if (eseq_[i] < from) continue;
       const std::string at = " at step " + std::to_string(eseq_[i]) + " (event " + std::to_string(ecode_[i]) + ")";
-      if (enode_[i] == "controller" && !controller_said) {
+      if (enode_[i] == "controller" && std::find(said.begin(), said.end(), ecode_[i]) == said.end()) {
         const char* what = ecode_[i] == 22 ? "disabled the inverter" : ecode_[i] == 23 ? "fell back to the encoder"
-                           : ecode_[i] == 24 ? "commanded the inverter off (no measurement)" : nullptr;
-        if (what) out += std::string("; controller ") + what + at, controller_said = true;
+                           : ecode_[i] == 24 ? "commanded the inverter off (no measurement)"
+                           : ecode_[i] == 28 ? "stopped waiting for the estimate" : nullptr;
+        if (what) out += std::string("; controller ") + what + at, said.push_back(ecode_[i]);
       }
       if (enode_[i] == "plant" && esev_[i] == "ERROR" && etext_[i].rfind("plant trip", 0) == 0 && !plant_said) {
+        // "plant trip (fault bits 0x4): command timeout (...); inverter disabled, ...": the cause.
         const auto colon = etext_[i].find(": ");
-        const auto semi = etext_[i].find(';', colon);
-        out += "; plant tripped" + at + (colon == std::string::npos ? "" : ": " + etext_[i].substr(colon + 2, semi - colon - 2));
+        const auto reaction = etext_[i].find("; inverter disabled", colon);
+        out += "; plant tripped" + at + (colon == std::string::npos ? "" : ": " + etext_[i].substr(colon + 2, reaction - colon - 2));
         plant_said = true;
       }
     }
-    return out + inverter(from);
+    return inverter ? out + this->inverter(from) : out;
   }
 
  private:
@@ -125,8 +135,10 @@ std::vector<std::string> describe_deaths(const std::string& run_file, const std:
       if (plant.periods > 0)
         line += std::string("; the loop ") + (plant.finished ? "finished" : "stopped") + " after " + std::to_string(plant.periods) +
                 " periods (the plant's count)";
-    } else if (at && rec && d.name != "plant") {
-      line += rec->reactions(*at);
+    } else if (at && rec && d.name == "plant") {
+      line += rec->inverter_at(*at) + rec->reactions(*at, false);
+    } else if (at && rec) {
+      line += rec->reactions(*at, true);
     }
     lines.push_back(line);
   }
