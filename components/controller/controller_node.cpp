@@ -8,8 +8,11 @@
 // faults holds the strategy at rest with the inverter disabled; in real time a
 // missing estimate (sensorless) disables the inverter or falls back to the
 // encoder, a missing measurement disables it, and a plant silent for
-// --peer-timeout ends the controller with exit code 5.
+// --peer-timeout ends the controller with exit code 5; in lockstep an
+// estimator that stops answering is given up and its estimate counts as missing.
 #include <spdlog/spdlog.h>
+
+#include <optional>
 
 #include "controller_node.hpp"
 
@@ -109,18 +112,36 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
   // step k waits for its estimate k-1, so that a run-time switch to it finds
   // one on every step; and for the reference k-1 of a load generator.
   const bool loadgen_present = node_present("loadgen");
+  // Lockstep: an estimate that stays missing for half the peer timeout, its
+  // measurement at hand, means a dead estimator (a step takes it microseconds).
+  // The controller then stops waiting for it, and the estimate counts as
+  // missing from that step on, as in real time (on_missing_estimate after
+  // estimate_timeout_steps). Half: the plant gives up on the command after the
+  // whole peer timeout, so the fault reaction acts before the loop ends.
+  const auto estimator_wait = args.peer_timeout_ms() / 2;
+  bool estimator_given_up = false;
+  std::optional<std::pair<std::uint64_t, std::chrono::steady_clock::time_point>> estimate_awaited;  ///< step k, since when
+  auto estimate_at_hand = [&](std::uint64_t k) {
+    if (!estimator_present || estimator_given_up || est_r.seq_at_hand(k - 1)) return true;
+    const auto now = std::chrono::steady_clock::now();
+    if (!estimate_awaited || estimate_awaited->first != k) estimate_awaited.emplace(k, now);
+    if (now - estimate_awaited->second < estimator_wait) return false;
+    estimator_given_up = true;
+    status.event(msg::Severity::ERROR, 28, k, fmt::format("lockstep: estimate of step {} missing after {:.1f} s: the estimator is lost, the "
+                                                              "controller goes on without it (on_missing_estimate applies)",
+                                                              k - 1, static_cast<double>(estimator_wait.count()) / 1000.0));
+    return true;
+  };
   MeasurementFollower::Loop loop;
   loop.stall_after = args.peer_timeout_ms();
-  loop.inputs_ready = [&](std::uint64_t k) {
-    return k == 0 || ((!estimator_present || est_r.seq_at_hand(k - 1)) && (!loadgen_present || ref_r.seq_at_hand(k - 1)));
-  };
+  loop.inputs_ready = [&](std::uint64_t k) { return k == 0 || (estimate_at_hand(k) && (!loadgen_present || ref_r.seq_at_hand(k - 1))); };
   auto missing_input = [&](std::uint64_t k, std::uint32_t code, const char* what, const std::string& why) {
     status.event(msg::Severity::FATAL, code, k, std::string("lockstep: ") + what + " of step " + std::to_string(k - 1) + " " + why);
     exit_code = kExitTimeout;
   };
   loop.on_stall = [&](std::uint64_t k) {
     const std::string why = "missing after " + std::to_string(static_cast<long>(args.peer_timeout)) + " s";
-    if (estimator_present && !est_r.seq_at_hand(k - 1)) missing_input(k, 10, "estimate", why);
+    if (estimator_present && !estimator_given_up && !est_r.seq_at_hand(k - 1)) missing_input(k, 10, "estimate", why);
     else missing_input(k, 11, "reference", why);
   };
   if (lockstep) {
@@ -131,7 +152,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
     m = sample;  // also read by the fault reports and the silence watch
     const std::uint64_t k = m.header().seq();
     if (lockstep) {
-      if (k > 0 && estimator_present) {
+      if (k > 0 && estimator_present && !estimator_given_up) {
         if (!est_r.take_seq(k - 1, e, std::chrono::nanoseconds(0))) {
           missing_input(k, 10, "estimate", "lost (a newer one arrived)");
           return false;
@@ -156,7 +177,7 @@ int run_controller(const config::ScenarioConfig& s, const NodeArgs& args) {
       if (ref_r.take_latest(r)) speed_reference = r.speed();
     }
     const auto meas = from_msg(m);
-    const core::FeedbackSources sources{meas.encoder_speed, estimate.omega_m, estimator_present, have_estimate, estimate.valid,
+    const core::FeedbackSources sources{meas.encoder_speed, estimate.omega_m, estimator_present && !estimator_given_up, have_estimate, estimate.valid,
                                         have_estimate && k > estimate_seq ? k - estimate_seq : 0};
     auto apply_feedback_change = [&](const core::FeedbackSwitchResult& change) {
       if (change.changed) {

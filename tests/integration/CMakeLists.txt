@@ -55,7 +55,7 @@ gtest_discover_tests(message_tests DISCOVERY_TIMEOUT 60)
 
 # The fault tests of issue 8 (controller, estimator, plant and logger killed;
 # garbage commands): real processes in real time at 1 kHz, each on its own
-# domain (80-90), judged on the recorded motor state and the events
+# domain (80-90; under `drivebench run`: 171-174), judged on the recorded motor state and the events
 # (docs/faults.md). A separate binary so that it needs only the loop's processes.
 add_executable(fault_tests test_faults_controller.cpp test_faults_estimator.cpp test_faults_plant_logger.cpp test_faults_run.cpp
                test_faults_garbage.cpp process.cpp)

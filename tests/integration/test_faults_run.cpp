@@ -53,13 +53,14 @@ struct KilledRun {
   double killed_after = NAN;  ///< the newest step the watch had seen when the kill was sent
 };
 
-KilledRun run_and_kill(const std::string& dir, const std::string& scenario, const std::string& domain, const std::string& victim, double kill_at) {
+KilledRun run_and_kill(const std::string& dir, const std::string& scenario, const std::string& domain, const std::string& victim, double kill_at,
+                       const std::string& mode = "realtime", const std::vector<std::string>& env = {}) {
   KilledRun k;
   k.dir = dir;
   k.file = dir + "/run.h5";
   const StepWatch watch(dir, domain);
-  BackgroundLaunch run({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--out", k.file, "--domain", domain},
-                       dir + "/run.out");
+  BackgroundLaunch run({bin("drivebench"), "run", "--scenario", scenario, "--mode", mode, "--out", k.file, "--domain", domain},
+                       dir + "/run.out", env);
   EXPECT_TRUE(watch.wait_for_step(kill_at)) << run.output();
   const pid_t pid = child_of(run.pid, "/drivebench-" + victim);
   EXPECT_GT(pid, 0) << "no " << victim << " under drivebench run";
@@ -77,6 +78,18 @@ std::pair<long long, long long> plant_end(const std::string& plant_log) {
   std::smatch m;
   if (!std::regex_search(plant_log, m, std::regex("plant: steps=(\\d+) .* faults=0x([0-9a-f]+)"))) return {-1, -1};
   return {std::stoll(m[1]), std::stoll(m[2], nullptr, 16)};
+}
+
+/// The first step after `from` from which the plant's measurements show the
+/// inverter off to the end of the recording; 0 if there is none.
+std::uint64_t inverter_off_after(Table& meas, std::uint64_t from) {
+  std::uint64_t off = 0;
+  for (std::size_t i = 0; i < meas.seq.size(); ++i) {
+    if (meas.seq[i] <= from) continue;
+    if (meas.u64["inverter_enabled"][i] != 0) off = 0;
+    else if (off == 0) off = meas.seq[i];
+  }
+  return off;
 }
 
 constexpr int kEstimateTimeout = 200;  ///< controller.estimate_timeout_steps in these tests
@@ -113,13 +126,8 @@ TEST(FaultsRun, KilledEstimatorLetsTheControllerDisableTheInverter) {
   // period later), plus the longest run of periods the plant waited for a
   // fresh command (a stall of this VM delays the controller's reaction as
   // much); and it stays off.
-  std::uint64_t off = 0;
-  for (std::size_t i = 0; i < meas.seq.size(); ++i) {
-    if (meas.seq[i] <= D) continue;
-    if (off == 0 && meas.u64["inverter_enabled"][i] == 0) off = meas.seq[i];
-    if (off != 0) ASSERT_EQ(meas.u64["inverter_enabled"][i], 0u) << "inverter on again at step " << meas.seq[i];
-  }
-  ASSERT_GT(off, 0u) << "the inverter was never disabled after the estimator's last step " << D << "\n" << k.output;
+  const std::uint64_t off = inverter_off_after(meas, D);
+  ASSERT_GT(off, 0u) << "the inverter was never disabled for good after the estimator's last step " << D << "\n" << k.output;
   const long long max_late_run = plant_count(k.plant_log, "max_late_run");
   ASSERT_GE(max_late_run, 0) << k.plant_log;
   EXPECT_LE(off - D, static_cast<std::uint64_t>(kEstimateTimeout + 2 + max_late_run)) << "periods from the death to the inverter off";
@@ -193,4 +201,40 @@ TEST(FaultsRun, KilledLoggerLetsTheLoopFinishAndTheRunReportsTheRowsKept) {
                            std::to_string(seq.size()) + " rows of drive0/measurements (steps " + std::to_string(seq.front()) + "-" +
                            std::to_string(seq.back()) + "); the loop finished after " + std::to_string(kSteps) + " periods (the plant's count)";
   EXPECT_NE(k.output.find(kept), std::string::npos) << kept << "\n" << k.output;
+}
+
+// Domain 174. Lockstep: the controller awaits each estimate by seq, so a dead
+// estimator stalled the loop until the controller and the plant gave up
+// (FATAL 10 and 1, exit 4) with the inverter on. Now the controller stops
+// waiting after half the peer timeout (event 28) and the estimate counts as
+// missing from there, as in real time: exactly the deadline's steps later the
+// inverter is off, and the plant runs its scenario to the end.
+TEST(FaultsRun, LockstepKilledEstimatorLetsTheControllerDisableTheInverter) {
+  const std::string dir = temp_dir("faults-run-lockstep-estimator");
+  // 10 s of peer timeout: the controller gives up after 5 s, the plant would after 10 s.
+  const auto k = run_and_kill(dir, sensorless_scenario(dir, "run-lockstep-estimator", "disable"), "174", "estimator", 1000, "lockstep",
+                              {"DRIVEBENCH_PEER_TIMEOUT=10"});
+  EXPECT_EQ(k.exit_code, 1) << k.output;
+  const auto [steps, faults] = plant_end(k.plant_log);
+  EXPECT_EQ(steps, kSteps) << "the plant ran its scenario to the end\n" << k.plant_log << k.output;
+  EXPECT_EQ(faults, 0) << k.plant_log;
+
+  record::H5Reader r(k.file);
+  Table est(r, "drive0/estimate", {}, {});
+  Table meas(r, "drive0/measurements", {}, {"inverter_enabled"});
+  ASSERT_FALSE(est.seq.empty());
+  const std::uint64_t D = est.seq.back();
+  ASSERT_LT(D, static_cast<std::uint64_t>(kSteps - kEstimateTimeout - 10)) << "killed too late to judge";
+  // Lockstep loses no step: the controller's step D + 2 waits for the missing
+  // estimate D + 1; the estimate's age passes the deadline at step D + 201,
+  // whose command is "off"; the plant's next measurement shows it.
+  const std::uint64_t off = inverter_off_after(meas, D);
+  ASSERT_GT(off, 0u) << "the inverter was never disabled for good after the estimator's last step " << D << "\n" << k.output;
+  EXPECT_EQ(off - D, static_cast<std::uint64_t>(kEstimateTimeout + 2)) << "periods from the death to the inverter off";
+  EXPECT_EQ(meas.seq.size(), static_cast<std::size_t>(kSteps)) << "every step recorded";
+  EXPECT_NE(k.output.find("run: estimator died (SIGKILL) at step " + std::to_string(D) + " (its last recorded estimate); controller stopped waiting for the estimate at step " +
+                          std::to_string(D + 2) + " (event 28); controller disabled the inverter at step " + std::to_string(off - 1) + " (event 22); inverter off from step " +
+                          std::to_string(off)),
+            std::string::npos)
+      << k.output;
 }
