@@ -125,7 +125,14 @@ std::vector<std::string> describe_deaths(const std::string& run_file, const std:
     const auto out = output_of(d.name);
     std::optional<std::uint64_t> at;
     if (rec && out) at = rec->last_seq(out->table);
-    if (at) {
+    // The recording stopped before the loop did (the logger died first): a
+    // component whose rows reach its end may have lived on unrecorded.
+    const auto recorded_to = rec ? rec->last_seq("measurements") : std::nullopt;
+    const bool cut = recorded_to && plant.periods > *recorded_to + 1;
+    if (at && cut && d.name != "logger" && *at + 2 >= *recorded_to) {
+      line += " after step " + std::to_string(*at) + " (its last recorded " + out->row + "; the recording ends at step " +
+              std::to_string(*recorded_to) + ")";
+    } else if (at) {
       line += " at step " + std::to_string(*at) + " (its last recorded " + out->row + ")";
     } else if (out) {
       line += "; its last step is not in the recording" + (unreadable.empty() ? std::string() : " (" + unreadable + ")");
@@ -138,7 +145,7 @@ std::vector<std::string> describe_deaths(const std::string& run_file, const std:
     } else if (at && rec && d.name == "plant") {
       line += rec->inverter_at(*at) + rec->reactions(*at, false);
     } else if (at && rec) {
-      line += rec->reactions(*at, true);
+      line += rec->reactions(*at, !cut) + (cut ? "; the rest of the run is not recorded" : "");
     }
     lines.push_back(line);
   }
