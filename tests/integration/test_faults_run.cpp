@@ -212,10 +212,11 @@ TEST(FaultsRun, KilledLoggerLetsTheLoopFinishAndTheRunReportsTheRowsKept) {
 // waiting after half the peer timeout (event 28) and the estimate counts as
 // missing from there, as in real time: exactly the deadline's steps later the
 // inverter is off, and the loop goes on. Not asserted: that it reaches the
-// scenario's end: 8-20 s after the kill the loop has been seen to stall (the
-// controller and the load generator end their loops, or the controller misses
-// a reference of the load generator), and the plant ends with FATAL 1, the
-// inverter off (docs/faults.md).
+// scenario's end. About 4 060 steps after the estimator's death the loop
+// stalls: its dead reliable readers stay matched until its participant's lease
+// expires (20 s), and the keep-all writers of the measurements and the
+// reference block once 4 096 samples wait for their acknowledgment; the plant
+// then ends with FATAL 1, the inverter off (docs/faults.md).
 TEST(FaultsRun, LockstepKilledEstimatorLetsTheControllerDisableTheInverter) {
   const std::string dir = temp_dir("faults-run-lockstep-estimator");
   // 10 s of peer timeout: the controller gives up after 5 s, the plant would after 10 s.
