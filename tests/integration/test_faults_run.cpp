@@ -233,16 +233,27 @@ TEST(FaultsRun, LockstepKilledEstimatorLetsTheControllerDisableTheInverter) {
   ASSERT_FALSE(est.seq.empty());
   const std::uint64_t D = est.seq.back();
   ASSERT_LT(D, static_cast<std::uint64_t>(kLockstepSteps - kEstimateTimeout - 10)) << "killed too late to judge";
-  // Lockstep loses no step: the controller's step D + 2 waits for the missing
-  // estimate D + 1; the estimate's age passes the deadline at step D + 201,
-  // whose command is "off"; the plant's next measurement shows it.
+  // Lockstep loses no step: the controller's step G waits for the missing
+  // estimate G - 1 and gives up on it (event 28); its last estimate G - 2 is
+  // the estimator's last one, recorded (D) or still on its way to the logger
+  // at the kill. The estimate's age passes the deadline at step G + 199, whose
+  // command is "off"; the plant's next measurement shows it: exactly.
+  const auto node = r.read_strings("drive0/events", "node");
+  const auto code = r.read_u64("drive0/events", "code");
+  const auto eseq = r.read_u64("drive0/events", "seq");
+  std::uint64_t G = 0;
+  for (std::size_t i = 0; i < node.size(); ++i)
+    if (node[i] == "controller" && code[i] == 28 && G == 0) G = eseq[i];
+  ASSERT_GT(G, 0u) << "no controller event 28\n" << k.output;
+  EXPECT_GE(G, D + 2);
+  EXPECT_LE(G, D + 3) << "the controller gave up on an estimate the estimator never published";
   const std::uint64_t off = inverter_off_after(meas, D);
   ASSERT_GT(off, 0u) << "the inverter was never disabled for good after the estimator's last step " << D << "\n" << k.output;
-  EXPECT_EQ(off - D, static_cast<std::uint64_t>(kEstimateTimeout + 2)) << "periods from the death to the inverter off";
+  EXPECT_EQ(off, G + kEstimateTimeout) << "steps from the controller's give-up to the inverter off";
   EXPECT_GE(meas.seq.back(), off + 500) << "the loop went on after the reaction\n" << k.output;
   EXPECT_EQ(meas.seq.back() + 1, meas.seq.size()) << "lockstep: every step up to the last recorded";
   EXPECT_NE(k.output.find("run: estimator died (SIGKILL) at step " + std::to_string(D) + " (its last recorded estimate); controller stopped waiting for the estimate at step " +
-                          std::to_string(D + 2) + " (event 28); controller disabled the inverter at step " + std::to_string(off - 1) + " (event 22); inverter off from step " +
+                          std::to_string(G) + " (event 28); controller disabled the inverter at step " + std::to_string(off - 1) + " (event 22); inverter off from step " +
                           std::to_string(off)),
             std::string::npos)
       << k.output;
