@@ -119,7 +119,8 @@ Deployment load_deployment(const std::string& path) {
   d.scenario = resolve_path(base, root.required_string("scenario"));
   d.domain = root.integer("domain", d.domain, 0, 232);
   d.mode = root.choice("mode", "", {"", "lockstep", "realtime"});
-  d.ready_timeout = root.number("ready_timeout", d.ready_timeout, Range::positive());
+  // An hour covers any host that boots slowly; beyond it a component would wait for ever in practice.
+  d.ready_timeout = root.number("ready_timeout", d.ready_timeout, {0.0, 3600.0, true, false});
   // `security: false`, or the PKI of tools/security/make-pki.sh: {dir (relative to the manifest), governance}.
   if (root.has("security")) {
     d.security_from_manifest = true;

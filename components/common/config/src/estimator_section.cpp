@@ -16,7 +16,8 @@ core::EstimatorConfig parse_estimator(const Node& n) {
   c.k = n.number("k", c.k, Range::positive());
   c.gamma = n.number("gamma", c.gamma, Range::positive());
   c.omega_f = core::kTwoPi * n.number("dc_cutoff_hz", c.omega_f / core::kTwoPi, Range::positive());
-  c.harmonics = n.int_list("harmonics", c.harmonics);
+  // One SOGI per harmonic runs every step: a bank beyond a dozen is no estimator the thesis knows.
+  c.harmonics = n.int_list("harmonics", c.harmonics, 16);
   for (int h : c.harmonics)
     if (h < 2 || h > 50) n.fail("harmonics", "harmonic orders must be in [2, 50] (got " + std::to_string(h) + ")");
   c.fixed_slip = n.number("fixed_slip", c.fixed_slip, Range::between(0.0, 0.5));

@@ -1,21 +1,75 @@
 #include "drivebench/config/node.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
-#include <fstream>
+#include <cstring>
 #include <sstream>
 
 namespace drivebench::config {
 
+namespace {
+
+std::string file_kind(mode_t m) {
+  if (S_ISDIR(m)) return "a directory";
+  if (S_ISCHR(m)) return "a character device";
+  if (S_ISBLK(m)) return "a block device";
+  if (S_ISFIFO(m)) return "a FIFO";
+  if (S_ISSOCK(m)) return "a socket";
+  return "not a plain file";
+}
+
+// Only what stat() says is checked before the file is opened: opening a FIFO
+// would block until a writer comes, reading a device could never end.
+void check_file(const std::string& path, const struct stat& st) {
+  if (!S_ISREG(st.st_mode)) throw ConfigError(path + ": not a regular file (" + file_kind(st.st_mode) + "); give a configuration file");
+  if (static_cast<std::uintmax_t>(st.st_size) > kMaxConfigFileBytes)
+    throw ConfigError(path + ": file too large: " + std::to_string(st.st_size) + " bytes, configuration files are limited to " +
+                      std::to_string(kMaxConfigFileBytes) + " bytes (1 MiB)");
+}
+
+}  // namespace
+
+std::string read_config_file(const std::string& path) {
+  struct stat st{};
+  if (::stat(path.c_str(), &st) != 0) throw ConfigError(path + ": cannot open file (" + std::strerror(errno) + ")");
+  check_file(path, st);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
+  if (fd < 0) throw ConfigError(path + ": cannot open file (" + std::strerror(errno) + ")");
+  std::string text;
+  try {
+    // The path may have been replaced since stat(): judge what was opened.
+    if (::fstat(fd, &st) != 0) throw ConfigError(path + ": cannot read file (" + std::strerror(errno) + ")");
+    check_file(path, st);
+    // One byte more than the limit tells a file that grew since fstat().
+    text.resize(kMaxConfigFileBytes + 1);
+    std::size_t got = 0;
+    while (got < text.size()) {
+      const ssize_t n = ::read(fd, text.data() + got, text.size() - got);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) throw ConfigError(path + ": cannot read file (" + std::strerror(errno) + ")");
+      if (n == 0) break;
+      got += static_cast<std::size_t>(n);
+    }
+    if (got > kMaxConfigFileBytes)
+      throw ConfigError(path + ": file too large: more than " + std::to_string(kMaxConfigFileBytes) +
+                        " bytes, configuration files are limited to " + std::to_string(kMaxConfigFileBytes) + " bytes (1 MiB)");
+    text.resize(got);
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
+  ::close(fd);
+  return text;
+}
+
 Node::Node(YAML::Node node, std::string file, std::string path)
     : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
 
-Node Node::load_file(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw ConfigError(file + ": cannot open file (missing or unreadable)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return load_string(ss.str(), file);
-}
+Node Node::load_file(const std::string& file) { return load_string(read_config_file(file), file); }
 
 Node Node::load_string(const std::string& text, const std::string& source_name) {
   try {
@@ -63,6 +117,11 @@ double Node::as_number(const YAML::Node& n, const std::string& key) const {
   // yaml-cpp accepts ".nan"/".inf": no configuration value may be non-finite.
   if (!std::isfinite(v)) fail(key, "must be a finite number (got '" + n.Scalar() + "')");
   return v;
+}
+
+void Node::check_size(const std::string& key, const YAML::Node& list, std::size_t max_items) const {
+  if (list.size() > max_items)
+    fail(key, "too many items: " + std::to_string(list.size()) + ", at most " + std::to_string(max_items));
 }
 
 void Node::check_range(const std::string& key, double v, const Range& r) const {
@@ -136,6 +195,7 @@ std::vector<std::pair<double, double>> Node::pairs(const std::string& key) const
   YAML::Node n = value(key);
   if (!n || n.IsNull()) fail(key, "missing required list of [time, value] pairs");
   if (!n.IsSequence() || n.size() == 0) fail(key, "must be a non-empty list of [time, value] pairs");
+  check_size(key, n, kMaxListItems);
   std::vector<std::pair<double, double>> out;
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string item = key + "[" + std::to_string(i) + "]";
@@ -150,6 +210,7 @@ std::vector<std::pair<double, std::string>> Node::timed_choices(const std::strin
   YAML::Node n = value(key);
   if (!n || n.IsNull()) return {};
   if (!n.IsSequence()) fail(key, "must be a list of [time, word] pairs");
+  check_size(key, n, kMaxListItems);
   std::string words;
   for (const auto& a : allowed) words += (words.empty() ? "" : ", ") + a;
   std::vector<std::pair<double, std::string>> out;
@@ -168,10 +229,11 @@ std::vector<std::pair<double, std::string>> Node::timed_choices(const std::strin
   return out;
 }
 
-std::vector<int> Node::int_list(const std::string& key, const std::vector<int>& fallback) const {
+std::vector<int> Node::int_list(const std::string& key, const std::vector<int>& fallback, std::size_t max_items) const {
   YAML::Node n = value(key);
   if (!n || n.IsNull()) return fallback;
   if (!n.IsSequence()) fail(key, "must be a list of integers");
+  check_size(key, n, max_items);
   std::vector<int> out;
   for (std::size_t i = 0; i < n.size(); ++i) {
     int v = 0;
@@ -185,6 +247,7 @@ std::vector<double> Node::number_list(const std::string& key, const std::vector<
   YAML::Node n = value(key);
   if (!n || n.IsNull()) return fallback;
   if (!n.IsSequence() || n.size() == 0) fail(key, "must be a non-empty list of numbers");
+  check_size(key, n, kMaxListItems);
   std::vector<double> out;
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string item = key + "[" + std::to_string(i) + "]";

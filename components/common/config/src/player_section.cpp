@@ -3,9 +3,7 @@
 // reading they share. The config layer does the file I/O; core parses text.
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 
 #include "drivebench/config/config.hpp"
@@ -159,18 +157,18 @@ CsvFile load_csv(const Node& n, const std::string& key, const std::string& base,
   CsvFile f;
   f.path = resolve_path(base, n.required_string(key));
   std::string text;
-  {
-    std::ifstream in(f.path);
-    if (!in) n.fail(key, "cannot open CSV file '" + f.path + "' (missing or unreadable)");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
+  try {
+    text = read_config_file(f.path);
+  } catch (const ConfigError& e) {
+    n.fail(key, std::string("CSV file ") + e.what());  // "CSV file /abs/x.csv: reason"
   }
   try {
     f.table = core::parse_csv_table(text, f.path, columns);
   } catch (const core::CsvError& e) {
     n.fail(key, e.what());  // "FILE.csv:LINE: reason"
   }
+  if (f.table.rows.size() > kMaxListItems)
+    n.fail(key, f.path + ": too many rows: " + std::to_string(f.table.rows.size()) + ", at most " + std::to_string(kMaxListItems));
   f.row_lines = data_row_lines(text);
   if (!ordered_column.empty()) {
     const auto c = f.table.column_index(ordered_column);

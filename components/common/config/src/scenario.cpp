@@ -1,8 +1,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "drivebench/config/config.hpp"
 #include "drivebench/core/types.hpp"
@@ -90,13 +88,7 @@ const std::vector<std::string>& loop_topic_names() {
 ScenarioConfig load_scenario(const std::string& path) {
   ScenarioConfig s;
   s.file = fs::absolute(path).lexically_normal().string();
-  {
-    std::ifstream in(path);
-    if (!in) throw ConfigError(path + ": cannot open scenario file (missing or unreadable)");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    s.text = ss.str();
-  }
+  s.text = read_config_file(path);
   const Node root = Node::load_string(s.text, path);
   const std::string base = directory_of(s.file);
 
@@ -108,9 +100,12 @@ ScenarioConfig load_scenario(const std::string& path) {
     root.fail("drive", "must be a non-empty name without spaces or '/'");
   s.domain = root.integer("domain", s.domain, 0, 232);
   const auto mode = root.choice("mode", "lockstep", {"lockstep", "realtime"});
-  s.duration = root.required_number("duration", Range::positive());
+  s.duration = root.required_number("duration", {0.0, kMaxDuration, true, false});
   s.control_period = root.number("control_period", s.control_period, Range::between(1e-6, 0.1));
   if (s.steps() < 1) root.fail("duration", "shorter than one control period");
+  if (s.steps() > kMaxSteps)
+    root.fail("duration", "too many control steps: " + std::to_string(s.steps()) + " (duration / control_period), at most " +
+                              std::to_string(kMaxSteps) + "; lengthen control_period or shorten duration");
 
   // The plant's motor; the controller may be given a different one (parameter mismatch).
   s.motor_file = resolve_path(base, root.required_string("motor"));
@@ -151,7 +146,7 @@ ScenarioConfig load_scenario(const std::string& path) {
 
   parse_player(root, base, s);  // reference: and load: (after plant: it checks the load model)
   if (auto rt = root.optional_child("realtime")) {
-    s.realtime.start_delay = rt->number("start_delay", s.realtime.start_delay, Range::non_negative());
+    s.realtime.start_delay = rt->number("start_delay", s.realtime.start_delay, Range::between(0.0, kMaxStartDelay));
     s.realtime.priority = rt->integer("priority", s.realtime.priority, 0, 99);
     s.realtime.lock_memory = rt->boolean("lock_memory", s.realtime.lock_memory);
     if (auto cpus = rt->optional_child("cpus")) {
@@ -159,7 +154,7 @@ ScenarioConfig load_scenario(const std::string& path) {
       for (const auto& kv : cpus->yaml()) {
         const std::string node = kv.first.as<std::string>();
         if (std::find(nodes.begin(), nodes.end(), node) == nodes.end()) cpus->fail(node, "not a component name");
-        const auto list = cpus->int_list(node, {});
+        const auto list = cpus->int_list(node, {}, 1024);
         if (list.empty()) cpus->fail(node, "must be a non-empty list of CPU numbers");
         for (std::size_t i = 0; i < list.size(); ++i)
           if (list[i] < 0 || list[i] > 1023) cpus->fail(node + "[" + std::to_string(i) + "]", "must be a CPU number 0..1023");

@@ -1,6 +1,7 @@
 #pragma once
 // The one place that loads and validates drivebench YAML: motors, scenarios
 // (plant, estimator, controller, load, reference, QoS, criteria).
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -108,6 +109,12 @@ struct ThesisMetric {
 };
 /// The metrics a thesis criterion may name (computed from a run by the CLI's run summary).
 const std::vector<ThesisMetric>& thesis_metrics();
+
+/// Bounds of a scenario's length: a drive test of hours is plausible, a run that
+/// could not end in a working day is a typo (`duration: 1e12`).
+inline constexpr double kMaxDuration = 4.0 * 3600.0;      ///< s of simulated time
+inline constexpr std::uint64_t kMaxSteps = 1000000000;    ///< control steps (duration / control_period)
+inline constexpr double kMaxStartDelay = 600.0;           ///< s of wall time, realtime.start_delay
 
 struct ScenarioConfig {
   std::string file;          ///< absolute path of the scenario file

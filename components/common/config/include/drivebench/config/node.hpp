@@ -3,6 +3,7 @@
 // keys are refused, and every error names the file and the key path.
 #include <yaml-cpp/yaml.h>
 
+#include <cstddef>
 #include <limits>
 #include <optional>
 #include <set>
@@ -16,6 +17,20 @@ namespace drivebench::config {
 struct ConfigError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+
+/// Largest file the configuration layer reads (scenario, motor, vehicle, deployment,
+/// identification, CSV table): a drive's configuration is a few kB, and the scenario
+/// text travels with the run, so anything near this size is a mistake.
+inline constexpr std::size_t kMaxConfigFileBytes = 1024 * 1024;
+/// Most items of one list (profile points, harmonics, CSV rows, ...): a drive cycle
+/// of an hour at one point per 0.1 s stays well inside.
+inline constexpr std::size_t kMaxListItems = 100000;
+
+/// The whole text of a configuration file. Refused, with a ConfigError naming
+/// the file, before anything is read: a path that is not a regular file (a
+/// device such as /dev/zero, a FIFO, a directory) or a file larger than
+/// kMaxConfigFileBytes.
+std::string read_config_file(const std::string& path);
 
 struct Range {
   double min = -std::numeric_limits<double>::infinity();
@@ -46,12 +61,12 @@ class Node {
   std::string required_string(const std::string& key) const;
   /// One of `allowed`; the error lists them.
   std::string choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& allowed) const;
-  /// A list of [t, value] pairs.
+  /// A list of [t, value] pairs (at most kMaxListItems).
   std::vector<std::pair<double, double>> pairs(const std::string& key) const;
   /// An optional list of [time, word] pairs, each word one of `allowed`, times strictly increasing.
   std::vector<std::pair<double, std::string>> timed_choices(const std::string& key, const std::vector<std::string>& allowed) const;
-  std::vector<int> int_list(const std::string& key, const std::vector<int>& fallback) const;
-  /// A non-empty list of numbers, each within `range`.
+  std::vector<int> int_list(const std::string& key, const std::vector<int>& fallback, std::size_t max_items = kMaxListItems) const;
+  /// A non-empty list of numbers, each within `range` (at most kMaxListItems).
   std::vector<double> number_list(const std::string& key, const std::vector<double>& fallback, Range range = {}) const;
 
   /// Refuses keys that were never asked for (typos must not pass silently).
@@ -65,6 +80,7 @@ class Node {
  private:
   YAML::Node value(const std::string& key) const;  ///< marks the key as known
   double as_number(const YAML::Node& n, const std::string& key) const;
+  void check_size(const std::string& key, const YAML::Node& list, std::size_t max_items) const;
   void check_range(const std::string& key, double v, const Range& r) const;
 
   YAML::Node node_;
