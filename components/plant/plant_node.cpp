@@ -28,17 +28,7 @@ std::string hex(std::uint32_t v) {
   return b;
 }
 
-std::string describe_faults(std::uint32_t f) {
-  std::string out;
-  auto add = [&](std::uint32_t bit, const char* name) {
-    if (f & bit) out += (out.empty() ? "" : ", ") + std::string(name);
-  };
-  add(core::kFaultOverCurrent, "over-current");
-  add(core::kFaultOverSpeed, "over-speed");
-  add(core::kFaultCommandTimeout, "command timeout");
-  add(core::kFaultBadCommand, "invalid command rejected");
-  return out;
-}
+using core::describe_faults;
 
 std::string describe_counts(const core::CommandCounts& c) {
   return "rejected_commands=" + std::to_string(c.rejected()) + " (nan_duty=" + std::to_string(c.non_finite_duty) +

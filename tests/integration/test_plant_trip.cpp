@@ -26,7 +26,7 @@ TEST(PlantTrip, EventOnTheBusAndCurrentsFreewheelToZero) {
   // Until SIGINT: every event of the run, then we judge the plant's.
   Background echo({bin("drivebench"), "topic", "echo", "events", "--domain", "61", "--timeout", "120"}, dir + "/echo.out");
   const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--out", dir + "/run.h5", "--domain", "61", "--report-only"});
-  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ASSERT_EQ(run.exit_code, 5) << "a trip ends run with kExitFault, --report-only or not\n" << run.output;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(echo.pid, SIGINT);
   ASSERT_EQ(echo.wait(20), 0) << echo.output();

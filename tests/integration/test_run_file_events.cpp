@@ -26,7 +26,7 @@ TEST(RunFileEvents, TripEventMetadataAndTelemetrySection) {
                                                  {"\ncriteria:", "\ntelemetry: {enabled: true, rate_hz: 20, sample_hz: 500}\ncriteria:"}});
   const std::string file = dir + "/run.h5";
   const auto run = run_process({bin("drivebench"), "run", "--scenario", scenario, "--out", file, "--domain", "115", "--report-only"});
-  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ASSERT_EQ(run.exit_code, 5) << "a trip ends run with kExitFault, --report-only or not\n" << run.output;
   EXPECT_NE(run.output.find("6 components"), std::string::npos) << "telemetry.enabled adds the telemetry component\n" << run.output;
   const std::string tlog = read_file(dir + "/telemetry.log");
   EXPECT_NE(tlog.find("telemetry: 20 Hz windows, 500 Hz sampling"), std::string::npos) << tlog;

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "child_process.hpp"
+#include "drivebench/dds/node_runtime.hpp"
 #include "command.hpp"
 #include "run_paths.hpp"
 #include "run_summary.hpp"
@@ -162,6 +163,10 @@ void run(const RunOptions& options) {
   parse_plant_periods(find(ender).log, summary);
   print_summary(summary, s, "run");
   std::printf("  recorded: %s\n", out.c_str());
+  // A trip is no criterion: --report-only does not excuse it.
+  if (summary.trip)
+    throw CommandFailure(dds::kExitFault, "run tripped: " + summary.trip->node + " at step " + std::to_string(summary.trip->step) + " (" +
+                                              summary.trip->what + ")");
   if (!summary.passed && !o.report_only) throw CommandFailure(6, "scenario criteria failed");
 }
 
@@ -174,7 +179,7 @@ const bool registered = register_command(
        app.add_option("--domain", o->domain, "DDS domain override (isolates concurrent benches)");
        app.add_option("--timeout", o->timeout, "wall-clock limit in s (default from the scenario)");
        app.add_option("--compose", o->compose, "run these components in one process (drivebench-composite)")->delimiter(',');
-       app.add_flag("--report-only", o->report_only, "print the criteria without failing on them");
+       app.add_flag("--report-only", o->report_only, "print the criteria without failing on them (a trip still fails)");
        auto* comps = app.add_option("--components", o->components,
                                     "components to start (default: all five, plus telemetry when the scenario says telemetry.enabled)")
                          ->delimiter(',');

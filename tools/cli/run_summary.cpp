@@ -13,6 +13,88 @@
 
 namespace drivebench::cli {
 
+namespace {
+
+constexpr std::uint64_t kSeverityError = 2;  // msg::Severity ERROR; FATAL is 3
+
+std::string hex_bits(std::uint64_t v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "0x%llx", static_cast<unsigned long long>(v));
+  return b;
+}
+
+std::optional<Trip> trip_in(const record::H5Reader& r, const config::ScenarioConfig& s) {
+  const auto tables = r.tables();
+  auto present = [&](const std::string& t) { return std::find(tables.begin(), tables.end(), t) != tables.end() && r.rows(t) > 0; };
+  const std::string meas = s.drive + "/measurements", events = s.drive + "/events";
+  std::optional<Trip> trip;
+  std::uint32_t final_faults = 0;
+  if (present(events)) {
+    const auto severity = r.read_u64(events, "severity");
+    const auto node = r.read_strings(events, "node");
+    const auto code = r.read_u64(events, "code");
+    const auto seq = r.read_u64(events, "seq");
+    const auto text = r.read_strings(events, "text");
+    // Events are recorded in arrival order: the trip is the earliest step among them.
+    std::size_t first = severity.size(), count = 0;
+    for (std::size_t i = 0; i < severity.size(); ++i) {
+      if (severity[i] < kSeverityError) continue;
+      ++count;
+      if (first == severity.size() || seq[i] < seq[first]) first = i;
+    }
+    if (first < severity.size()) {
+      Trip t;
+      t.node = node[first];
+      t.step = seq[first];
+      t.sim_time = static_cast<double>(t.step) * s.control_period;
+      // The plant's trip event carries its fault bits as the code.
+      const bool plant_trip = t.node == "plant" && text[first].rfind("plant trip", 0) == 0;
+      const std::string names = plant_trip ? core::describe_faults(static_cast<std::uint32_t>(code[first])) : std::string();
+      t.what = !names.empty() ? names + " (fault bits " + hex_bits(code[first]) + ")"
+                              : std::string(severity[first] > kSeverityError ? "FATAL" : "ERROR") + " event " + std::to_string(code[first]);
+      t.text = text[first];
+      t.more = count - 1;
+      trip = t;
+    }
+  }
+  if (present(meas)) {
+    const auto faults = r.read_u64(meas, "faults");
+    const auto seq = r.read_u64(meas, "seq");
+    final_faults = static_cast<std::uint32_t>(faults.back());
+    std::size_t k = 0;
+    while (k < faults.size() && faults[k] == 0) ++k;
+    if (!trip && k < faults.size()) {
+      // The measurement of step k + 1 is the first to show a trip in step k.
+      Trip t;
+      t.node = "plant";
+      t.step = seq[k] > 0 ? seq[k] - 1 : 0;
+      t.sim_time = static_cast<double>(t.step) * s.control_period;
+      t.what = core::describe_faults(static_cast<std::uint32_t>(faults[k])) + " (fault bits " + hex_bits(faults[k]) + ")";
+      trip = t;
+    }
+  }
+  if (trip) trip->final_faults = final_faults;
+  return trip;
+}
+
+}  // namespace
+
+std::optional<Trip> find_trip(const std::string& h5_path, const config::ScenarioConfig& s) {
+  record::H5Reader r(h5_path);
+  return trip_in(r, s);
+}
+
+std::string describe_trip(const Trip& t) {
+  char head[160];
+  std::snprintf(head, sizeof head, "TRIP: %s at step %llu (t = %.4f s): ", t.node.c_str(), static_cast<unsigned long long>(t.step), t.sim_time);
+  std::string line = head + t.what;
+  if (!t.text.empty()) line += " -- " + t.text;
+  if (t.final_faults != 0) line += "; plant faults latched at the end: " + core::describe_faults(t.final_faults) + " (" + hex_bits(t.final_faults) + ")";
+  else if (t.node == "plant") line += "; cleared by a fault reset before the end";
+  if (t.more > 0) line += "; " + std::to_string(t.more) + " more ERROR/FATAL event(s) in the run file's events table";
+  return line;
+}
+
 RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& s) {
   record::H5Reader r(path);
   const std::string d = s.drive + "/";
@@ -232,12 +314,20 @@ RunSummary summarize_run(const std::string& path, const config::ScenarioConfig& 
                   static_cast<unsigned long long>(s.steps()));
     out.failures.push_back(buf);
   }
+  out.trip = trip_in(r, s);
+  if (out.trip) {
+    std::snprintf(buf, sizeof buf, "tripped: %s at step %llu", out.trip->node.c_str(), static_cast<unsigned long long>(out.trip->step));
+    out.failures.insert(out.failures.begin(), buf);
+  }
   out.passed = out.failures.empty();
   return out;
 }
 
 void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const std::string& title) {
-  std::printf("\n%s: %s (%s)\n", title.c_str(), s.name.c_str(), s.mode == config::TimingMode::Lockstep ? "lockstep" : "real time");
+  // A trip comes first: the numbers below describe a run that did not go as configured.
+  std::printf("\n");
+  if (r.trip) std::printf("%s: %s\n", title.c_str(), describe_trip(*r.trip).c_str());
+  std::printf("%s: %s (%s)\n", title.c_str(), s.name.c_str(), s.mode == config::TimingMode::Lockstep ? "lockstep" : "real time");
   std::printf("  %-22s %10s %14s %14s %16s %12s %9s\n", "window [s]", "ref [rpm]", "max err [%]", "mean err [%]", "estimator [%]",
               "ripple [N m]", "THD [%]");
   for (const auto& seg : r.segments) {

@@ -40,6 +40,19 @@ struct LoadStepRecovery {
 /// Recovery time of one load step into a band of `band_percent` (the same rule as `recovery`).
 double recovery_within(const LoadStepRecovery& step, double band_percent, double dt);
 
+/// A trip of the run, read from its file: the first event of severity ERROR or
+/// worse (plant trip, controller fault reaction, lost peer), else the first
+/// recorded measurement that carries plant fault bits (`sim` has no events).
+struct Trip {
+  std::string node;              ///< the component that raised it
+  std::uint64_t step = 0;        ///< control step of the trip
+  double sim_time = 0.0;         ///< s, simulated time of that step
+  std::string what;              ///< e.g. "command timeout (fault bits 0x4)" or "estimate lost (event 22)"
+  std::string text;              ///< the event's text ("" when read from the measurements)
+  std::uint32_t final_faults = 0;  ///< the plant's latched fault bits in the last recorded measurement
+  std::size_t more = 0;          ///< further events of severity ERROR or worse
+};
+
 struct RunSummary {
   std::uint64_t steps = 0;
   double simulated_seconds = 0.0;
@@ -54,11 +67,16 @@ struct RunSummary {
   core::ScenarioSummary report;        ///< distance, energy, peaks (vehicle terms through the scenario's R and gr)
   RunQuality quality;
   std::vector<LoadStepRecovery> load_steps;  ///< steps of a `steps` load profile after t = 0
+  std::optional<Trip> trip;            ///< printed first; `run` exits kExitFault with it
   bool passed = true;
   std::vector<std::string> failures;
 };
 
 RunSummary summarize_run(const std::string& h5_path, const config::ScenarioConfig& s);
+/// The run's trip (see Trip) from its file; nullopt when nothing tripped.
+std::optional<Trip> find_trip(const std::string& h5_path, const config::ScenarioConfig& s);
+/// One line naming the trip: "TRIP: plant at step 18 (t = 0.0018 s): command timeout (fault bits 0x4) -- TEXT".
+std::string describe_trip(const Trip& t);
 void print_summary(const RunSummary& r, const config::ScenarioConfig& s, const std::string& title);
 
 /// The value of a thesis metric (config::thesis_metrics()) for this run; nullopt when

@@ -56,6 +56,18 @@ constexpr double kZeroCurrent = 1e-9;
 
 }  // namespace
 
+std::string describe_faults(std::uint32_t f) {
+  std::string out;
+  auto add = [&](std::uint32_t bit, const char* name) {
+    if (f & bit) out += (out.empty() ? "" : ", ") + std::string(name);
+  };
+  add(kFaultOverCurrent, "over-current");
+  add(kFaultOverSpeed, "over-speed");
+  add(kFaultCommandTimeout, "command timeout");
+  add(kFaultBadCommand, "invalid command rejected");
+  return out;
+}
+
 struct Plant::Impl {
   explicit Impl(const PlantConfig& c)
       : config(checked(c)),

@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "drivebench/core/motor_parameters.hpp"
 #include "drivebench/core/sensors.hpp"
@@ -53,6 +54,8 @@ enum PlantFault : std::uint32_t {
   kFaultCommandTimeout = 1u << 2,
   kFaultBadCommand = 1u << 3,
 };
+/// The names of the PlantFault bits set in `faults`, ", "-separated ("over-current, command timeout"); "" for none.
+std::string describe_faults(std::uint32_t faults);
 
 /// What only an emulator knows, for scoring estimators and controllers.
 struct PlantTruth {
