@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
-# Real-time soak of the five-process bench (issue 8): runs the default scenario
+# Real-time soak of the five-process bench: runs the default scenario
 # in real time for a long time (default one hour at 10 kHz), samples the
 # resident memory (VmRSS) of every component periodically, and reports the RSS
 # growth per component, crashed components and the late-command rate.
-# A benchmark script, not a ctest: it takes as long as you ask.
+# A benchmark script: it takes as long as you ask (its own ctest runs it for seconds).
 #
 #   tools/soak.sh [--duration S] [--rate-hz F] [--sample S] [--domain N] [--out DIR]
 #                 [--scenario FILE] [--command-timeout-steps N]
 #
 # Writes DIR/rss.csv (t_s,component,pid,rss_kb), DIR/run.h5 (every loop topic
 # decimated 1:100, so an hour stays ~100 MB), the component logs and
-# DIR/soak.txt (the report, also printed). Exit 0 when no component crashed
-# and the plant completed every step without a trip, 1 otherwise.
+# DIR/soak.txt (the report, also printed). Exit 0 ("result: OK") when no component
+# crashed and the plant completed every step without a trip, as `drivebench run`
+# judges it from the run file; 1 ("result: FAIL: ...") otherwise.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,7 +25,7 @@ OUT=""
 SCENARIO="$ROOT/config/scenarios/vf-speed-steps.yaml"
 TIMEOUT_STEPS=""
 
-usage() { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; }
 while (($#)); do
   case "$1" in
     --duration) DURATION="$2"; shift 2 ;;
@@ -84,10 +85,12 @@ sample() {
   t=$(awk "BEGIN{printf \"%.1f\", $(date +%s.%N) - $START}")
   for pid in $(pgrep -P "$RUN" || true); do
     # argv[0]'s basename: /proc/PID/comm is cut at 15 characters.
-    comm=$(tr '\0' '\n' < "/proc/$pid/cmdline" 2>/dev/null | head -1 || true)
+    comm=$( (tr '\0' '\n' < "/proc/$pid/cmdline") 2>/dev/null | head -1 || true)
     comm=${comm##*/}
     rss=$(awk '/^VmRSS:/{print $2}' "/proc/$pid/status" 2>/dev/null || true)
-    [ -n "$comm" ] && [ -n "$rss" ] && echo "$t,${comm#drivebench-},$pid,$rss" >> "$OUT/rss.csv"
+    # A component that just exited has no /proc entry: skipped (an `a && b` as the last
+    # command would make the function fail, and set -e end the soak).
+    if [ -n "$comm" ] && [ -n "$rss" ]; then echo "$t,${comm#drivebench-},$pid,$rss" >> "$OUT/rss.csv"; fi
   done
 }
 while kill -0 "$RUN" 2>/dev/null; do
@@ -120,24 +123,31 @@ for (comp, pid), s in sorted(by.items()):
                                                   ('%+.1f' % (grow / mins)) if mins > 0 else '-'))
 run_out = open(os.path.join(out, 'run.out')).read()
 failed = re.findall(r'run: component (\S+) failed \(([^)]*)\)', run_out)
+# The verdict comes from `drivebench run` itself: its summary names a trip read from the
+# run file (the plant's trip event, or fault bits in the recorded measurements) and
+# it exits 5 (kExitFault) for it; --report-only keeps the criteria out of the exit code.
+trip = re.search(r'(?m)^run: (TRIP: .*)$', run_out)
+# The plant's final line, field by field: its field list grows over time.
 plant_log = open(os.path.join(out, 'plant.log')).read() if os.path.exists(os.path.join(out, 'plant.log')) else ''
-m = re.search(r'plant: steps=(\d+) late_commands=(\d+)(?: max_late_run=(\d+))?(?: faults=0x([0-9a-f]+))?', plant_log)
+final = [l for l in plant_log.splitlines() if l.startswith('plant: steps=')]
+fields = dict(re.findall(r'(\w+)=(\S+)', final[-1])) if final else {}
 expected = int(round(duration * rate))
-if m:
-    steps, late = int(m.group(1)), int(m.group(2))
-    print('  plant: %d of %d steps, late commands %d (%.2f %%), longest late run %s, faults 0x%s' %
-          (steps, expected, late, 100.0 * late / max(steps, 1), m.group(3) or '?', m.group(4) or '?'))
+steps = int(fields.get('steps', 0))
+if final:
+    late = int(fields.get('late_commands', 0))
+    print('  plant: %d of %d steps, late commands %d (%.2f %%), longest late run %s, faults %s' %
+          (steps, expected, late, 100.0 * late / max(steps, 1), fields.get('max_late_run', '?'), fields.get('faults', '?')))
 else:
-    steps = 0
     print('  plant: no final line (crashed or killed)')
+print('  trip: %s' % (trip.group(1) if trip else 'none'))
 print('  crashes: %s' % (', '.join('%s (%s)' % f for f in failed) if failed else 'none'))
 print('  drivebench run exit code %d' % rc)
 problems = []
+if trip or rc == 5: problems.append('plant tripped' if trip is None else trip.group(1))
 if failed: problems.append('crashed: ' + ', '.join(f[0] for f in failed))
 if steps != expected: problems.append('plant ran %d of %d steps' % (steps, expected))
-if m and m.group(4) and m.group(4) != '0': problems.append('plant tripped (fault bits 0x%s, see plant.log)' % m.group(4))
-if rc not in (0, 6): problems.append('drivebench run failed')
-print('  result: %s' % ('OK' if not problems else 'PROBLEM: ' + '; '.join(problems)))
-ok = not problems
-sys.exit(0 if ok else 1)
+if fields.get('faults', '0x0') not in ('0x0', '0'): problems.append('plant fault bits %s at the end' % fields['faults'])
+if rc not in (0, 5): problems.append('drivebench run failed (exit %d, see run.out)' % rc)
+print('  result: %s' % ('OK' if not problems else 'FAIL: ' + '; '.join(problems)))
+sys.exit(0 if not problems else 1)
 PY

@@ -29,6 +29,8 @@ add_executable(integration_tests
   test_run_file_events.cpp
   test_feedback_switch.cpp
   test_low_speed.cpp
+  test_trip_report.cpp
+  test_soak_report.cpp
   process.cpp
 )
 target_link_libraries(integration_tests PRIVATE drivebench_record drivebench_config GTest::gtest_main)
