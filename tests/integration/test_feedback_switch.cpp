@@ -22,7 +22,9 @@ namespace {
 std::string constant_speed(const std::string& dir, const std::string& name, const std::string& duration) {
   return scenario_variant(dir, name,
                           {{"duration: 6.0", "duration: " + duration},
-                           {"points: [[0, 1200], [2, 1400], [4, 1000]]", "points: [[0, 1000]]"}});
+                           {"points: [[0, 1200], [2, 1400], [4, 1000]]", "points: [[0, 1000]]"},
+                           // real time: no trip on a stall of the loaded machine (`run` exits 5 on a trip)
+                           {"max_speed_rpm: 3000}", "max_speed_rpm: 3000, command_timeout_steps: 0}"}});
 }
 
 }  // namespace

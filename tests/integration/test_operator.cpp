@@ -16,6 +16,8 @@ TEST(Operator, ParametersAreAcknowledgedOrRefusedWithTheReason) {
   // Outlives every command below however slowly a loaded machine runs it; the
   // test ends the run with plant.end_run once they are done.
   replace("duration: 6.0", "duration: 120.0");
+  // No command timeout: a stall of the loaded machine must not trip the plant (`run` exits 5 on a trip).
+  replace("max_speed_rpm: 3000}", "max_speed_rpm: 3000, command_timeout_steps: 0}");
   replace("motor: ../motors/thesis-classic.yaml", "motor: " + source("config/motors/thesis-classic.yaml"));
   replace("file: ../qos/drivebench.xml", "file: " + source("config/qos/drivebench.xml"));
   write_file(dir + "/rt.yaml", text);

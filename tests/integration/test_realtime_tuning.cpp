@@ -19,6 +19,7 @@ TEST(RealtimeTuning, ComponentsApplyOrExplainPriorityMemoryLockAndAffinity) {
   const std::string controller_cpu = sysconf(_SC_NPROCESSORS_ONLN) > 1 ? "1" : "0";
   const std::string scenario = scenario_variant(
       dir, "rt", {{"duration: 6.0", "duration: 1.0"},
+                  {"max_speed_rpm: 3000}", "max_speed_rpm: 3000, command_timeout_steps: 0}"},  // no trip on a stall
                   {"criteria:", "realtime:\n  priority: 1\n  lock_memory: true\n  cpus: {plant: [0], controller: [" + controller_cpu + "]}\n\ncriteria:"}});
   const auto r = run_process({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--out", dir + "/run.h5", "--domain", "72",
                               "--report-only"});

@@ -28,7 +28,9 @@ using namespace drivebench::testing;
 // wait for its samples.
 TEST(TopicTools, ListHzAndEchoSeeARunningBench) {
   const std::string dir = temp_dir("topic-tools");
-  const std::string scenario = short_scenario(dir, "3.0");
+  // No command timeout: each tool's discovery stalls the loop, and `run` exits 5 on a trip.
+  const std::string scenario = scenario_variant(dir, "vf-short", {{"duration: 6.0", "duration: 3.0"},
+                                                                 {"max_speed_rpm: 3000}", "max_speed_rpm: 3000, command_timeout_steps: 0}"}});
   Background bench({bin("drivebench"), "run", "--scenario", scenario, "--mode", "realtime", "--out", dir + "/run.h5", "--domain", "55", "--report-only"},
                    dir + "/run.out");
   Background hz({bin("drivebench"), "topic", "hz", "drive0/measurements", "--window", "1", "--domain", "55", "--timeout", "40"}, dir + "/hz.out");

@@ -86,7 +86,8 @@ TEST(WalkingSkeleton, LockstepRunEqualsSimAndTracksTheSpeedSteps) {
 }
 
 TEST(WalkingSkeleton, RealtimeModeRunsAndReportsLateCommands) {
-  TempScenario s{variant("rt", {{"duration: 6.0", "duration: 2.0"}})};
+  // No command timeout: the late commands of a loaded machine are what this test counts, not a trip.
+  TempScenario s{variant("rt", {{"duration: 6.0", "duration: 2.0"}, {"max_speed_rpm: 3000}", "max_speed_rpm: 3000, command_timeout_steps: 0}"}})};
   const std::string dir = temp_dir("realtime");
   const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--mode", "realtime", "--out", dir + "/run.h5", "--domain",
                                 "42", "--report-only"});

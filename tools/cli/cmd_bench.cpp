@@ -424,7 +424,8 @@ RealtimeResult realtime_run(const BenchOptions& o, const std::string& dir, doubl
   const int rc = shell("'" + self() + "' run --mode realtime --report-only --scenario '" + file + "' --out '" + run + "' --domain " +
                            std::to_string(o.domain + 2) + " --timeout " + budget + (run_args.empty() ? "" : " " + run_args),
                        &out);
-  if (rc != 0) throw CommandFailure(1, "bench: real-time run failed:\n" + out);
+  // Exit 5 is a trip (an overloaded loop misses its command deadline): the timing is still measured.
+  if (rc != 0 && rc != 5) throw CommandFailure(1, "bench: real-time run failed:\n" + out);
   RealtimeResult r;
   r.rate_hz = 1.0 / period;
   std::smatch m;
