@@ -370,7 +370,8 @@ TEST(WalkingSkeleton, ProtectionTripDisablesTheInverterAndTheMotorCoasts) {
                                   {"points: [[0, 1200], [2, 1400], [4, 1000]]", "points: [[0, 1200], [0.6, 1400]]"}})};
   const std::string dir = temp_dir("trip");
   const auto run = run_process({bin("drivebench"), "run", "--scenario", s.path, "--out", dir + "/run.h5", "--domain", "46", "--report-only"});
-  ASSERT_EQ(run.exit_code, 0) << run.output;
+  ASSERT_EQ(run.exit_code, 5) << "a trip ends run with kExitFault, --report-only or not\n" << run.output;
+  EXPECT_NE(run.output.find("run: TRIP: plant at step "), std::string::npos) << run.output;
   const std::string plant_log = read_file(dir + "/plant.log");
   EXPECT_NE(plant_log.find("plant trip"), std::string::npos) << plant_log;
   EXPECT_NE(plant_log.find("over-speed"), std::string::npos) << plant_log;
