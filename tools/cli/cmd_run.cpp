@@ -175,6 +175,15 @@ void run(const RunOptions& options) {
     throw CommandFailure(1, std::string(why) + " (" + std::to_string(children.size()) + " components stopped; " + out +
                                 " holds only part of the run; raise --timeout, default 60 s + 30 s per simulated s in lockstep)");
   }
+  const bool any_failed = std::any_of(children.begin(), children.end(), [&](const Child& c) { return failed(c); });
+  if (any_failed && !aborted) {
+    // A trip comes first, as in a full summary; a partial file may hold none.
+    try {
+      if (const auto trip = find_trip(out, s)) std::fprintf(stderr, "run: %s\n", describe_trip(*trip).c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "run: %s: no trip could be read (%s)\n", out.c_str(), e.what());
+    }
+  }
   bool ok = true;
   std::vector<ComponentDeath> deaths;
   for (auto& c : children) {
