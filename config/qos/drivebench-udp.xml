@@ -201,7 +201,7 @@
         <durability><kind>VOLATILE</kind></durability>
       </qos>
     </data_reader>
-    <!-- Plant swap (issue 8): overlays for the topics a plant writes
+    <!-- Plant swap: overlays for the topics a plant writes
          (measurements, plant_truth). Only ownership, ownership strength and
          liveliness are taken from these; the rest comes from the class profile
          (lockstep.*, loop.*, record.reader, monitor.reader). Every writer and

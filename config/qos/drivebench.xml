@@ -19,7 +19,7 @@
          composed lockstep steps: 6 469-8 003 steps/s in 5 of 6 runs with the
          defaults, 15 906-19 144 in 8 of 8 with both changes (either alone
          was not enough). Five processes and real time measured the same
-         (docs/performance.md, "The reference over the same hops"). tmpfs
+         (docs/performance.md, "What sets the loop's cost"). tmpfs
          uses a segment's pages only when they are written. -->
     <transport_descriptors>
       <transport_descriptor>
@@ -85,7 +85,7 @@
          cost two wake-ups. Over the shared-memory transport the reader
          acknowledges only when a heartbeat asks. Five-process loop, 2-core VM,
          20 000 steps: 1 473-1 501 -> 2 458-2 483 steps/s, CPU 18.9 -> 11.9 s
-         (docs/performance.md, "Lockstep off data-sharing"). -->
+         (docs/performance.md, "What sets the loop's cost"). -->
     <data_writer profile_name="lockstep.writer">
       <!-- Keep-all frees a sample only when every reader acknowledged it; the
            default 3 s heartbeat would stall the loop once the history is full
@@ -93,7 +93,7 @@
            and would stall only above 80 000 steps/s. Each heartbeat costs every
            matched reader an ACKNACK and both processes wake-ups: against 5 ms, the
            five-process loop made 20-30 % fewer context switches and ran faster in
-           four runs of four (docs/performance.md, "Lockstep heartbeat"). On one
+           four runs of four (docs/performance.md, "What sets the loop's cost"). On one
            host the shared-memory transport drops a sample only when a port's
            queue overflows, which a lockstep loop (a few samples in flight) does
            not reach; drivebench-udp.xml keeps 5 ms, where it repairs a lost
@@ -245,7 +245,7 @@
         <durability><kind>VOLATILE</kind></durability>
       </qos>
     </data_reader>
-    <!-- Plant swap (issue 8): overlays for the topics a plant writes
+    <!-- Plant swap: overlays for the topics a plant writes
          (measurements, plant_truth). Only ownership, ownership strength and
          liveliness are taken from these; the rest comes from the class profile
          (lockstep.*, loop.*, record.reader, monitor.reader). Every writer and
@@ -306,8 +306,7 @@
          thread). Select them with `qos: {plant_writer: plant.steady.writer,
          plant_reader: plant.steady.reader}`; a SIGKILLed plant then keeps
          ownership, so a standby plant never takes over
-         (docs/performance.md, "Real time: the plant does not keep the
-         period"). -->
+         (docs/timing.md, "The one-host profiles"). -->
     <data_writer profile_name="plant.steady.writer">
       <qos>
         <ownership><kind>EXCLUSIVE</kind></ownership>

@@ -6,14 +6,8 @@
 # flux/torque/slip estimates, hence speed, suffer from it. Same criteria as
 # dtc-load-steps (not loosened for the mismatch).
 # sim time: ~3.5 s wall for the 12 s (drivebench sim, Release, 2-core dev box)
-# measured, ideal sensors (fast path + kp 0.2/ki 6): FAIL by a hair, max 2.12 %, mean 0.53 %
-# measured, realistic sensors below + feedback notch + kp 0.4/ki 16 (drivebench sim, 2-core dev VM):
-#   PASS, max 1.83 %, mean 0.52 %, estimator 1.41 % (the IRS slip law biases the estimate +0.8 %
-#   at 2 N m; the load-step dips reached 2.52 % with kp 0.2/ki 6, 2.08 % with kp 0.4/ki 10).
-#   with the fast-path DC rejection, prefilter, blend gate and the DTC observer fix: max 1.87 %,
-#   estimator 0.58 % (1.62-1.87 % over four noise seeds)
-#   with the current-offset calibration, vector voltages and kp 0.5 as dtc-load-steps (2026-12-18):
-#   max 1.61 %, estimator 0.58 % (1.54-1.61 % over four noise seeds)
+# Result: PASS, max 1.61 %, estimator 0.58 %: the IRS slip law biases the estimate at 2 N m
+# (docs/scenarios.md, "Results").
 name: dtc-load-steps-irs-mismatch
 description: As dtc-load-steps, controller and estimator given the IRS parameter set (Table 2.4), plant the classic one
 duration: 12.0
@@ -26,11 +20,9 @@ plant:
   encoder: {pulses_per_rev: 4096, speed_window: 0.002}
   load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
   protection: {max_current: 12, max_speed_rpm: 3000}
-  # Realistic sensors (issue 6): 12-bit ADCs, white noise, and a current
-  # offset of 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase,
-  # signs alternating so that Clarke does not cancel it. (0.5 % of the 20 A
-  # full scale, 0.1 A, is not yet held: the estimator's rotor-flux fast path
-  # ripples +-25 % at the stator frequency; see README.)
+  # Realistic sensors: 12-bit ADCs, white noise, and a current offset of
+  # 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase, signs
+  # alternating so that Clarke does not cancel it.
   sensors:
     current: {offset: [0.01, -0.01, 0.01], noise_rms: 0.02, adc_bits: 12, adc_range: 20}
     voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 800}
@@ -55,8 +47,8 @@ estimator:
   speed_blend_gate: 0.005
   # Current offsets calibrated with the inverter off before the start (the DTC
   # does the same), and the measured voltage decoded to the applied inverter
-  # vector (docs/estimators.md, "Low-speed sensorless DTC: offsets, voltage
-  # noise and the FLL's DC cut-off"): a less noisy estimate, so kp 0.5.
+  # vector (docs/estimators.md, "Low-speed sensorless DTC"): a less noisy
+  # estimate, so kp 0.5.
   offset_calibration_time: 0.1
   voltage_vectors: true
 
@@ -79,8 +71,8 @@ criteria:
   settle_time: 1.0
   estimator_error_percent: 2.0
 
-# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to
-# (issue 6: the IRS-parameter controller still passes the 1200 rpm load-step scenario).
+# drivebench reproduce: what the thesis shows (docs/thesis.md) and the bound we hold ours to
+# (project target: the IRS-parameter controller still passes the 1200 rpm load-step scenario).
 thesis:
   figure: Fig 4.14 + Table 2.4 (IRS)
   title: DTC load steps, controller with the IRS parameters

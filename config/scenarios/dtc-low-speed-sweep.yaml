@@ -1,20 +1,14 @@
-# Low-speed limit of sensorless DTC (issue 6; the thesis stops at 200 rpm,
+# Low-speed limit of sensorless DTC (the thesis stops at 200 rpm,
 # Fig 4.13, and reports its estimator failing at very low speed): MESOGI-FLL
 # feedback, realistic sensors, 50 % of rated torque on the powder brake
 # (rated 0.55 kW / 1390 rpm = 3.78 N m -> 1.9 N m), reference stepping down
 # 800 -> 600 -> 500 -> 400 -> 300 -> 250 -> 200 -> 150 rpm every 3 s. Each hold is
 # judged after 1 s in the 2 % band; the lowest speed held is read from the
-# per-window table that `sim` prints. The issue's target is a hold below
-# 200 rpm: 150 rpm is held since the offset calibration, vector voltages and
-# scaled ESOGI cut-off (2026-12-18). Only the speed band is judged (the
-# estimator error is printed per hold).
-# measured (drivebench sim, 2-core dev VM, 2.2 s wall): PASS, lowest speed held = 150 rpm on all
-#   four noise seeds tried (20240719, 1, 2, 3; docs/estimators.md, "Low-speed sensorless DTC:
-#   offsets, voltage noise and the FLL's DC cut-off").
-#   800 0.52 %, 600 0.45 %, 500 0.63 %, 400 0.99 %, 300 1.22 %, 250 1.39 %, 200 1.23 %, 150 1.73 %;
-#   estimator error 0.2 / 0.3 / 0.4 / 0.6 / 0.8 / 0.7 / 1.7 / 3.1 %
-#   four seeds: 200 rpm 1.08-1.27 %, 150 rpm 1.44-1.73 % (before these aids: 1.52-1.85 % and 2.71-3.20 %)
-#   (before the low-speed settings: 400 rpm held, 300 rpm 15.2 %, 250 rpm 19.2 %, 200 rpm lost)
+# per-window table that `sim` prints. The project's target is a hold below
+# 200 rpm. Only the speed band is judged (the estimator error is printed per
+# hold).
+# Result (drivebench sim, 2.2 s wall): PASS, lowest speed held 150 rpm (1.73 %) on every noise seed
+# tried (docs/estimators.md, "Low-speed sensorless DTC").
 name: dtc-low-speed-sweep
 description: Sensorless DTC at 50 % load stepping down 800 to 150 rpm, the lowest speed held within 2 %
 duration: 24.0
@@ -27,10 +21,11 @@ plant:
   encoder: {pulses_per_rev: 4096, speed_window: 0.002}
   load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
   protection: {max_current: 12, max_speed_rpm: 3000}
-  # Realistic sensors (issue 6): 12-bit ADCs, white noise, and a current
-  # offset of 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase,
-  # signs alternating so that Clarke does not cancel it. (0.5 % of the 20 A
-  # full scale, 0.1 A, is not held: 5.6-5.9 % at 800 rpm, 3.1-3.4 % at 250 rpm.)
+  # Realistic sensors: 12-bit ADCs, white noise, and a current offset of
+  # 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase, signs
+  # alternating so that Clarke does not cancel it.
+  # With the offset calibration below, 0.1 A offsets (0.5 % of the 20 A full
+  # scale) pass as well.
   sensors:
     current: {offset: [0.01, -0.01, 0.01], noise_rms: 0.02, adc_bits: 12, adc_range: 20}
     voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 800}
@@ -53,13 +48,12 @@ estimator:
   fast_prefilter_tau: 0.001
   fast_dc_rejection_hz: 2.0
   speed_blend_gate: 0.005
-  # Below 200 rpm (docs/estimators.md, "Low-speed sensorless DTC: offsets,
-  # voltage noise and the FLL's DC cut-off"): the current offsets calibrated
-  # while the inverter is still off (the DTC does the same, so both see the
-  # same currents), the measured voltages decoded to the applied inverter
-  # vector (their 1 V noise kept out of the flux integrals), and the ESOGI DC
-  # cut-offs scaled with the frequency (30 Hz sat above the 6 Hz fundamental
-  # and pulled the FLL 1 % off at 150 rpm).
+  # Below 200 rpm (docs/estimators.md, "Low-speed sensorless DTC"): the
+  # current offsets calibrated while the inverter is still off (the DTC does
+  # the same, so both see the same currents), the measured voltages decoded to
+  # the applied inverter vector (their 1 V noise kept out of the flux
+  # integrals), and the ESOGI DC cut-offs scaled with the frequency (a fixed
+  # 30 Hz sits above the 6 Hz fundamental and pulls the FLL 1 % off at 150 rpm).
   offset_calibration_time: 0.1
   voltage_vectors: true
   dc_cutoff_ratio: 0.3
@@ -71,10 +65,8 @@ controller:
   # speed PI retuned on the fast estimate (kp 0.3 limit-cycles, 0.15 dips more)
   # Below 500 rpm the speed PI gains shrink (kp x s, ki x s^2, s >= 0.8) and
   # the feedback notch acts only above 20 Hz (drive_controller.hpp, DtcConfig).
-  # The floor was 0.5 while the estimate carried the offsets' and the voltage
-  # noise's ripple at the stator frequency; with the cleaner estimate a
-  # stiffer loop rejects more of the DTC's own torque ripple (with the aids,
-  # 150 rpm over four seeds: floor 0.5 1.57-2.22 %, 0.8 1.44-1.73 %).
+  # With the calibrated, vector-voltage estimate a stiffer loop (floor 0.8)
+  # rejects more of the DTC's own torque ripple.
   # offset_calibration_time: 0.1 s with the inverter off before magnetising.
   dtc: {speed_kp: 0.2, speed_ki: 6.0, feedback_notch_k: 0.5, feedback_notch_min_hz: 20, gain_schedule_rpm: 500, gain_schedule_min_scale: 0.8, offset_calibration_time: 0.1}
 

@@ -7,15 +7,10 @@
 # grade the loader requires plant.load.model: ideal).
 # DTC sends switching states: the plant's inverter model is `switching`.
 # The speed criterion judges the cruise holds (>= 1 s) of the cycle.
-# sim time: 1180 s simulated in 63-73 s wall with recording (16-19x real time, 2-core dev box, 2026-12-18); not in CI
-# measured (reproduce --only dtc-nedc-encoder, 2-core dev VM, 2026-12-18): RMS speed error 0.49 % of
-#   rated (issue 6: <= 3 %, PASS); every one of the 36 cruise holds within the 2 % band (PASS), the
-#   worst the 1390 rpm hold at 1.46 %, the 174 rpm (15 km/h) holds 0.88-1.43 %. controller.dtc.hold_flux
-#   keeps the motor magnetised at the stops: without it table 4.1's zero vectors let the flux decay
-#   to ~0.01 Wb at each standstill, and the first 174 rpm hold after a stop reached 2.09 % (FAIL;
-#   RMS 0.63 %).
-#   Before the DTC observer's drift loop used the smoothed flux rotation (flux_estimator.hpp) those
-#   holds swung 16-28 % (RMS 1.02 %).
+# sim time: 1180 s simulated in 63-73 s wall with recording (16-19x real time, 2-core dev box); not in CI
+# Result: PASS, RMS speed error 0.49 % of rated, every cruise hold within the 2 % band (worst the
+# 1390 rpm hold, 1.46 %). controller.dtc.hold_flux keeps the motor magnetised at the stops, where
+# table 4.1's zero vectors would let the flux decay (docs/estimators.md).
 name: dtc-nedc-encoder
 description: DTC over the NEDC scaled to rated speed (thesis Fig 4.12), encoder feedback, EV road load on the brake
 duration: 1180.0
@@ -52,8 +47,8 @@ criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
 
-# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to
-# (issue 6: within 3 % of rated speed RMS).
+# drivebench reproduce: what the thesis shows (docs/thesis.md) and the bound we hold ours to
+# (project target: within 3 % of rated speed RMS).
 thesis:
   figure: Fig 4.12
   title: DTC over the NEDC with the encoder

@@ -2,12 +2,9 @@
 # -1200 rpm at 22 s, back to 1200 rpm at 52 s; 70 s in all. MESOGI-FLL
 # feedback, direction from the phase sequence, 0.5 N m powder brake (opposes
 # rotation both ways).
-# sim time: ~57 s wall for the 70 s on a loaded 2-core dev box (1.2x real time; an idle box should take ~12-20 s, going by the 3.3-6x real time of the short DTC runs)
-# measured (fast path + kp 0.2/ki 6): PASS, 1.50 / 1.69 / 1.58 % max per hold (was FAIL)
-# measured, realistic sensors below + feedback notch (drivebench sim, 2-core dev VM, 36 s wall):
-#   PASS, max 0.78 / 0.83 / 0.74 % at 1200 / -1200 / 1200 rpm, estimator 1.33-1.35 %
-#   with the fast-path DC rejection, prefilter, blend gate and the DTC observer fix: 0.66 / 0.76 /
-#   0.64 %, estimator 0.18 %
+# sim time: ~12-57 s wall for the 70 s (drivebench sim, 2-core dev box, idle to loaded)
+# Result: PASS, max 0.66 / 0.76 / 0.64 % at 1200 / -1200 / 1200 rpm, estimator 0.18 %
+# (docs/scenarios.md, "Results").
 name: dtc-reverse
 description: Sensorless DTC reversal 1200 -> -1200 rpm at 22 s and back at 52 s (thesis Fig 4.15), MESOGI-FLL feedback
 duration: 70.0
@@ -20,11 +17,9 @@ plant:
   encoder: {pulses_per_rev: 4096, speed_window: 0.002}
   load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
   protection: {max_current: 12, max_speed_rpm: 3000}
-  # Realistic sensors (issue 6): 12-bit ADCs, white noise, and a current
-  # offset of 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase,
-  # signs alternating so that Clarke does not cancel it. (0.5 % of the 20 A
-  # full scale, 0.1 A, is not yet held: the estimator's rotor-flux fast path
-  # ripples +-25 % at the stator frequency; see README.)
+  # Realistic sensors: 12-bit ADCs, white noise, and a current offset of
+  # 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase, signs
+  # alternating so that Clarke does not cancel it.
   sensors:
     current: {offset: [0.01, -0.01, 0.01], noise_rms: 0.02, adc_bits: 12, adc_range: 20}
     voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 800}
@@ -66,7 +61,7 @@ criteria:
   settle_time: 1.0
   estimator_error_percent: 2.0
 
-# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+# drivebench reproduce: what the thesis shows (docs/thesis.md) and the bound we hold ours to.
 thesis:
   figure: Fig 4.15
   title: sensorless DTC reversal 1200 -> -1200 -> 1200 rpm

@@ -5,18 +5,8 @@
 # reports its estimator failing at very low speed; 200 rpm (6.9 Hz stator) is
 # the hold that tells where ours stands.
 # sim time: ~4.5 s wall for the 15 s (drivebench sim, Release, 2-core dev box, 3.3x real time)
-# measured, ideal sensors (fast path + kp 0.2/ki 6): 1200 1.50 %, 800 0.51 %, 400 3.07 %, 200 96 %
-# measured, realistic sensors below + feedback notch from 5 Hz (drivebench sim, 2-core dev VM):
-#   1200 0.78 %, 800 0.67 %, 400 3.86 %, 200 64.7 %, 1200 0.77 % (FAIL at 400 and 200: the estimate
-#   is 4.4 % / 25 % off; notch from 15 Hz: 400 13.8 %, 200 126 %; kp 0.15/ki 4 or notch k 1.0: worse)
-# measured with the low-speed settings of dtc-low-speed-sweep (fast-path DC rejection, prefilter,
-#   blend gate, gain schedule, notch from 20 Hz) and the DTC observer fix: 1200 0.56 %, 800 0.56 %,
-#   400 1.63 %, 200 3.1 % (estimate 2.3 % off), 1200 0.60 % (FAIL at 200; over four noise seeds
-#   400 is 1.55-2.11 % and 200 is 2.9-3.6 %)
-# measured with the current-offset calibration, vector voltages and ESOGI cut-off ratio 0.5
-#   (2026-12-18): PASS. 1200 0.53 %, 800 0.38 %, 400 1.25 %, 200 1.79 %, 1200 0.50 %; four noise seeds
-#   (20240719, 1, 2, 3): 400 1.25-1.86 %, 200 1.45-1.82 % (were 1.55-2.11 % and 2.9-3.6 %); seeds
-#   4 / 5 / 42 / 7: 200 rpm 1.84 / 1.45 / 1.50 / 2.19 % (seed 7 fails).
+# Result: PASS, 1200 / 800 / 400 / 200 / 1200 rpm 0.53 / 0.38 / 1.25 / 1.79 / 0.50 %; the 200 rpm
+# hold is the tight one (over eight noise seeds one reaches 2.19 %; docs/scenarios.md, "Results").
 name: dtc-sensorless-steps
 description: Sensorless DTC speed steps 1200/800/400/200/1200 rpm (thesis Fig 4.13), MESOGI-FLL feedback, 0.5 N m brake
 duration: 15.0
@@ -29,11 +19,9 @@ plant:
   encoder: {pulses_per_rev: 4096, speed_window: 0.002}
   load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
   protection: {max_current: 12, max_speed_rpm: 3000}
-  # Realistic sensors (issue 6): 12-bit ADCs, white noise, and a current
-  # offset of 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase,
-  # signs alternating so that Clarke does not cancel it. (0.5 % of the 20 A
-  # full scale, 0.1 A, is not yet held: the estimator's rotor-flux fast path
-  # ripples +-25 % at the stator frequency; see README.)
+  # Realistic sensors: 12-bit ADCs, white noise, and a current offset of
+  # 0.5 % of the rated current peak (2.02 A: 0.01 A) per phase, signs
+  # alternating so that Clarke does not cancel it.
   sensors:
     current: {offset: [0.01, -0.01, 0.01], noise_rms: 0.02, adc_bits: 12, adc_range: 20}
     voltage: {noise_rms: 1.0, adc_bits: 12, adc_range: 800}
@@ -58,9 +46,8 @@ estimator:
   speed_blend_gate: 0.005
   # Current offsets calibrated with the inverter off (the DTC does the same),
   # the voltage decoded to the applied inverter vector, the ESOGI DC cut-offs
-  # at min(30 Hz, 0.5 f) (docs/estimators.md, "Low-speed sensorless DTC:
-  # offsets, voltage noise and the FLL's DC cut-off"). Ratio 0.3, as in
-  # dtc-low-speed-sweep, left 400 rpm at up to 2.23 % and 200 rpm at 2.03 %.
+  # at min(30 Hz, 0.5 f) (docs/estimators.md, "Low-speed sensorless DTC").
+  # At this light load 0.5 does better than the sweep's 0.3.
   offset_calibration_time: 0.1
   voltage_vectors: true
   dc_cutoff_ratio: 0.5
@@ -86,7 +73,7 @@ criteria:
   settle_time: 1.0
   estimator_error_percent: 2.0
 
-# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+# drivebench reproduce: what the thesis shows (docs/thesis.md) and the bound we hold ours to.
 thesis:
   figure: Fig 4.13
   title: sensorless DTC 1200 -> 800 -> 400 -> 200 -> 1200 rpm

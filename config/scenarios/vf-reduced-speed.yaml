@@ -9,16 +9,11 @@
 # 50 Hz default the sensorless drive applies 50 Hz at standstill at t = 0 and
 # the start inrush alone reaches 9.3 A.
 # sim time: ~3 s wall for the 16 s (drivebench sim, Release, 2-core dev box; 12 s when the box was loaded)
-# Measured on the 2-core dev VM with realistic sensors (below), max / mean error:
-#   before (commit 8b56a89): FAIL, 400 rpm 2.09 / 1.81 %, 300 rpm 7.04 / 2.96 %, peak 3.35 A
-#   after (V/f slew limit and ride-through, which act only while the speed feedback is
-#     estimated): FAIL, 400 rpm 2.18 / 1.84 %, 300 rpm 4.74 / 3.01 %, peak 2.81 A.
-#   Cause: the fixed-slip law. At 1 N m the slip pulsation stays ~3.3 rad/s while s = 0.02
-#   assumes 0.02 omega_s (1.7 rad/s at 400 rpm), so the estimate reads high by the mean error
-#   (estimator error 1.82 % at 400 rpm, 2.76 % at 300 rpm).
-#   now (estimator slip_law: torque_flux, slip of eq. 4.17-4.22 from torque and flux estimated on
-#     the one phase's current and voltage phasors): PASS, 400 rpm 0.26 / 0.10 %, 300 rpm
-#     0.98 / 0.33 %, estimator error 0.11 / 0.26 %, peak 2.81 A (ctest ThesisScenario.vf-reduced-speed).
+# The estimator uses slip_law: torque_flux (eq. 4.17-4.22 on the one phase's current and voltage
+# phasors): the thesis' fixed slip s = 0.02 reads high at 1 N m and low speed, where the slip
+# pulsation stays ~3.3 rad/s while 0.02 omega_s is 1.7 rad/s at 400 rpm.
+# Result: PASS, max / mean error 400 rpm 0.26 / 0.10 %, 300 rpm 0.98 / 0.33 %, peak 2.81 A
+# (ctest ThesisScenario.vf-reduced-speed).
 name: vf-reduced-speed
 description: V/f reduced speed 1000 -> 300 rpm in 100 rpm steps (thesis Fig 3.14), sensorless SOGI-FLL, peak current < 3.5 A
 duration: 16.0
@@ -31,7 +26,7 @@ plant:
   encoder: {pulses_per_rev: 4096, speed_window: 0.002}
   load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
   protection: {max_current: 12, max_speed_rpm: 3000}
-  # Realistic sensors (issue 6), as in the DTC scenarios: 12-bit ADCs, white
+  # Realistic sensors, as in the DTC scenarios: 12-bit ADCs, white
   # noise, and a current offset of 0.5 % of the rated current peak (0.01 A)
   # per phase, signs alternating so that Clarke does not cancel it.
   sensors:
@@ -60,7 +55,7 @@ criteria:
   settle_time: 1.0
   max_current: 3.5
 
-# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+# drivebench reproduce: what the thesis shows (docs/thesis.md) and the bound we hold ours to.
 thesis:
   figure: Fig 3.14
   title: V/f reduced speed 1000 -> 300 rpm

@@ -3,20 +3,11 @@
 # direction taken from the signals (phase sequence), fixed slip 0.02.
 # A 0.5 N m powder-brake load opposes the rotation in both directions.
 # sim time: ~2 s wall for the 6 s (drivebench sim, Release, 2-core dev box, 2.7x real time)
-# Measured on the 2-core dev VM (load ~30) with realistic sensors (below):
-#   before (commit 8b56a89): FAIL, -1000 rpm window max 93.1 % (3.73 % with ideal sensors), peak
-#     9.26 A: the estimate's sign flips near zero frequency jumped the stator frequency by
-#     2 p |estimate| and the rotor lost it for ~1 s.
-#   after (V/f frequency slew 100 Hz/s, ride-through of +-5 Hz until the estimate agrees with
-#     the applied frequency for 50 ms): speed PASS, 1000 rpm max 1.17 %, -1000 rpm max 1.19 %
-#     (mean 0.91 %), peak 3.0 A. The SOGI-FLL stays at f_min after the zero crossing (the known
-#     stuck-at-f_min bug, est's fix) so the drive holds -1000 rpm open-loop for ~1 s and the
-#     estimator error over the window is 60 % (reproduce's estimator_error_percent fails).
-#   (Measured with the sim loop on core, a scratch driver: the CLI had not finished rebuilding.)
-#   now (drivebench sim, 2-core dev VM): speed PASS, 1000 rpm max 1.17 %, -1000 rpm max 1.17 %,
-#     estimator error 1.08 % in both windows. The FLL swept down to f_min at the zero crossing and
-#     its SOGI kept ringing there (decay k w_min / 2 = 0.6 1/s); it now decays at Gamma while the FLL
-#     sits on the clamp with the input out of band, and the FLL is back at 33 Hz 0.3 s after it.
+# Near zero frequency the unsigned FLL is meaningless, so the sensorless V/f controller bounds its
+# frequency slew (100 Hz/s) and rides through +-5 Hz open-loop until the estimate agrees with the
+# applied frequency for 50 ms; the SOGI-FLL damps its ringing at f_min after the zero crossing
+# (docs/estimators.md, "SOGI-FLL gates").
+# Result: PASS, 1000 / -1000 rpm max 1.17 / 1.17 %, estimator error 1.08 % in both windows, peak 3.0 A.
 name: vf-reverse
 description: V/f reversal 1000 -> -1000 rpm at 3 s (thesis Fig 3.7), sensorless SOGI-FLL, 0.5 N m brake
 duration: 6.0
@@ -29,7 +20,7 @@ plant:
   encoder: {pulses_per_rev: 4096, speed_window: 0.002}
   load: {model: powder_brake, max_torque: 10, time_constant: 0.01}
   protection: {max_current: 12, max_speed_rpm: 3000}
-  # Realistic sensors (issue 6), as in the DTC scenarios: 12-bit ADCs, white
+  # Realistic sensors, as in the DTC scenarios: 12-bit ADCs, white
   # noise, and a current offset of 0.5 % of the rated current peak (0.01 A)
   # per phase, signs alternating so that Clarke does not cancel it.
   sensors:
@@ -54,7 +45,7 @@ criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
 
-# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+# drivebench reproduce: what the thesis shows (docs/thesis.md) and the bound we hold ours to.
 thesis:
   figure: Fig 3.7
   title: V/f sensorless reversal 1000 -> -1000 rpm at 3 s

@@ -41,7 +41,7 @@ criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
 
-# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+# drivebench reproduce: what the thesis shows (docs/thesis.md) and the bound we hold ours to.
 thesis:
   figure: Fig 3.8
   title: V/f variable speed 1200 / 1400 / 1000 rpm

@@ -40,7 +40,7 @@ criteria:
   speed_tracking_percent: 2.0
   settle_time: 1.0
 
-# drivebench reproduce: what the thesis shows (THESIS-NOTES.md) and the bound we hold ours to.
+# drivebench reproduce: what the thesis shows (docs/thesis.md) and the bound we hold ours to.
 thesis:
   figure: Fig 3.9 / 3.13
   title: V/f with the EV road load over the NEDC
