@@ -77,8 +77,8 @@ thesis:
   figure: Fig 4.14
   title: sensorless DTC at 1200 rpm, brake 0.5 -> 2 N m
   criteria:
-    max_speed_error_percent: {thesis: "holds 1200 rpm (issue 6: 1 %)", max: 1.0}
-    load_step_recovery_s: {thesis: "recovers (issue 6: 0.5 s into 1 %)", max: 0.5, band_percent: 1.0}
+    max_speed_error_percent: {thesis: "holds 1200 rpm (project target: 1 %)", max: 1.0}
+    load_step_recovery_s: {thesis: "recovers (project target: 0.5 s into 1 %)", max: 0.5, band_percent: 1.0}
     estimator_error_percent: {thesis: "MESOGI-FLL estimate follows"}   # bound: criteria.estimator_error_percent
     torque_ripple_pp_nm: {thesis: "-"}
     torque_ripple_rms_nm: {thesis: "-"}

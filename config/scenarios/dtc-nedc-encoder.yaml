@@ -54,7 +54,7 @@ thesis:
   title: DTC over the NEDC with the encoder
   long: true                # 6-16 min of sim: reproduce --skip-long skips it
   criteria:
-    rms_speed_error_percent_rated: {thesis: "tracks the NEDC (issue 6: 3 % of rated RMS)", max: 3.0}
+    rms_speed_error_percent_rated: {thesis: "tracks the NEDC (project target: 3 % of rated RMS)", max: 3.0}
     max_speed_error_percent: {thesis: "-"}
     torque_ripple_pp_nm: {thesis: "-"}
     switching_frequency_hz: {thesis: "-"}

@@ -1,5 +1,5 @@
 #pragma once
-// Counts heap allocations inside a window, for the real-time tests of issue 9.
+// Counts heap allocations inside a window, for the real-time tests.
 // Replaces the global operator new of the test binary that includes it:
 // include it in exactly one translation unit per binary. Allocations outside
 // a window (gtest's own) are not counted.

@@ -1,4 +1,4 @@
-// Issue 8: plant.ownership_strength and the plant-topic QoS overlays in the
+// plant.ownership_strength and the plant-topic QoS overlays in the
 // scenario, and deployment manifests (deploy/*.yaml).
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// controller: fault-reaction keys (issue 6): on_missing_estimate,
+// controller: fault-reaction keys: on_missing_estimate,
 // estimate_timeout_steps, measurement_timeout_steps -- parsed into
 // ScenarioConfig::fault_reaction, bad values refused naming the key.
 #include <gtest/gtest.h>

@@ -25,7 +25,7 @@ TEST(ThesisScenarios, EveryScenarioFileLoadsAndBuildsItsCoreObjects) {
   for (const auto& e : std::filesystem::directory_iterator(source_path("config/scenarios")))
     if (e.path().extension() == ".yaml") files.push_back(e.path());
   std::sort(files.begin(), files.end());
-  ASSERT_GE(files.size(), 10u);  // vf-speed-steps plus the nine of issue 5/6
+  ASSERT_GE(files.size(), 10u);  // vf-speed-steps plus the nine thesis experiments
   for (const auto& f : files) {
     SCOPED_TRACE(f.string());
     config::ScenarioConfig s;

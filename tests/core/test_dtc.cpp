@@ -242,7 +242,7 @@ TEST(DtcController, FeedbackNotchRemovesAStatorFrequencyRippleOfTheSpeedFeedback
   const double notched = speed_swing_with_feedback_ripple(0.5, 5.0);
   EXPECT_GT(plain, 2.0 * clean);
   EXPECT_LT(notched, 0.5 * plain);
-  EXPECT_LT(notched, 0.01 * 1200.0);  // within the 1 % band of issue 6 (peak to peak)
+  EXPECT_LT(notched, 0.01 * 1200.0);  // within the 1 % target band (peak to peak)
 }
 
 TEST(DtcController, NegativeFeedbackNotchIsRefused) {

@@ -54,7 +54,7 @@ TEST(EquivalentCircuit, SpeedForLoadInvertsTheTorqueCurve) {
   EXPECT_THROW(ec.speed_for_load(230.0, 50.0, tmax * 1.01), std::domain_error);
 }
 
-// Acceptance test of issue 3: the dynamic alpha-beta model, held at each speed
+// Acceptance test: the dynamic alpha-beta model, held at each speed
 // (dynamometer) with an ideal 230 V / 50 Hz supply, settles to the
 // equivalent-circuit torque and RMS current within 0.5 % from 0 to 1490 rpm.
 TEST(EquivalentCircuit, DynamicModelAtImposedSpeedAgreesWithinHalfPercent) {

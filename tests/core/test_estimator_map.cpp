@@ -1,4 +1,4 @@
-// Issue 4 acceptance on the emulated plant (not on synthetic signals): the
+// Acceptance of the estimator map on the emulated plant (not on synthetic signals): the
 // MESOGI-FLL speed and slip estimates over the 400-1400 rpm x 0-2 N m grid,
 // and the stator flux estimate with a 1 % current-sensor offset.
 #include <gtest/gtest.h>
@@ -57,7 +57,7 @@ TEST(EstimatorMap, FixedSlipLawIsWrongAtNoLoadAndTheMapSaysSo) {
   }
 }
 
-// Issue 4: |psi_s| within 2 % of the plant's true stator flux in steady state
+// |psi_s| within 2 % of the plant's true stator flux in steady state
 // with a 1 % current-sensor offset (of the rated peak current, +1 % on phase
 // a, -1 % on phase b) injected by the plant's sensor model.
 TEST(EstimatorMap, FluxWithin2PercentWithA1PercentCurrentSensorOffset) {

@@ -1,4 +1,4 @@
-// The controller's fault reaction and the plant's command screen (issue 6/8).
+// The controller's fault reaction and the plant's command screen.
 #include <gtest/gtest.h>
 
 #include <cmath>

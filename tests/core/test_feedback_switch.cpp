@@ -1,4 +1,4 @@
-// Run-time speed-feedback switch (issue 6): availability checks with reasons,
+// Run-time speed-feedback switch: availability checks with reasons,
 // the scenario schedule, and the bumpless transfer of each strategy on the
 // emulated bench (the strategy's command does not jump at the switch, and the
 // drive keeps its speed).

@@ -1,4 +1,4 @@
-// Low-speed sensorless DTC (issue 6): the fast path's flux DC rejection and
+// Low-speed sensorless DTC: the fast path's flux DC rejection and
 // two-stage filter (flux_estimator.hpp), the blend's steadiness gate
 // (speed_estimator.hpp) and the DTC's low-speed gain schedule and notch
 // threshold (drive_controller.hpp). Measured effects on the whole loop are in

@@ -1,4 +1,4 @@
-// Real-time practice (issue 9): after construction and a warm-up, one control
+// Real-time practice: after construction and a warm-up, one control
 // step of every loop algorithm -- plant, estimators, controllers, scenario
 // player -- performs no heap allocation (tests/common/allocation_counter.hpp).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Low-speed aids for sensorless DTC below 200 rpm (issue 6): current-offset
+// Low-speed aids for sensorless DTC below 200 rpm: current-offset
 // calibration with the inverter off, inverter-vector voltage decoding, and the
 // frequency-scaled ESOGI DC cut-off (offset_calibration.hpp, mesogi_fll.hpp).
 // Their effect on the whole loop is pinned by LowSpeedSensorless.* (tests/integration)

@@ -49,14 +49,14 @@ target_compile_definitions(dds_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SO
 add_dependencies(dds_tests drivebench-security-probe)
 gtest_discover_tests(dds_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 120)
 
-# The loop path's message side allocates nothing (issue 9): conversions and
+# The loop path's message side allocates nothing: conversions and
 # serialisation in one process, no network. A binary of its own because it
 # replaces the global operator new.
 add_executable(message_tests test_message_path.cpp)
 target_link_libraries(message_tests PRIVATE drivebench_dds GTest::gtest_main)
 gtest_discover_tests(message_tests DISCOVERY_TIMEOUT 60)
 
-# The fault tests of issue 8 (controller, estimator, plant and logger killed;
+# The fault tests (controller, estimator, plant and logger killed;
 # garbage commands): real processes in real time at 1 kHz, each on its own
 # domain (80-90; under `drivebench run`: 171-174), judged on the recorded motor state and the events
 # (docs/faults.md). A separate binary so that it needs only the loop's processes.

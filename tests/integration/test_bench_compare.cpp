@@ -1,4 +1,4 @@
-// drivebench bench --compare (issue 9): regressions between two benchmark
+// drivebench bench --compare: regressions between two benchmark
 // results are visible as new/old ratios; a bad file is refused before any
 // measurement starts.
 #include <gtest/gtest.h>
@@ -25,7 +25,7 @@ TEST(BenchCompare, RatiosOfTwoResultsPerNumber) {
   EXPECT_EQ(c.exit_code, 0) << c.output;
 }
 
-// The parts added for issue 9 (per-hop latency, NEDC sim speed, step costs,
+// The parts added with the step costs (per-hop latency, NEDC sim speed, step costs,
 // logger throughput, protocol candidates) are nested objects: every numeric
 // leaf is compared by its dotted path, and a key only one side has is shown.
 TEST(BenchCompare, NestedKeysOfTheNewPartsAreCompared) {

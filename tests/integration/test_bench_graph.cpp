@@ -1,4 +1,4 @@
-// The raw Fast DDS graph of `drivebench bench --only graph` (issue 9): the
+// The raw Fast DDS graph of `drivebench bench --only graph`: the
 // reference over the same hops as the five-process lockstep loop. Every node
 // must run every step in the loop's order, and the logger node must take all
 // six topics' samples, or the reference would measure a different graph.

@@ -1,4 +1,4 @@
-// drivebench identify against a plant process over DDS (issue 10): the
+// drivebench identify against a plant process over DDS: the
 // identification run sees only the topics; the identified motor file must
 // match the plant's parameters and be good enough for sensorless DTC.
 // Domains 62-65.

@@ -1,4 +1,4 @@
-// Dynamometer (imposed-speed) mode through the scenario (issue 3): the load
+// Dynamometer (imposed-speed) mode through the scenario: the load
 // generator demands the shaft speed (load.speed_rpm) and the plant holds it,
 // in `drivebench sim` and in the five-process lockstep loop alike.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Estimator tools of the CLI (issue 4): `fll-bench --plot` writes a PNG like
+// Estimator tools of the CLI: `fll-bench --plot` writes a PNG like
 // thesis Fig 4.10 and refuses bad paths clearly; `estimator-map` prints the
 // accuracy table and JSON and refuses bad options. No DDS.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Fault: the controller is killed (SIGKILL) in a real-time run (issue 8).
+// Fault: the controller is killed (SIGKILL) in a real-time run.
 // The plant must disable the inverter within plant.protection.command_timeout_steps
 // control periods of the last fresh command (2 on a bench host; 10 here, the
 // default, because this VM stalls processes: docs/faults.md), latch the fault

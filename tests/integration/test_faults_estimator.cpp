@@ -1,5 +1,5 @@
 // Fault: the estimator is killed while the controller runs sensorless
-// (feedback: estimator), real time (issue 8, issue 6's fault reaction). Past
+// (feedback: estimator), real time. Past
 // controller.estimate_timeout_steps without a new estimate the controller
 // either disables the inverter (on_missing_estimate: disable) or switches its
 // speed feedback to the encoder (on_missing_estimate: encoder), and publishes

@@ -1,4 +1,4 @@
-// Fault: garbage on <drive>/inverter_command in a real-time run (issue 8).
+// Fault: garbage on <drive>/inverter_command in a real-time run.
 // `drivebench inject command KIND` writes, beside the real controller, commands
 // that ask to drive the inverter with a seq from the past, a seq from the far
 // future, an invalid switching state and a NaN duty. The plant rejects and

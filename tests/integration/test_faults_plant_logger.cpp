@@ -1,4 +1,4 @@
-// Faults of the plant and of the logger in a real-time run (issue 8).
+// Faults of the plant and of the logger in a real-time run.
 //  - Plant killed: the controller commands the inverter off once no measurement
 //    came for controller.measurement_timeout_steps periods (200: a loaded VM stalls
 //    processes for tens of ms), then, after

@@ -1,4 +1,4 @@
-// Issue 6: the speed feedback switched at run time through the operator
+// The speed feedback switched at run time through the operator
 // parameter path (`drivebench param set controller.feedback encoder|estimator`),
 // acknowledged or refused with the reason, bumpless: the run file must show the
 // switch events and the true speed held within the scenario's band throughout.

@@ -1,4 +1,4 @@
-// Issue 8: `drivebench launch MANIFEST [--host NAME]` (start and supervise one
+// `drivebench launch MANIFEST [--host NAME]` (start and supervise one
 // host's part of a deployment) and `drivebench deploy systemd` (its units).
 // DDS domains 95..99 (reserved for these tests).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Low-speed sensorless DTC (issue 6) through `drivebench sim`: the shipped
+// Low-speed sensorless DTC through `drivebench sim`: the shipped
 // dtc-low-speed-sweep settings, cut to 800 -> 400 -> 250 rpm at 1.9 N m
 // (50 % load) with the realistic sensors, hold every step within the 2 %
 // band; the same run with the low-speed measures switched off does not.
@@ -79,7 +79,7 @@ double max_error_of_the_run(const std::string& output) {
 
 TEST(LowSpeedSensorless, DtcLoadStepsHoldIssue6sOnePercentWithTheOffsetCalibrationAndVectorVoltages) {
   // dtc-load-steps with noise seed 1, the worst of the four before (1.17 %, the load-step dips):
-  // with the offset calibration, the vector voltages and kp 0.5 it stays within issue 6's 1 %;
+  // with the offset calibration, the vector voltages and kp 0.5 it stays within the 1 % target;
   // with the settings before them (kp 0.4, neither aid) it does not.
   const std::string dir = temp_dir("load-steps-1pct");
   const std::pair<std::string, std::string> seed1{"  sensors:\n", "  sensors:\n    seed: 1\n"};

@@ -1,4 +1,4 @@
-// The DDS side of the loop path (issue 9): converting core structs to the
+// The DDS side of the loop path: converting core structs to the
 // loop messages, serialising them into a payload and back, and converting
 // back allocates nothing after start. The generated constructors of
 // fastddsgen 2.3 used to register the TypeObjects on every construction

@@ -1,4 +1,4 @@
-// Issue 8: the lockstep loop across two "hosts" -- two network namespaces
+// The lockstep loop across two "hosts" -- two network namespaces
 // joined by a veth pair -- over UDPv4 only, with a Fast DDS discovery server,
 // as described by deploy/two-hosts.yaml and docs/deployment.md.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Issue 8, plant swap: every plant publishes measurements and plant_truth with
+// Plant swap: every plant publishes measurements and plant_truth with
 // EXCLUSIVE ownership and its configured strength (plant.ownership_strength),
 // MANUAL_BY_TOPIC liveliness (each write asserts it; 0.5 s lease in real time).
 // The two plants here differ in their DC link (strong 560 V, weak 540 V), so

@@ -1,4 +1,4 @@
-// A plant trip seen from outside the bench (issue 3): an external
+// A plant trip seen from outside the bench: an external
 // `drivebench topic echo events` subscriber receives the plant's trip Event,
 // and the logger's record shows the inverter disabled from the trip step on
 // while the phase currents freewheel to zero through the diodes.

@@ -1,4 +1,4 @@
-// drivebench plot (issue 7): standard figures of a recorded run, and clear
+// drivebench plot: standard figures of a recorded run, and clear
 // errors for what it cannot plot.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Real-time tuning from the scenario (issue 9): every component applies
+// Real-time tuning from the scenario: every component applies
 // SCHED_FIFO, mlockall and CPU affinity at start of a real-time run, or says
 // clearly that the host does not permit it; a CPU that does not exist is a
 // configuration error. Domain 72.

@@ -1,4 +1,4 @@
-// Per-topic decimation of the recording (issue 7) and what the logger adds at
+// Per-topic decimation of the recording and what the logger adds at
 // close: component configurations and its own cost. Domain 70.
 #include <gtest/gtest.h>
 

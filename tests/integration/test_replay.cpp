@@ -1,4 +1,4 @@
-// drivebench replay (issue 7): a recorded lockstep run replayed into fresh
+// drivebench replay: a recorded lockstep run replayed into fresh
 // processes gives the same results, bit for bit.
 #include <gtest/gtest.h>
 
@@ -110,7 +110,7 @@ TEST(Replay, MeasurementsIntoFreshEstimatorReproduceTheEstimateBitForBit) {
   // The logger expects plant_truth because the "plant" is present, and the
   // replay does not publish it, so it refuses the recording as incomplete
   // (exit 1) until the logger treats the emulator-only plant_truth as
-  // optional (see the report of issue 7). Either way, only plant_truth may be
+  // optional. Either way, only plant_truth may be
   // missing, and the topics that were replayed or computed are complete.
   if (logger_rc != 0) {
     EXPECT_EQ(logger_rc, 1) << report;

@@ -1,4 +1,4 @@
-// Issue 7: the events topic and the run metadata in the HDF5 file. A run that
+// The events topic and the run metadata in the HDF5 file. A run that
 // trips (over-current limit 3 A, as in test_plant_trip.cpp) must leave the
 // plant's trip Event in <drive>/events, exported by `drivebench export` and
 // readable by h5py; the root attributes hold the software version, every
@@ -76,7 +76,7 @@ TEST(RunFileEvents, TripEventMetadataAndTelemetrySection) {
   EXPECT_EQ(pclose(pipe), 0) << out;
   EXPECT_NE(out.find("('plant', 1, 'plant trip')"), std::string::npos) << out;
 
-  // Issue 7's metadata list.
+  // The run metadata list.
   const auto a = r.file_attributes();
   auto attr = [&](const std::string& k) { auto it = a.find(k); return it == a.end() ? std::string("<missing " + k + ">") : it->second; };
   EXPECT_EQ(attr("drivebench_version"), DRIVEBENCH_VERSION);

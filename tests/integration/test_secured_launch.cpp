@@ -1,4 +1,4 @@
-// DDS Security from a deployment manifest (issue 8): `drivebench launch` of
+// DDS Security from a deployment manifest: `drivebench launch` of
 // deploy/secured-bench.yaml gives each component its own identity and records
 // every step; `deploy systemd` writes the same environment into the units; bad
 // `security:` / `identity:` keys are refused naming the manifest and the key.

@@ -1,4 +1,4 @@
-// DDS Security (issue 8): a secured lockstep run reproduces the simulation;
+// DDS Security: a secured lockstep run reproduces the simulation;
 // a participant without certificates sees nothing and commands nobody; a
 // participant with a valid certificate but no permission to write inverter
 // commands cannot create the writer; a forged permissions document is refused.
@@ -156,7 +156,7 @@ TEST(Security, SecuredRunEqualsSimAndOutsidersCannotCommandTheMotor) {
 
 // Domain 107 (no bench): only the scenario player (loadgen) may publish the
 // speed reference. Operator tools and the webmon set it through parameter
-// requests to the player (issue 7), so their identities get no write right on
+// requests to the player, so their identities get no write right on
 // it; the loadgen identity is the control that the probe's writer can be made.
 TEST(Security, OnlyTheScenarioPlayerMayWriteTheReference) {
   const std::string dir = temp_dir("reference-rights");

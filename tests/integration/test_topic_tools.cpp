@@ -1,4 +1,4 @@
-// drivebench topic list/echo/hz/info and ref (issue 7) against a running bench.
+// drivebench topic list/echo/hz/info and ref against a running bench.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>

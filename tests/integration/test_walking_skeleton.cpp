@@ -1,4 +1,4 @@
-// Acceptance of the walking skeleton (issue 2), against the real processes.
+// Acceptance of the walking skeleton, against the real processes.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// The browser dashboard (issue 7, live monitoring): drivebench-webmon refuses
+// The browser dashboard (live monitoring): drivebench-webmon refuses
 // bad options by name, and a real headless Chromium (Debian's, driven by
 // playwright-core from web/node_modules) sees the telemetry of a lockstep
 // bench move, plotted exactly as published on <drive>/telemetry, and drives

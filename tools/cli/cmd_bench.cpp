@@ -733,7 +733,7 @@ void run_bench(BenchOptions o) {
     const auto n = nedc_sim(o, dir, seconds);
     const double projected = n.speed() > 0 ? 1180.0 / n.speed() : 0.0;
     std::printf("  (4) in-process sim, NEDC with sensorless DTC (%.0f s of the cycle, recording every %u steps): %.1f s wall = %.1f simulated s per wall s,"
-                " %.1f per CPU s (whole NEDC: %.0f s wall; issue 9's target: 1180 s in under 12 s, 98 sim s/wall s)\n",
+                " %.1f per CPU s (whole NEDC: %.0f s wall; target: 1180 s in under 12 s, 98 sim s/wall s)\n",
                 n.sim_seconds, n.decimation, n.wall_seconds, n.speed(), n.cpu_speed(), projected);
     j["nedc_sensorless_dtc"] = {{"sim_seconds", n.sim_seconds}, {"wall_seconds", n.wall_seconds}, {"sim_seconds_per_wall_second", n.speed()},
                                 {"cpu_seconds", n.cpu_seconds}, {"sim_seconds_per_cpu_second", n.cpu_speed()},

@@ -80,7 +80,7 @@ RIGHTS=(
   # drivebench identify: drives inverter and brake, ends the plant's run with plant.end_run
   "commissioning|inverter_command load_command parameters $COMPONENT_PUB|measurements parameter_acks $COMPONENT_SUB"
   # operator identities: the only ones that set parameters; a speed reference from the operator
-  # is a parameter request to the scenario player, the one writer of reference (issue 7)
+  # is a parameter request to the scenario player, the one writer of reference
   "operator|parameters|parameter_acks status events telemetry"
   "webmon|parameters|parameter_acks status events telemetry"
   # monitors only read telemetry, status and events

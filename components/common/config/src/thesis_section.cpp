@@ -6,7 +6,7 @@
 //     title: sensorless DTC under load steps
 //     long: false                       # true: skipped by `drivebench reproduce --skip-long`
 //     criteria:
-//       max_speed_error_percent: {thesis: "1 % (issue 6)", max: 1.0}
+//       max_speed_error_percent: {thesis: "1 %", max: 1.0}
 //       load_step_recovery_s: {thesis: "0.5 s", max: 0.5, band_percent: 1.0}
 //       torque_ripple_pp_nm: {thesis: "-"}   # no bound: reported, not judged
 // max: pass when ours <= max; min: pass when ours >= min; neither: the scenario's

@@ -1,5 +1,5 @@
 #pragma once
-// The plant's screen of incoming inverter commands (issue 8, garbage on
+// The plant's screen of incoming inverter commands (garbage on
 // command topics): every command is classified before it may reach the
 // inverter, and each kind of rejection is counted.
 //   content: a duty that is NaN/infinite or outside [0, 1], a switching state

@@ -1,6 +1,6 @@
 #pragma once
-// Steady-state accuracy map of the speed estimators on the emulated plant
-// (issue 4): for each (speed, load torque) point the plant runs in
+// Steady-state accuracy map of the speed estimators on the emulated plant:
+// for each (speed, load torque) point the plant runs in
 // dynamometer mode (shaft speed imposed, plant truth t_load = the torque that
 // holds it) fed by an open-loop V/f supply whose frequency is chosen, from
 // the equivalent circuit, so that the shaft torque equals the requested load.

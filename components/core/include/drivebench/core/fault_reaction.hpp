@@ -1,5 +1,5 @@
 #pragma once
-// The controller's fault reaction (issue 6): when may the strategy drive the
+// The controller's fault reaction: when may the strategy drive the
 // inverter, and from which speed feedback. One step per measurement; the node
 // publishes the events it returns. No clock here: a missing measurement is
 // detected by the node (wall time) and reported through measurement_lost().

@@ -1,5 +1,5 @@
 #pragma once
-// Run-time choice of the speed feedback, encoder or estimate (issue 6), with
+// Run-time choice of the speed feedback, encoder or estimate, with
 // bumpless transfer. An operator request (parameter controller.feedback) or a
 // scenario's scheduled change is checked against what is available (no
 // estimator, no valid or no recent estimate: refused with the reason); on a

@@ -1,8 +1,7 @@
 #pragma once
 // Standstill current-sensor offset calibration and inverter-vector voltage
-// decoding: two low-speed aids for the sensorless DTC (issue 6,
-// docs/estimators.md, "Low-speed sensorless DTC: offsets, voltage noise and
-// the FLL's DC cut-off").
+// decoding: two low-speed aids for the sensorless DTC (docs/estimators.md,
+// "Low-speed sensorless DTC").
 #include "drivebench/core/types.hpp"
 
 namespace drivebench::core {
