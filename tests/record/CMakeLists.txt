@@ -7,6 +7,7 @@ add_executable(record_tests
   h5_crash_test.cpp
   h5_errors_test.cpp
   h5_memory_test.cpp
+  h5_recovery_test.cpp
   h5py_interop_test.cpp
   h5_roundtrip_test.cpp
   string_fields_test.cpp)

@@ -17,7 +17,8 @@ add_library(drivebench_record STATIC
   src/export_csv.cpp
   src/h5_reader.cpp
   src/h5_writer.cpp
-  src/hdf5_handle.cpp)
+  src/hdf5_handle.cpp
+  src/recovery.cpp)
 target_include_directories(drivebench_record PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(drivebench_record PUBLIC cxx_std_20)
 set_target_properties(drivebench_record PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,8 +1,5 @@
 #include "drivebench/record/h5_reader.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,9 +8,8 @@
 #include <set>
 #include <system_error>
 
+#include "drivebench/record/recovery.hpp"
 #include "hdf5_handle.hpp"
-
-extern char** environ;
 
 namespace drivebench::record {
 
@@ -131,33 +127,6 @@ bool field_type_of(hid_t dset, FieldType& out, std::size_t* length = nullptr) {
   }
 }
 
-/// Runs `h5clear -s file`; returns "" on success, else why not.
-std::string run_h5clear(const std::string& file) {
-#ifdef DRIVEBENCH_H5CLEAR
-  const char* program = DRIVEBENCH_H5CLEAR;
-#else
-  const char* program = "h5clear";
-#endif
-  std::string prog(program), flag("-s"), arg(file);
-  char* argv[] = {prog.data(), flag.data(), arg.data(), nullptr};
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, program, &actions, nullptr, argv, environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0)
-    return std::string("cannot run ") + program + " (install hdf5-tools): " +
-           std::generic_category().message(rc);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    return std::string(program) + " -s failed (status " + std::to_string(status) + ")";
-  return "";
-}
-
 }  // namespace
 
 struct H5Reader::Impl {
@@ -165,6 +134,8 @@ struct H5Reader::Impl {
   Handle file;
   bool swmr = false;
   std::string note;
+  Handle flushed;                           // kFlushedRowsDataset, if the file has it
+  std::vector<std::string> flushed_tables;  // its tables, in order
 
   std::string context() const { return "H5Reader(" + path + ")"; }
 
@@ -284,11 +255,57 @@ struct H5Reader::Impl {
     return n;
   }
 
-  static std::uint64_t row_count(const std::vector<Field>& fields) {
+  /// The shortest column, and no more than the writer's last flush counted (flushed_rows):
+  /// the extents of a killed or failed writer may count rows that never reached the disk.
+  std::uint64_t row_count(const std::string& table, const std::vector<Field>& fields) const {
     if (fields.empty()) return 0;
     std::uint64_t n = UINT64_MAX;
     for (const auto& f : fields) n = std::min(n, length(f.dataset.get()));
-    return n;
+    return std::min(n, flushed_rows(table));
+  }
+
+  /// The table's count in kFlushedRowsDataset; UINT64_MAX when the file has none (older files,
+  /// other writers).
+  std::uint64_t flushed_rows(const std::string& table) const {
+    if (!flushed) return UINT64_MAX;
+    auto it = std::find(flushed_tables.begin(), flushed_tables.end(), table);
+    if (it == flushed_tables.end()) return UINT64_MAX;
+    if (swmr) H5Drefresh(flushed.get());
+    std::vector<std::uint64_t> rows(flushed_tables.size());
+    if (H5Dread(flushed.get(), H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()) < 0) {
+      H5Eclear2(H5E_DEFAULT);
+      return UINT64_MAX;
+    }
+    return rows[static_cast<std::size_t>(it - flushed_tables.begin())];
+  }
+
+  /// Opens kFlushedRowsDataset if the file has one (with its `tables` attribute).
+  void open_flushed_rows() {
+    if (H5Lexists(file.get(), kFlushedRowsDataset, H5P_DEFAULT) <= 0) {
+      H5Eclear2(H5E_DEFAULT);
+      return;
+    }
+    Handle d(H5Dopen2(file.get(), kFlushedRowsDataset, H5P_DEFAULT), H5Dclose);
+    if (!d) {
+      H5Eclear2(H5E_DEFAULT);
+      return;
+    }
+    const auto attrs = all_attributes(d.get());
+    const auto it = attrs.find("tables");
+    if (it == attrs.end()) return;
+    std::vector<std::string> names;
+    std::string line;
+    for (char c : it->second + "\n") {
+      if (c != '\n') {
+        line += c;
+      } else {
+        names.push_back(line);
+        line.clear();
+      }
+    }
+    if (static_cast<std::uint64_t>(names.size()) != length(d.get())) return;
+    flushed_tables = std::move(names);
+    flushed = std::move(d);
   }
 
   /// The field named `field` of `table`, or an error that lists the table's fields.
@@ -314,7 +331,7 @@ struct H5Reader::Impl {
       throw RecordError(context() + ": field '" + table + "/" + field + "' is " +
                         std::string(to_string(match->spec.type)) + ", cannot read it as " +
                         wanted);
-    const std::uint64_t rows = row_count(fields);
+    const std::uint64_t rows = row_count(table, fields);
     if (first >= rows) return {};
     const hsize_t n = std::min<std::uint64_t>(count, rows - first);
     std::vector<T> out(n);
@@ -338,7 +355,7 @@ struct H5Reader::Impl {
     if (match->spec.type != FieldType::String)
       throw RecordError(context() + ": field '" + table + "/" + field + "' is " +
                         std::string(to_string(match->spec.type)) + ", cannot read it as string");
-    const std::uint64_t rows = row_count(fields);
+    const std::uint64_t rows = row_count(table, fields);
     if (first >= rows) return {};
     const hsize_t n = std::min<std::uint64_t>(count, rows - first);
     const std::size_t len = match->spec.length;
@@ -403,16 +420,23 @@ H5Reader::H5Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
       ::close(fd);
       std::filesystem::copy_file(path, tmpl, std::filesystem::copy_options::overwrite_existing, ec);
       if (ec) why = "cannot copy to " + tmpl + ": " + ec.message();
-      if (why.empty()) why = run_h5clear(tmpl);
+      if (why.empty()) {
+        try {
+          clear_writer_flags(tmpl);
+        } catch (const RecordError& e) {
+          why = e.what();
+        }
+      }
       if (why.empty() && !impl_->try_open(tmpl, H5F_ACC_RDONLY))
-        why = "still unreadable after h5clear -s: " + detail::hdf5_error_text();
+        why = "still unreadable after " + recovery_command(tmpl) + ": " + detail::hdf5_error_text();
       std::filesystem::remove(tmpl, ec);  // the open file stays readable after unlink
     }
     if (!why.empty())
       throw RecordError(ctx + ": cannot open (" + cause + "); recovery failed: " + why);
     impl_->note = "the file's writer did not close it (status flags set: " + cause +
-                  "); read a copy on which `h5clear -s` cleared the flags, the file itself "
-                  "is unchanged -- run `h5clear -s " + path + "` to fix it for other tools";
+                  "); read a copy on which `h5clear -s --increment` cleared the flags, the file "
+                  "itself is unchanged -- `drivebench recover " + path +
+                  "` writes a copy that every HDF5 tool opens";
   }
 
   const hid_t root = impl_->file.get();
@@ -428,11 +452,13 @@ H5Reader::H5Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
     throw RecordError(ctx + ": drivebench layout " + std::to_string(version) +
                       " is not supported (this build reads layout " +
                       std::to_string(kLayoutVersion) + ")");
+  impl_->open_flushed_rows();
 }
 
 H5Reader::~H5Reader() {
   if (impl_) {
     auto lock = detail::hdf5_lock();
+    impl_->flushed.reset();
     impl_->file.reset();
   }
 }
@@ -441,6 +467,7 @@ H5Reader& H5Reader::operator=(H5Reader&& other) noexcept {
   if (this != &other) {
     if (impl_) {
       auto lock = detail::hdf5_lock();
+      impl_->flushed.reset();
       impl_->file.reset();
     }
     impl_ = std::move(other.impl_);
@@ -524,7 +551,7 @@ std::map<std::string, std::string> H5Reader::table_attributes(const std::string&
 
 std::uint64_t H5Reader::rows(const std::string& table) const {
   auto lock = detail::hdf5_lock();
-  return Impl::row_count(impl_->field_list(table));
+  return impl_->row_count(table, impl_->field_list(table));
 }
 
 const std::string& H5Reader::path() const noexcept { return impl_->path; }

@@ -6,8 +6,8 @@
 // a live or SIGKILLed SWMR writer (HDF5 1.10 skips the "already open for write" check for SWMR
 // readers when the SWMR-write flag is set); (2) plain RDONLY (files of other tools); (3) if the
 // file still refuses because a killed non-SWMR writer left its status flags set, the file is
-// copied to the temp directory, `h5clear -s` (hdf5-tools) is run on the copy and the copy is
-// read (the original is never modified); recovery_note() then says so.
+// copied to the temp directory, `h5clear -s --increment` (hdf5-tools, recovery.hpp) is run on
+// the copy and the copy is read (the original is never modified); recovery_note() then says so.
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -64,7 +64,7 @@ class H5Reader {
 
   const std::string& path() const noexcept;
   bool swmr() const noexcept;  ///< opened in SWMR-read mode
-  /// Empty, or what was done to open the file (e.g. h5clear -s on a temporary copy).
+  /// Empty, or what was done to open the file (e.g. h5clear -s --increment on a temporary copy).
   const std::string& recovery_note() const noexcept;
 
  private:

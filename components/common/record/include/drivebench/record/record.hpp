@@ -4,4 +4,5 @@
 #include "drivebench/record/export_csv.hpp"
 #include "drivebench/record/h5_reader.hpp"
 #include "drivebench/record/h5_writer.hpp"
+#include "drivebench/record/recovery.hpp"
 #include "drivebench/record/schema.hpp"

@@ -29,6 +29,11 @@ namespace drivebench::record {
 /// Version of the layout above, stored as the root attribute `drivebench_layout`.
 inline constexpr int kLayoutVersion = 1;
 inline constexpr const char* kLayoutAttribute = "drivebench_layout";
+/// Root dataset uint64[tables]: each table's rows at the writer's last successful flush, in the
+/// order of its string attribute `tables` (table paths, one per line). Readers count no more
+/// rows than that: after a killed writer or a failed write (disk full) the extents may count
+/// rows whose chunks never reached the disk.
+inline constexpr const char* kFlushedRowsDataset = "flushed_rows";
 
 enum class FieldType : std::uint8_t { Float64, Int64, UInt64, UInt8, String };
 
