@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "command.hpp"
+#include "drivebench/record/schema.hpp"
 #include "run_paths.hpp"
 #include "run_summary.hpp"
 #include "simulation.hpp"
@@ -30,7 +31,13 @@ void run_sim(const SimOptions& o) {
   const std::string out = o.out.empty() ? default_run_file() : o.out;
   make_parent_dir(out);
 
-  const auto result = simulate(s, o.no_record ? std::string() : out);
+  SimulationResult result;
+  try {
+    result = simulate(s, o.no_record ? std::string() : out);
+  } catch (const record::RecordError& e) {
+    // A failed write (disk full): the loop stopped at it; what was flushed before stays.
+    throw CommandFailure(1, std::string("sim: recording failed: ") + e.what() + "; " + out + " keeps the rows written before the failure");
+  }
   const double wall = result.wall_seconds;
   const std::uint64_t steps = result.steps;
   const double dt = s.control_period;

@@ -31,8 +31,10 @@ SimulationResult simulate(const config::ScenarioConfig& scenario, const std::str
 
   // Compression runs on the recorder's thread, beside the loop (on two cores it
   // was a third of the NEDC's wall time); push_wait() never drops a row.
+  // SWMR, as the logger's: a killed sim's file opens as it is, with every row up to the last
+  // flush (a non-SWMR file's metadata reached the disk only at close).
   std::optional<record::AsyncRecorder> file;
-  if (record_file) file.emplace(dds::create_run_file(out, s, "drivebench sim", /*swmr=*/false), 1 << 16, std::chrono::seconds(10));
+  if (record_file) file.emplace(dds::create_run_file(out, s, "drivebench sim", /*swmr=*/true), 1 << 16, std::chrono::seconds(1));
   std::vector<record::Cell> cells;
   std::array<std::uint32_t, static_cast<int>(LoopTopic::Count)> decimation{};
   for (int t = 0; t < static_cast<int>(LoopTopic::Count); ++t) decimation[t] = dds::record_decimation(s, static_cast<LoopTopic>(t));

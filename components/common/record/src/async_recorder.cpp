@@ -58,10 +58,11 @@ struct AsyncRecorder::Impl {
     failed.store(true, std::memory_order_release);
   }
 
-  /// Moves every queued row to the writer; returns how many were taken.
+  /// Moves queued rows to the writer, at most one queue's worth (so that a producer faster
+  /// than the writer, the sim, cannot hold off the periodic flush); returns how many were taken.
   std::size_t drain() {
     std::size_t taken = 0;
-    for (;;) {
+    while (taken < capacity) {
       Slot& slot = slots[dequeue_pos % capacity];
       const std::size_t seq = slot.seq.load(std::memory_order_acquire);
       if (seq != dequeue_pos + 1) return taken;  // empty (or producer still copying)
@@ -82,6 +83,7 @@ struct AsyncRecorder::Impl {
       ++dequeue_pos;
       ++taken;
     }
+    return taken;
   }
 
   void flush() {
@@ -109,7 +111,9 @@ struct AsyncRecorder::Impl {
         wake.wait_for(lock, std::chrono::milliseconds(1), [this] { return stopping; });
       }
     }
-    drain();  // producers are gone (stop() waited for them): this empties the queue
+    while (drain() > 0) {
+      // producers are gone (stop() waited for them): this empties the queue
+    }
     try {
       writer.close();
     } catch (const std::exception& e) {
@@ -219,6 +223,8 @@ AsyncRecorder::Stats AsyncRecorder::stats() const {
   return s;
 }
 
+bool AsyncRecorder::failed() const noexcept { return impl_->failed.load(std::memory_order_acquire); }
+
 void AsyncRecorder::stop() {
   Impl& r = *impl_;
   if (!r.stopped) {
@@ -233,7 +239,7 @@ void AsyncRecorder::stop() {
     if (r.thread.joinable()) r.thread.join();
   }
   std::lock_guard<std::mutex> lock(r.error_mutex);
-  if (!r.error.empty()) throw RecordError("AsyncRecorder(" + r.writer.path() + "): " + r.error);
+  if (!r.error.empty()) throw RecordError(r.error);  // the writer's errors name its file
 }
 
 }  // namespace drivebench::record

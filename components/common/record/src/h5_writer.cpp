@@ -110,10 +110,36 @@ struct H5Writer::Impl {
   Options opts;
   Handle file;
   std::vector<Table> tables;
+  Handle flushed_rows;  // kFlushedRowsDataset, made by start()
   bool started = false;
   bool closed = false;
+  bool failed = false;  // a write failed (guarded)
 
   std::string context() const { return "H5Writer(" + path + ")"; }
+
+  /// Runs a write; a failure (disk full) marks the writer failed and it writes nothing more:
+  /// the rows of the last successful flush stay intact. The extents may already count later
+  /// rows whose chunks never reached the disk (they read as zeros); SWMR mode cannot shrink
+  /// them back.
+  template <class F>
+  void guarded(F&& write) {
+    if (failed) throw RecordError(context() + ": an earlier write failed; the file holds the rows of the last flush");
+    try {
+      write();
+    } catch (const RecordError&) {
+      failed = true;
+      throw;
+    }
+  }
+
+  /// Writes every table's row count into flushed_rows (after its rows reached the disk).
+  void write_flushed_rows() {
+    if (!flushed_rows) return;
+    std::vector<std::uint64_t> rows;
+    for (const auto& t : tables) rows.push_back(t.written);
+    const std::string what = context() + ": cannot write '" + kFlushedRowsDataset + "'";
+    check(H5Dwrite(flushed_rows.get(), H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, rows.data()), what);
+  }
 
   Table& table_at(int index) {
     if (index < 0 || static_cast<std::size_t>(index) >= tables.size())
@@ -295,6 +321,18 @@ void H5Writer::start() {
   if (w.closed) throw RecordError(w.context() + ": start() after close()");
   if (w.started) return;
   for (auto& t : w.tables) t.buffer.resize(w.opts.chunk_rows * t.row_width);
+  {
+    // Created before SWMR mode, which cannot add objects; its values are rewritten in place.
+    auto lock = detail::hdf5_lock();
+    const std::string what = w.context() + ": cannot create '" + kFlushedRowsDataset + "'";
+    const hsize_t n = w.tables.size();
+    Handle space(check_id(H5Screate_simple(1, &n, nullptr), what), H5Sclose);
+    w.flushed_rows = Handle(check_id(H5Dcreate2(w.file.get(), kFlushedRowsDataset, H5T_NATIVE_UINT64, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), what), H5Dclose);
+    std::string paths;
+    for (const auto& t : w.tables) paths += (paths.empty() ? "" : "\n") + t.spec.path;
+    detail::write_string_attribute(w.flushed_rows.get(), "tables", paths, what);
+    w.write_flushed_rows();
+  }
   if (w.opts.swmr) {
     auto lock = detail::hdf5_lock();
     check(H5Fstart_swmr_write(w.file.get()), w.context() + ": cannot start SWMR write mode");
@@ -324,7 +362,7 @@ void H5Writer::append(int table, std::span<const Cell> row) {
   }
   if (++t.buffered == chunk) {
     auto lock = detail::hdf5_lock();
-    w.write_buffer(t);
+    w.guarded([&] { w.write_buffer(t); });
   }
 }
 
@@ -333,15 +371,20 @@ void H5Writer::flush() {
   Impl& w = *impl_;
   if (w.closed) return;
   auto lock = detail::hdf5_lock();
-  for (auto& t : w.tables) w.write_buffer(t);
-  if (w.started && w.opts.swmr) {
-    // In SWMR mode H5Dflush writes a dataset's chunks and metadata in an order that
-    // keeps the file readable at every instant.
-    for (auto& t : w.tables)
-      for (auto& d : t.datasets) check(H5Dflush(d.get()), w.context() + ": H5Dflush");
-  } else {
-    check(H5Fflush(w.file.get(), H5F_SCOPE_LOCAL), w.context() + ": H5Fflush");
-  }
+  w.guarded([&] {
+    for (auto& t : w.tables) w.write_buffer(t);
+    if (w.started && w.opts.swmr) {
+      // In SWMR mode H5Dflush writes a dataset's chunks and metadata in an order that
+      // keeps the file readable at every instant; the counts go last, once the rows are there.
+      for (auto& t : w.tables)
+        for (auto& d : t.datasets) check(H5Dflush(d.get()), w.context() + ": H5Dflush");
+      w.write_flushed_rows();
+      check(H5Dflush(w.flushed_rows.get()), w.context() + ": H5Dflush");
+    } else {
+      w.write_flushed_rows();
+      check(H5Fflush(w.file.get(), H5F_SCOPE_LOCAL), w.context() + ": H5Fflush");
+    }
+  });
 }
 
 void H5Writer::close() {
@@ -349,12 +392,15 @@ void H5Writer::close() {
   Impl& w = *impl_;
   if (w.closed) return;
   std::string error;
-  try {
-    flush();
-  } catch (const std::exception& e) {
-    error = e.what();
+  if (!w.failed) {  // after a failed write the rows of the last flush are all there is
+    try {
+      flush();
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
   }
   auto lock = detail::hdf5_lock();
+  w.flushed_rows.reset();
   for (auto& t : w.tables) {
     for (auto& d : t.datasets) d.reset();
     for (auto& m : t.memory_types) m.reset();

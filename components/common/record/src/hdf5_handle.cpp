@@ -7,13 +7,34 @@ namespace drivebench::record::detail {
 std::unique_lock<std::recursive_mutex> hdf5_lock() {
   static std::recursive_mutex mutex;
   std::unique_lock<std::recursive_mutex> lock(mutex);
-  static const bool quiet = [] {
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    return true;
-  }();
+  // No library shutdown at exit: after a failed write (disk full) H5Fclose fails and leaves
+  // the file's id half destroyed, and the shutdown's close of that id segfaulted the process
+  // (`drivebench sim` exited 139 instead of 1). Every file of this library is closed by its
+  // owner; before the first other HDF5 call, as the function requires.
+  static const bool no_atexit = [] { return H5dont_atexit() >= 0; }();
+  (void)no_atexit;
+  // Debian's HDF5 keeps an error stack per thread (the AsyncRecorder's thread has its own):
+  // quiet each one, or every failed call prints pages of diagnostics to stderr.
+  thread_local const bool quiet = [] { return H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr) >= 0; }();
   (void)quiet;
   return lock;
 }
+
+namespace {
+
+/// A failed system call reaches the stack as "file write failed: time = ..., filename = ...,
+/// file descriptor = 3, errno = 28, error message = 'No space left on device', buf = 0x..., ..."
+/// (several lines): kept as "file write failed: No space left on device" (the callers name the file).
+std::string system_error_text(const std::string& message) {
+  const std::string key = "error message = '";
+  const auto at = message.find(key);
+  if (at == std::string::npos) return message;
+  const auto start = at + key.size();
+  const auto end = message.find('\'', start);
+  return message.substr(0, message.find(':')) + ": " + message.substr(start, end == std::string::npos ? std::string::npos : end - start);
+}
+
+}  // namespace
 
 std::string hdf5_error_text() {
   std::vector<std::string> messages;
@@ -31,7 +52,7 @@ std::string hdf5_error_text() {
   std::string text;
   for (std::size_t i = 0; i < messages.size() && i < 2; ++i) {
     if (!text.empty()) text += "; ";
-    text += messages[i];
+    text += system_error_text(messages[i]);
   }
   return text;
 }

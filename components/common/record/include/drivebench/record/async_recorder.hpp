@@ -41,6 +41,9 @@ class AsyncRecorder {
     std::string error;                   ///< first writer error, empty if none
   };
   Stats stats() const;
+  /// True from the writer's first error on (a failed write: disk full, I/O error); one atomic
+  /// load, for a caller that polls. stats().error says why; the rows written before stay.
+  bool failed() const noexcept;
 
   /// Drains everything queued, flushes, closes the file. Idempotent. Throws RecordError if the
   /// writer failed at any time (the file holds the rows written before the failure).
