@@ -91,6 +91,8 @@ class EventListener : public fdds::DataReaderListener {
 };
 
 constexpr int kTopics = static_cast<int>(LoopTopic::Count);
+/// Event code of a failed write of the run file (docs/faults.md).
+constexpr std::uint32_t kRecordingFailedEvent = 30;
 
 }  // namespace
 
@@ -146,8 +148,19 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   }
   status.publish(msg::ComponentState::READY);
 
+  // A failed write (disk full, I/O error) is published at once, not at the end: the run goes
+  // on (the logger is off the loop's path), the file keeps the rows written before it.
+  std::string recording_error;  // set at the first failed write
+  auto report_recording_failure = [&] {
+    if (!recording_error.empty() || !rec.failed()) return;
+    recording_error = "recording failed after step " + std::to_string(counters[0].last_seq) + ": " + rec.stats().error + "; " + out +
+                      " keeps the rows written before";
+    status.event(msg::Severity::ERROR, kRecordingFailedEvent, counters[0].last_seq, recording_error);
+    status.publish(msg::ComponentState::FAULT, counters[0].last_seq, counters[0].received, 0, 0, recording_error);
+  };
+
   // Run until the plant finished and every present producer's samples up to
-  // its final seq arrived (or a drain timeout passed), or until signalled.
+  // its final seq arrived (or a drain timeout passed), the plant was lost, or until signalled.
   std::optional<std::uint64_t> final_seq;
   std::optional<std::chrono::steady_clock::time_point> drain_deadline;
   // plant_truth comes only from an emulator (a hardware bridge or `drivebench
@@ -157,10 +170,31 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   };
   // The last step of topic t the file should hold, once the plant finished.
   auto last_recorded_step = [&](int t) { return *final_seq / every[t] * every[t]; };
+  // The plant lost, as the components that follow it judge it (docs/faults.md): its writer of
+  // measurements unmatched for 1 s, or in real time --peer-timeout s without a measurement.
+  PlantDeparture departure;
+  const bool realtime = s.mode == config::TimingMode::Realtime;
+  std::uint64_t heard = 0;
+  auto heard_at = std::chrono::steady_clock::now();
+  double silent_for = 0.0;
+  bool plant_lost = false;
   while (!stop_requested()) {
     std::this_thread::sleep_for(20ms);
+    report_recording_failure();
     if (!final_seq) final_seq = peers.plant_finished();
-    if (!final_seq) continue;
+    if (!final_seq) {
+      const auto now = std::chrono::steady_clock::now();
+      if (counters[0].received != heard) {
+        heard = counters[0].received;
+        heard_at = now;
+      }
+      silent_for = std::chrono::duration<double>(now - heard_at).count();
+      if (departure.left(r0.matched_writers()) || (realtime && heard > 0 && now - heard_at >= args.peer_timeout_ms())) {
+        plant_lost = true;
+        break;
+      }
+      continue;
+    }
     if (!drain_deadline) drain_deadline = std::chrono::steady_clock::now() + 5s;
     bool complete = true;
     for (int t = 0; t < kTopics; ++t)
@@ -171,7 +205,12 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   std::this_thread::sleep_for(100ms);
   for (auto* r : readers) r->set_listener(nullptr);
   events_r.raw()->set_listener(nullptr);
-  rec.stop();
+  try {
+    rec.stop();
+  } catch (const record::RecordError&) {
+    // Reported just below (a failure of the last flush or the close is a failed write too).
+  }
+  report_recording_failure();
   const auto stats = rec.stats();
 
   // Completeness report.
@@ -212,24 +251,43 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
       std::printf("  cpu %.2f s%s (%.3f s per simulated s), file %.1f MB (%.2f MB per simulated s)\n", cpu, args.composed ? " of the composed process" : "",
                   cpu / sim_s, static_cast<double>(bytes) / 1e6, static_cast<double>(bytes) / 1e6 / sim_s);
   }
-  // The effective configuration each component announced on its status topic.
-  {
-    std::map<std::string, std::string> configs;
+  // Each component's scenario digest (its status' `config`), beside the one text the file holds.
+  if (recording_error.empty()) {
+    const std::string own = config_digest(s.text);
+    std::map<std::string, std::string> attrs{{"config_digest", own}};
     // Host of every component (they may run on several machines), the logger's own included.
     std::string hosts = "logger=" + host_name();
-    configs["component_host_logger"] = host_name();
+    attrs["component_host_logger"] = host_name();
+    std::string differs;
     for (const auto& [node, st] : peers.poll()) {
-      if (!st.config().empty()) configs["component_config_" + node] = st.config();
+      const std::string digest = st.config();
+      if (!digest.empty()) attrs["component_config_digest_" + node] = digest;
+      if (!digest.empty() && digest != own) differs += (differs.empty() ? "" : " ") + node;
       if (node == "logger") continue;
-      configs["component_host_" + node] = st.host().to_string();
+      attrs["component_host_" + node] = st.host().to_string();
       hosts += " " + node + "=" + st.host().to_string();
     }
-    configs["hosts"] = hosts;
+    attrs["hosts"] = hosts;
+    if (!differs.empty()) {
+      attrs["component_config_differs"] = differs;
+      spdlog::warn("components that ran another scenario text than the recorded one ({}): {}", own, differs);
+    }
     try {
-      record::add_file_attributes(out, configs);
+      record::add_file_attributes(out, attrs);
     } catch (const std::exception& e) {
       spdlog::warn("component configurations not stored: {}", e.what());
     }
+  }
+  if (plant_lost) {
+    const int code = report_plant_lost(status, counters[0].last_seq, silent_for, "closed " + out + " with its rows");
+    status.publish(msg::ComponentState::FAULT, counters[0].last_seq, counters[0].received, 0, 0, "plant lost");
+    status.drain(2s);
+    return code;
+  }
+  if (!recording_error.empty()) {
+    std::fprintf(stderr, "drivebench-logger: %s\n", recording_error.c_str());
+    status.drain(2s);
+    return kExitRecording;
   }
   status.publish(ok ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, final_seq.value_or(0), counters[0].received);
   status.drain(2s);

@@ -2,6 +2,8 @@
 // the plant to finish, stops the rest, checks that none failed and prints the
 // summary from the recorded file.
 
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstring>
@@ -14,6 +16,8 @@
 
 #include "child_process.hpp"
 #include "command.hpp"
+#include "drivebench/dds/node_runtime.hpp"
+#include "recording_failure.hpp"
 #include "run_paths.hpp"
 #include "run_summary.hpp"
 
@@ -154,6 +158,8 @@ void run(const RunOptions& options) {
       ok = false;
       std::fprintf(stderr, "run: component %s failed (%s); last lines of %s:\n%s", c.name.c_str(), describe(c).c_str(), c.log.c_str(),
                    tail(c.log, 8).c_str());
+      if (WIFEXITED(c.status) && WEXITSTATUS(c.status) == dds::kExitRecording && c.name == "logger")
+        std::fprintf(stderr, "run: %s\n", recording_failure(out).c_str());
     }
   }
   if (!ok) throw CommandFailure(1, aborted ? "run aborted: a component failed" : "run failed: see the component logs above");

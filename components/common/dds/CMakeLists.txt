@@ -4,3 +4,6 @@ target_link_libraries(drivebench_dds PUBLIC drivebench_msgs drivebench_core driv
 target_compile_options(drivebench_dds PRIVATE ${DRIVEBENCH_WARNINGS})
 target_compile_definitions(drivebench_dds PRIVATE DRIVEBENCH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(drivebench_dds PUBLIC CLI11::CLI11)
+# SHA-256 of the scenario text in each Status (dds::config_digest); Fast DDS links OpenSSL already.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_link_libraries(drivebench_dds PRIVATE OpenSSL::Crypto)

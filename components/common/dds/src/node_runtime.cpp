@@ -3,8 +3,11 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
+#include <openssl/evp.h>
+
 #include <cerrno>
 #include <cstring>
+#include <stdexcept>
 
 #include "drivebench/dds/node_runtime.hpp"
 
@@ -136,9 +139,23 @@ ParticipantOptions participant_options(const config::ScenarioConfig& s, const st
   return o;
 }
 
+std::string config_digest(const std::string& scenario_text) {
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int n = 0;
+  if (EVP_Digest(scenario_text.data(), scenario_text.size(), md, &n, EVP_sha256(), nullptr) != 1)
+    throw std::runtime_error("SHA-256 of the scenario text failed (OpenSSL EVP_Digest)");
+  static const char* const hex = "0123456789abcdef";
+  std::string out = "sha256:";
+  for (unsigned int i = 0; i < n; ++i) {
+    out += hex[md[i] >> 4];
+    out += hex[md[i] & 0xf];
+  }
+  return out;
+}
+
 StatusReporter::StatusReporter(Participant& p, const config::ScenarioConfig& s, const std::string& node)
     : node_(node),
-      config_text_(s.text),
+      config_digest_(config_digest(s.text)),
       host_(host_name()),
       status_(p.writer<msg::Status>(topic_name<msg::Status>(s.drive), TopicClass::State)),
       events_(p.writer<msg::Event>(topic_name<msg::Event>(s.drive), TopicClass::Event)) {}
@@ -152,7 +169,7 @@ void StatusReporter::publish(msg::ComponentState state, std::uint64_t last_seq, 
   st.steps(steps);
   st.late_commands(late);
   st.faults(faults);
-  st.config(config_text_);
+  st.config(config_digest_);
   st.detail(detail);
   st.host(host_);
   status_.write(st);
@@ -384,17 +401,19 @@ bool MeasurementFollower::follow(const Loop& loop) {
   return !failed_ && !stalled && !lost_;
 }
 
-bool MeasurementFollower::plant_left() {
+bool MeasurementFollower::plant_left() { return departure_.left(reader_.matched_writers()); }
+
+bool PlantDeparture::left(int matched_writers) {
   using namespace std::chrono_literals;
   const auto now = std::chrono::steady_clock::now();
-  if (reader_.matched_writers() > 0) {
-    plant_seen_ = true;
-    plant_gone_since_.reset();
+  if (matched_writers > 0) {
+    seen_ = true;
+    gone_since_.reset();
     return false;
   }
-  if (!plant_seen_) return false;  // not matched yet: nothing has left
-  if (!plant_gone_since_) plant_gone_since_ = now;
-  return now - *plant_gone_since_ >= 1s;
+  if (!seen_) return false;  // not matched yet: nothing has left
+  if (!gone_since_) gone_since_ = now;
+  return now - *gone_since_ >= 1s;
 }
 
 LockstepTrigger::Step MeasurementFollower::try_realtime_step(const Loop& loop) {
@@ -497,11 +516,13 @@ void MeasurementFollower::done() {
   ++next_seq_;
 }
 
-int MeasurementFollower::report_plant_lost(const std::string& reaction) {
-  status_.event(msg::Severity::FATAL, 26, last_seq(),
-                "plant lost: no measurement for " + std::to_string(silent_for_) + " s after step " + std::to_string(last_seq()) + "; " + reaction);
+int report_plant_lost(StatusReporter& status, std::uint64_t last_seq, double silent_for, const std::string& reaction) {
+  status.event(msg::Severity::FATAL, 26, last_seq,
+               "plant lost: no measurement for " + std::to_string(silent_for) + " s after step " + std::to_string(last_seq) + "; " + reaction);
   return kExitFault;
 }
+
+int MeasurementFollower::report_plant_lost(const std::string& reaction) { return dds::report_plant_lost(status_, last_seq(), silent_for_, reaction); }
 
 void MeasurementFollower::finish(const std::string& node, bool ok, const std::function<void()>& flush) {
   using namespace std::chrono_literals;

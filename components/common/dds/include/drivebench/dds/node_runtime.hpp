@@ -22,7 +22,9 @@ namespace CLI { class App; }
 namespace drivebench::dds {
 
 /// Exit codes shared by all processes and the CLI.
-enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitConfig = 2, kExitDds = 3, kExitTimeout = 4, kExitFault = 5 };
+/// kExitRecording: the logger could not write its file (disk full, I/O error); the file keeps
+/// the rows written before the failure.
+enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitConfig = 2, kExitDds = 3, kExitTimeout = 4, kExitFault = 5, kExitRecording = 6 };
 
 struct NodeArgs {
   std::string config_file;
@@ -63,6 +65,12 @@ std::string host_name();
 /// Participant of `node` for the scenario's drive and QoS.
 ParticipantOptions participant_options(const config::ScenarioConfig& s, const std::string& node);
 
+/// "sha256:<64 hex digits>" of a scenario's text (SHA-256, OpenSSL EVP): what each component's
+/// Status carries as `config`. The text itself travels nowhere: a Status sample stays small
+/// however long the scenario, and the logger's file holds the text once (`sha256sum` of it
+/// gives the same digits).
+std::string config_digest(const std::string& scenario_text);
+
 /// Publishes this node's Status (durable) and Events.
 class StatusReporter {
  public:
@@ -75,7 +83,7 @@ class StatusReporter {
 
  private:
   std::string node_;
-  std::string config_text_;
+  std::string config_digest_;
   std::string host_;
   Writer<msg::Status> status_;
   Writer<msg::Event> events_;
@@ -161,6 +169,22 @@ class ParameterServer {
   /// tool resends until it hears back) gets the same answer, applied once.
   std::map<std::uint64_t, msg::ParameterAck> answered_;
 };
+
+/// Whether the plant left the domain without reporting its end: true once no writer of
+/// measurements has been matched for 1 s after one was (its participant left: killed,
+/// crashed). The 1 s lets a FINISHED still on its way arrive first.
+class PlantDeparture {
+ public:
+  bool left(int matched_writers);
+
+ private:
+  bool seen_ = false;  ///< a writer of measurements was matched
+  std::optional<std::chrono::steady_clock::time_point> gone_since_;
+};
+
+/// Publishes FATAL 26 "plant lost: no measurement for S s after step K; <reaction>", the same
+/// for every component that follows the plant (docs/faults.md), and returns kExitFault.
+int report_plant_lost(StatusReporter& status, std::uint64_t last_seq, double silent_for, const std::string& reaction);
 
 /// How a component follows the plant's measurements.
 enum class Follow {
@@ -273,9 +297,7 @@ class MeasurementFollower {
   bool lost_ = false;
   double silent_for_ = 0.0;
   std::optional<std::chrono::steady_clock::time_point> last_rx_;
-  /// Lockstep (watching thread): since when no writer of measurements is matched.
-  std::optional<std::chrono::steady_clock::time_point> plant_gone_since_;
-  bool plant_seen_ = false;  ///< lockstep: a writer of measurements was matched during the run
+  PlantDeparture departure_;  ///< lockstep (watching thread)
 };
 
 /// Waits until `matched()` of every entity reaches its wanted count (discovery).
