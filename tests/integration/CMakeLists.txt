@@ -70,3 +70,13 @@ add_dependencies(fault_tests drivebench drivebench-plant drivebench-estimator dr
 # tool used to take the killed estimator's participant id and shared-memory
 # port (Fast DDS 2.9.1); tools now use participant ids 60-109, one after the other.
 gtest_discover_tests(fault_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 300)
+
+# Run files that survive a killed writer or a full disk, the logger's end when the plant is
+# lost, and the scenario digest in each status (real processes; the full-disk tests mount a
+# small tmpfs in a mount namespace of their own, which needs root).
+add_executable(recording_safety_tests test_recording_safety.cpp process.cpp)
+target_link_libraries(recording_safety_tests PRIVATE drivebench_dds drivebench_record drivebench_config GTest::gtest_main)
+target_compile_definitions(recording_safety_tests PRIVATE DRIVEBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           DRIVEBENCH_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+add_dependencies(recording_safety_tests drivebench drivebench-plant drivebench-estimator drivebench-controller drivebench-loadgen drivebench-logger)
+gtest_discover_tests(recording_safety_tests DISCOVERY_TIMEOUT 60 PROPERTIES RESOURCE_LOCK dds_loop TIMEOUT 300)

@@ -3,8 +3,8 @@
 //    came for controller.measurement_timeout_steps periods (200: a loaded VM stalls
 //    processes for tens of ms), then, after
 //    --peer-timeout without one, it, the estimator and the load generator
-//    report the plant lost and exit with code 5; the logger's file stays readable while it still runs
-//    (SWMR) and after it is stopped.
+//    report the plant lost and exit with code 5, and so does the logger; its file stays readable
+//    while it still runs (SWMR) and after it closed it.
 //  - Logger killed: the loop does not depend on it; the run completes without
 //    a trip and every other component exits 0.
 #include <cmath>
@@ -34,14 +34,14 @@ TEST(FaultsPlant, KilledPlantStopsControllerEstimatorAndLoadgenAndTheFileStaysVa
     EXPECT_EQ(b[n].wait(60), 5) << n << "\n" << b.logs();
     EXPECT_TRUE(wait_for_text(*events, "node: " + n + "\nseverity: FATAL\ncode: 26\n")) << n << "\n" << events->output();
   }
-  // The logger still runs: its SWMR file is readable now...
+  // The logger's SWMR file is readable while it may still run...
   {
     record::H5Reader live(dir + "/run.h5");
     EXPECT_GT(live.rows("drive0/measurements"), 1000u);
   }
-  // ...and once stopped, closed and complete up to the plant's last step.
-  b.terminate("logger");
-  EXPECT_EQ(b["logger"].wait(60), 0) << b.logs();
+  // ...and the logger ends on the lost plant like the others, its file closed.
+  EXPECT_EQ(b["logger"].wait(60), 5) << b.logs();
+  EXPECT_TRUE(wait_for_text(*events, "node: logger\nseverity: FATAL\ncode: 26\n")) << events->output();
   kill(events->pid, SIGINT);
   events->wait(20);
 

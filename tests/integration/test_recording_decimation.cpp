@@ -54,11 +54,11 @@ TEST(RecordingDecimation, LoggerAndSimRecordEveryNthStepAndStillJudgeTheRun) {
   const std::string plant_log = read_file(dir + "/plant.log");
   EXPECT_NE(plant_log.find("every-Nth-step filters let 8750 of 50000 samples through"), std::string::npos) << plant_log;
 
-  // The logger stored what each component announced, and reported its cost.
+  // The logger stored each component's scenario digest beside the one text, and reported its cost.
   const auto attrs = a.file_attributes();
   for (const char* node : {"plant", "estimator", "controller", "loadgen"})
-    EXPECT_NE(attrs.count(std::string("component_config_") + node), 0u) << node;
-  EXPECT_NE(attrs.at("component_config_controller").find("controller:"), std::string::npos);
+    EXPECT_EQ(attrs.at(std::string("component_config_digest_") + node), attrs.at("config_digest")) << node;
+  EXPECT_EQ(attrs.count("component_config_differs"), 0u);
   EXPECT_NE(logger_report.find("per simulated s"), std::string::npos) << logger_report;
   EXPECT_NE(logger_report.find("recorded"), std::string::npos) << logger_report;
 }
