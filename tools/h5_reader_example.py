@@ -23,7 +23,8 @@ def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__)
     # swmr=True also opens a file that a SWMR writer is still writing, or that a killed one
-    # left behind; a killed non-SWMR writer's file first needs `h5clear -s FILE`.
+    # left behind (count no more rows than f["flushed_rows"] says); other tools need the copy
+    # `drivebench recover FILE` writes (never plain `h5clear -s`: it cuts the file).
     with h5py.File(sys.argv[1], "r", swmr=True) as f:
         if "drivebench_layout" not in f.attrs:
             sys.exit(f"{sys.argv[1]}: not a drivebench file")
