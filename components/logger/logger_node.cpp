@@ -238,6 +238,7 @@ int run_logger(const config::ScenarioConfig& s, const NodeArgs& args) {
   std::printf("  %-18s %10llu %10s %8s %10llu %6u %8llu\n", "events", static_cast<unsigned long long>(event_listener.pushed + event_listener.dropped), "-", "-",
               static_cast<unsigned long long>(stats.written[kEventsTable]), 1u, static_cast<unsigned long long>(stats.dropped[kEventsTable]));
   if (!final_seq) std::printf("  (stopped before the plant finished)\n");
+  if (!recording_error.empty()) std::printf("  (recording failed: the file holds the rows of its last flush before the failure, fewer than 'recorded')\n");
   // What recording costs, per simulated second (the README's logger benchmark);
   // composed, the process's CPU time is every component's.
   {
