@@ -106,12 +106,12 @@ std::string sensorless_scenario(const std::string& dir, const std::string& name,
 
 }  // namespace
 
-// Domain 171. Sensorless with on_missing_estimate: disable: the controller
+// Domain 180. Sensorless with on_missing_estimate: disable: the controller
 // disables the inverter once the estimate is missing, the plant runs its
 // scenario to the end with the motor coasting, and the run reports the death.
 TEST(FaultsRun, KilledEstimatorLetsTheControllerDisableTheInverter) {
   const std::string dir = temp_dir("faults-run-estimator-disable");
-  const auto k = run_and_kill(dir, sensorless_scenario(dir, "run-estimator-disable", "disable"), "171", "estimator", 2.0 / kPeriod);
+  const auto k = run_and_kill(dir, sensorless_scenario(dir, "run-estimator-disable", "disable"), "180", "estimator", 2.0 / kPeriod);
   EXPECT_EQ(k.exit_code, 1) << "a component died: the run fails\n" << k.output;
   const auto [steps, faults] = plant_end(k.plant_log);
   EXPECT_EQ(steps, kSteps) << "the plant ran its scenario to the end\n" << k.plant_log << k.output;
@@ -144,11 +144,11 @@ TEST(FaultsRun, KilledEstimatorLetsTheControllerDisableTheInverter) {
       << k.output;
 }
 
-// Domain 172. The same with on_missing_estimate: encoder: the drive runs on
+// Domain 181. The same with on_missing_estimate: encoder: the drive runs on
 // to the scenario's end on the encoder speed.
 TEST(FaultsRun, KilledEstimatorLetsTheControllerFallBackToTheEncoder) {
   const std::string dir = temp_dir("faults-run-estimator-encoder");
-  const auto k = run_and_kill(dir, sensorless_scenario(dir, "run-estimator-encoder", "encoder"), "172", "estimator", 2.0 / kPeriod);
+  const auto k = run_and_kill(dir, sensorless_scenario(dir, "run-estimator-encoder", "encoder"), "181", "estimator", 2.0 / kPeriod);
   EXPECT_EQ(k.exit_code, 1) << k.output;
   const auto [steps, faults] = plant_end(k.plant_log);
   EXPECT_EQ(steps, kSteps) << k.plant_log << k.output;
@@ -184,11 +184,11 @@ TEST(FaultsRun, KilledEstimatorLetsTheControllerFallBackToTheEncoder) {
       << k.output;
 }
 
-// Domain 173. The logger is not on the loop's path: the loop completes every
+// Domain 182. The logger is not on the loop's path: the loop completes every
 // step, and the run reports the loss with the rows the file kept.
 TEST(FaultsRun, KilledLoggerLetsTheLoopFinishAndTheRunReportsTheRowsKept) {
   const std::string dir = temp_dir("faults-run-logger");
-  const auto k = run_and_kill(dir, fault_scenario(dir, "run-logger-kill", "5.0", 0), "173", "logger", 2.0 / kPeriod);
+  const auto k = run_and_kill(dir, fault_scenario(dir, "run-logger-kill", "5.0", 0), "182", "logger", 2.0 / kPeriod);
   EXPECT_EQ(k.exit_code, 1) << "the recording is incomplete: the run fails\n" << k.output;
   const auto [steps, faults] = plant_end(k.plant_log);
   EXPECT_EQ(steps, kSteps) << "the loop completed all its steps\n" << k.plant_log << k.output;
@@ -206,7 +206,7 @@ TEST(FaultsRun, KilledLoggerLetsTheLoopFinishAndTheRunReportsTheRowsKept) {
   EXPECT_NE(k.output.find(kept), std::string::npos) << kept << "\n" << k.output;
 }
 
-// Domain 174. Lockstep: the controller awaits each estimate by seq, so a dead
+// Domain 183. Lockstep: the controller awaits each estimate by seq, so a dead
 // estimator stalled the loop until the controller and the plant gave up
 // (FATAL 10 and 1, exit 4) with the inverter on. Now the controller stops
 // waiting after half the peer timeout (event 28) and the estimate counts as
@@ -220,7 +220,7 @@ TEST(FaultsRun, KilledLoggerLetsTheLoopFinishAndTheRunReportsTheRowsKept) {
 TEST(FaultsRun, LockstepKilledEstimatorLetsTheControllerDisableTheInverter) {
   const std::string dir = temp_dir("faults-run-lockstep-estimator");
   // 10 s of peer timeout: the controller gives up after 5 s, the plant would after 10 s.
-  const auto k = run_and_kill(dir, sensorless_scenario(dir, "run-lockstep-estimator", "disable", "10.0"), "174", "estimator", 1000, "lockstep",
+  const auto k = run_and_kill(dir, sensorless_scenario(dir, "run-lockstep-estimator", "disable", "10.0"), "183", "estimator", 1000, "lockstep",
                               {"DRIVEBENCH_PEER_TIMEOUT=10"});
   EXPECT_EQ(k.exit_code, 1) << k.output;
   const auto [steps, faults] = plant_end(k.plant_log);

@@ -2,6 +2,8 @@
 // the plant to finish, stops the rest, checks that none failed and prints the
 // summary from the recorded file.
 
+#include <sys/wait.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstring>
@@ -16,6 +18,7 @@
 #include "drivebench/dds/node_runtime.hpp"
 #include "command.hpp"
 #include "component_deaths.hpp"
+#include "recording_failure.hpp"
 #include "run_paths.hpp"
 #include "run_summary.hpp"
 
@@ -192,6 +195,8 @@ void run(const RunOptions& options) {
       deaths.push_back({c.name, end_cause(c)});
       std::fprintf(stderr, "run: component %s failed (%s); last lines of %s:\n%s", c.name.c_str(), describe(c).c_str(), c.log.c_str(),
                    tail(c.log, 8).c_str());
+      if (WIFEXITED(c.status) && WEXITSTATUS(c.status) == dds::kExitRecording && c.name == "logger")
+        std::fprintf(stderr, "run: %s\n", recording_failure(out).c_str());
     }
   }
   if (!ok && !aborted) {
