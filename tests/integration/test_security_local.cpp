@@ -3,7 +3,9 @@
 // whatever the umask, so a secured participant uses none); the CA's private key
 // stays out of the runtime directory (make-pki.sh keeps it apart, and launch,
 // run and every component refuse a directory that holds it); an identity's
-// key open to other users is refused. DDS domains 160-161.
+// key open to other users is refused. DDS domains 160-161. Only what the
+// run's own processes map or hold open is judged: a parallel ctest runs other
+// benches beside it.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -11,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -31,30 +34,51 @@ constexpr uid_t kNobody = 65534;
 
 /// What user nobody can open and read in /dev/shm.
 struct ShmAccess {
-  std::set<std::string> seen;      ///< every entry listed while the run ran
+  std::set<std::string> used;      ///< /dev/shm entries the run's processes had mapped or open
   std::set<std::string> readable;  ///< entries nobody opened and read a byte of
   int looks = 0;
-  int looks_with_plant = 0;  ///< looks while a drivebench-plant process ran: during the loop
+  int looks_with_plant = 0;  ///< looks while the run's plant process ran: during the loop
 };
 
-bool plant_running() {
+/// The processes of one run: those whose command line names `marker` (its
+/// scenario file, in the test's own directory). Other tests of a parallel
+/// ctest run their benches at the same time, and killed ones leave segments
+/// behind: only what this run's processes use counts.
+struct RunProcesses {
+  std::set<std::string> shm;  ///< /dev/shm entries they map or hold open
+  bool plant = false;
+};
+
+RunProcesses run_processes(const std::string& marker) {
+  RunProcesses r;
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/proc", ec))
-    if (read_file((e.path() / "comm").string()).rfind("drivebench-pla", 0) == 0) return true;  // comm is cut at 15 characters
-  return false;
+  for (const auto& e : fs::directory_iterator("/proc", ec)) {
+    std::string cmdline = read_file((e.path() / "cmdline").string());
+    std::replace(cmdline.begin(), cmdline.end(), '\0', ' ');
+    if (cmdline.find(marker) == std::string::npos) continue;
+    if (read_file((e.path() / "comm").string()).rfind("drivebench-pla", 0) == 0) r.plant = true;  // comm is cut at 15 characters
+    const std::string maps = read_file((e.path() / "maps").string());
+    for (std::size_t at = maps.find("/dev/shm/"); at != std::string::npos; at = maps.find("/dev/shm/", at + 1)) {
+      const std::size_t end = maps.find_first_of(" \n", at);
+      r.shm.insert(fs::path(maps.substr(at, end - at)).filename().string());
+    }
+    for (const auto& fd : fs::directory_iterator(e.path() / "fd", ec)) {
+      const std::string target = fs::read_symlink(fd.path(), ec).string();
+      if (!ec && target.rfind("/dev/shm/", 0) == 0) r.shm.insert(fs::path(target).filename().string());
+    }
+  }
+  return r;
 }
 
-/// One look: the entries are listed here, then a forked child that has become
-/// nobody tries to open and read each one (only open/read/write after fork).
-void look_as_nobody(ShmAccess& a) {
-  std::vector<std::string> names, paths;
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
-    names.push_back(e.path().filename().string());
-    paths.push_back(e.path().string());
-  }
-  a.seen.insert(names.begin(), names.end());
-  const bool plant = plant_running();
+/// One look: the entries the run's processes use are listed here, then a forked
+/// child that has become nobody tries to open and read each one (only
+/// open/read/write after fork).
+void look_as_nobody(ShmAccess& a, const std::string& marker) {
+  const RunProcesses run = run_processes(marker);
+  std::vector<std::string> names(run.shm.begin(), run.shm.end()), paths;
+  for (const auto& n : names) paths.push_back("/dev/shm/" + n);
+  a.used.insert(names.begin(), names.end());
+  const bool plant = run.plant;
   int p[2];
   // Close-on-exec: the run's processes, forked meanwhile by the other thread, must not hold the write end.
   ASSERT_EQ(pipe2(p, O_CLOEXEC), 0);
@@ -101,7 +125,7 @@ ShmAccess watch_run(const std::string& scenario, const std::string& dir, const s
   });
   ShmAccess a;
   while (!done) {
-    look_as_nobody(a);
+    look_as_nobody(a, dir);
     if (::testing::Test::HasFatalFailure()) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -149,7 +173,7 @@ TEST(SecurityLocal, OnAnOpenDomainAnotherUserReadsTheSharedMemory) {
   std::set<std::string> segments;
   for (const auto& n : a.readable)
     if (fast_dds_segment(n)) segments.insert(n);
-  EXPECT_FALSE(segments.empty()) << a.looks << " looks; seen:" << listed(a.seen) << "\nreadable:" << listed(a.readable);
+  EXPECT_FALSE(segments.empty()) << a.looks << " looks; used:" << listed(a.used) << "\nreadable:" << listed(a.readable);
 }
 
 // A secured run (loop-open: the loop samples carry no crypto) while user nobody
@@ -165,7 +189,7 @@ TEST(SecurityLocal, NoOtherUserReadsTheSharedMemoryOfASecuredRun) {
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_GE(a.looks_with_plant, 10) << a.looks << " looks";  // the looks covered the loop
   std::set<std::string> segments, readable_data;
-  for (const auto& n : a.seen)
+  for (const auto& n : a.used)
     if (fast_dds_segment(n)) segments.insert(n);
   for (const auto& n : a.readable)
     if (n != "drivebench-participant-ids.lock" && n != "drivebench-tool-participant-ids") readable_data.insert(n);
