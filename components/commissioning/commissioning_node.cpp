@@ -24,7 +24,7 @@ CommissioningOutcome run_commissioning(const config::ScenarioConfig& s, const co
   auto load_w = p.writer<msg::LoadCommand>(topic_name<msg::LoadCommand>(s.drive), TopicClass::Loop);
   // Once the sequence is over the plant is asked to end its scenario early
   // (parameter plant.end_run); it answers like any parameter request.
-  auto end_w = p.writer<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(s.drive), TopicClass::Event);
+  auto end_w = p.writer<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(s.drive), TopicClass::Request);
   status.publish(msg::ComponentState::STARTING);
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
   if (!wait_matched({writer_match(cmd_w, peers), writer_match(load_w, peers), reader_match(meas_r)}, timeout)) {
@@ -76,6 +76,7 @@ CommissioningOutcome run_commissioning(const config::ScenarioConfig& s, const co
       // Resent every 0.5 s until the plant stops (the plant applies a repeated request id once).
       const auto now = std::chrono::steady_clock::now();
       if (!next_end_request || now >= *next_end_request) {
+        end_run.run_id(run_id());  // the plant applies only its own run's requests
         end_w.write(end_run);
         next_end_request = now + 500ms;
       }

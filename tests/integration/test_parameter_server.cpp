@@ -28,10 +28,11 @@ TEST(ParameterServer, DrainWaitsUntilALateToolHasItsAnswer) {
   auto server = std::make_unique<bus::ParameterServer>(*component, s, "plant");
   bus::Participant tool(bus::participant_options(s, "param"));
   // The tool's request path only: its answer reader comes later.
-  auto requests = tool.writer<msg::ParameterRequest>(bus::topic_name<msg::ParameterRequest>(s.drive), bus::TopicClass::Event);
+  auto requests = tool.writer<msg::ParameterRequest>(bus::topic_name<msg::ParameterRequest>(s.drive), bus::TopicClass::Request);
   ASSERT_TRUE(bus::wait_matched({{[&] { return requests.matched(); }, 1}}, 10s));
   msg::ParameterRequest req;
   req.request_id(42);
+  req.run_id(bus::choose_run_id());  // the component's run (one process here)
   req.node("plant");
   req.name("end_run");
   req.value(1.0);

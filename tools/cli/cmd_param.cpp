@@ -25,6 +25,7 @@ struct ParamOptions {
   int domain = dds::default_domain();
   std::string drive = "drive0";
   std::string qos;
+  std::string run;      ///< run id to name (default: the drive's current run, from the plant's status)
 };
 
 /// Prints one answer; returns the process exit code (0 accepted, 2 refused, 4 no answer).
@@ -63,10 +64,19 @@ dds::Participant operator_participant(const ParamOptions& o) {
 }
 std::chrono::milliseconds timeout_of(const ParamOptions& o) { return std::chrono::milliseconds(static_cast<long>(o.timeout * 1000)); }
 
+/// --run, when given, names the run the requests are for.
+void name_run(const ParamOptions& o, dds::ParameterClient& client) {
+  if (o.run.empty()) return;
+  const auto id = dds::parse_run_id(o.run);
+  if (!id) throw CommandFailure(2, "--run: '" + o.run + "' is not a run id (1 to 16 hex digits, not 0)");
+  client.name_run(*id);
+}
+
 /// Sends one request and waits for its answer; returns the process exit code.
 int request(const ParamOptions& o, const std::string& node, const std::string& name, double value) {
   auto p = operator_participant(o);
   dds::ParameterClient client(p, o.drive);
+  name_run(o, client);
   return report(o, client, node, name, value, client.request(node, name, value, timeout_of(o)));
 }
 
@@ -92,6 +102,7 @@ void common(CLI::App& app, ParamOptions& o) {
   app.add_option("--drive", o.drive, "drive instance");
   app.add_option("--timeout", o.timeout, "seconds to wait for the answer");
   app.add_option("--qos", o.qos, "QoS profiles file");
+  app.add_option("--run", o.run, "run id the request is for (default: the drive's current run, from the plant's status)");
 }
 
 const bool registered_param = register_command({"param", "change or list runtime parameters of a running component", [](CLI::App& app) {
@@ -127,6 +138,7 @@ const bool registered_fault = register_command({"fault", "fault reset: clear the
   reset->callback([o] {
     auto p = operator_participant(*o);
     dds::ParameterClient client(p, o->drive);
+    name_run(*o, client);
     // One answer line per node; the first refusal or silence ends the reset (dds::reset_faults).
     int rc = 0;
     for (const auto& [node, a] : dds::reset_faults(client, timeout_of(*o)).answers) rc = report(*o, client, node, "fault_reset", 1.0, a);

@@ -3,8 +3,11 @@
 #include <sys/prctl.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <ctime>
+#include <random>
 
 #include "drivebench/dds/node_runtime.hpp"
 
@@ -24,7 +27,73 @@ namespace drivebench::dds {
 namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void on_signal(int) { g_stop.store(true); }
+
+/// The process's run (run_id()) and the status reporters that publish it.
+struct RunIdentity {
+  std::atomic<std::uint64_t> id{0};
+  std::mutex m;
+  std::set<StatusReporter*> reporters;
+};
+RunIdentity& run_identity() {
+  static RunIdentity r;
+  return r;
+}
+/// Sets the run id once (the first of the plant's choice or an adoption wins)
+/// and republishes every status of this process with it.
+void set_run_id(std::uint64_t id) {
+  auto& r = run_identity();
+  std::uint64_t none = 0;
+  if (id == 0 || !r.id.compare_exchange_strong(none, id)) return;
+  std::lock_guard lock(r.m);
+  for (auto* reporter : r.reporters) reporter->republish();
+}
+std::uint64_t run_id_from_environment() {
+  const char* env = std::getenv("DRIVEBENCH_RUN_ID");
+  if (!env || !*env) return 0;
+  const auto id = parse_run_id(env);
+  if (!id) throw config::ConfigError(std::string("DRIVEBENCH_RUN_ID: '") + env + "' is not a run id (1 to 16 hex digits, not 0)");
+  return *id;
+}
+std::uint64_t unix_ms() {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch()).count());
+}
+/// "2026-12-25 12:40:01 UTC"
+std::string utc_text(std::uint64_t ms) {
+  const std::time_t t = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S UTC", &tm);
+  return buf;
+}
 }  // namespace
+
+std::uint64_t run_id() { return run_identity().id.load(); }
+
+std::uint64_t choose_run_id() {
+  std::uint64_t id = run_id_from_environment();
+  while (id == 0) id = std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32);
+  set_run_id(id);
+  return run_id();
+}
+
+std::string run_id_text(std::uint64_t id) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(id));
+  return buf;
+}
+
+std::optional<std::uint64_t> parse_run_id(const std::string& text) {
+  if (text.empty() || text.size() > 16) return std::nullopt;
+  std::uint64_t v = 0;
+  for (char c : text) {
+    const int d = std::isdigit(static_cast<unsigned char>(c)) ? c - '0' : (c >= 'a' && c <= 'f') ? c - 'a' + 10 : (c >= 'A' && c <= 'F') ? c - 'A' + 10 : -1;
+    if (d < 0) return std::nullopt;
+    v = v << 4 | static_cast<std::uint64_t>(d);
+  }
+  if (v == 0) return std::nullopt;
+  return v;
+}
 
 bool stop_requested() { return g_stop.load(std::memory_order_relaxed); }
 
@@ -107,6 +176,7 @@ int run_node(const std::string& node, const std::string& help, int argc, char** 
     if (const char* f = std::getenv("DRIVEBENCH_QOS_FILE"); f && *f) s.qos.file = f;
     if (const char* q = std::getenv("DRIVEBENCH_QOS_PARTICIPANT"); q && *q) s.qos.participant = q;
     if (s.mode == config::TimingMode::Realtime) apply_realtime_settings(node, s);
+    set_run_id(run_id_from_environment());
     return body(s, args);
   } catch (const config::ConfigError& e) {
     std::cerr << "drivebench-" << node << ": configuration error: " << e.what() << '\n';
@@ -140,8 +210,26 @@ StatusReporter::StatusReporter(Participant& p, const config::ScenarioConfig& s, 
     : node_(node),
       config_text_(s.text),
       host_(host_name()),
+      started_unix_ms_(unix_ms()),
       status_(p.writer<msg::Status>(topic_name<msg::Status>(s.drive), TopicClass::State)),
-      events_(p.writer<msg::Event>(topic_name<msg::Event>(s.drive), TopicClass::Event)) {}
+      events_(p.writer<msg::Event>(topic_name<msg::Event>(s.drive), TopicClass::Event)) {
+  auto& r = run_identity();
+  std::lock_guard lock(r.m);
+  r.reporters.insert(this);
+}
+
+StatusReporter::~StatusReporter() {
+  auto& r = run_identity();
+  std::lock_guard lock(r.m);
+  r.reporters.erase(this);
+}
+
+void StatusReporter::republish() {
+  std::lock_guard lock(last_m_);
+  if (!last_ || last_->run_id() == run_id()) return;
+  last_->run_id(run_id());
+  status_.write(*last_);
+}
 
 void StatusReporter::publish(msg::ComponentState state, std::uint64_t last_seq, std::uint64_t steps, std::uint64_t late,
                              std::uint64_t faults, const std::string& detail) {
@@ -155,7 +243,11 @@ void StatusReporter::publish(msg::ComponentState state, std::uint64_t last_seq, 
   st.config(config_text_);
   st.detail(detail);
   st.host(host_);
+  st.started_unix_ms(started_unix_ms_);
+  std::lock_guard lock(last_m_);
+  st.run_id(run_id());  // under the lock: a republish() with a newer id cannot be overtaken
   status_.write(st);
+  last_ = st;
 }
 
 void StatusReporter::event(msg::Severity severity, std::uint32_t code, std::uint64_t seq, const std::string& text) {
@@ -165,6 +257,7 @@ void StatusReporter::event(msg::Severity severity, std::uint32_t code, std::uint
   e.code(code);
   e.seq(seq);
   e.text(text);
+  e.run_id(run_id());
   events_.write(e);
   if (severity >= msg::Severity::ERROR) spdlog::error("{}", text); else spdlog::info("{}", text);
 }
@@ -180,11 +273,60 @@ PeerWatch::PeerWatch(Participant& p, const config::ScenarioConfig& s)
 const std::map<std::string, msg::Status>& PeerWatch::poll() {
   msg::Status st;
   ParticipantKey from{};
+  bool heard = false;
   while (reader_.take(st, from)) {
-    latest_[st.node().to_string()] = st;
-    nodes_of_[from].insert(st.node().to_string());
+    heard = true;
+    const std::string node = st.node().to_string();
+    const auto state = st.state();
+    // A plant gathering its peers names the run; a plant already running has
+    // its peers and is another bench's (or this one's, when the id was given).
+    if (node == "plant" && run_id() == 0 && (state == msg::ComponentState::STARTING || state == msg::ComponentState::READY)) set_run_id(st.run_id());
+    if (node == "plant" && st.run_id() != 0) plants_[run_id_text(st.run_id())] = st;
+    nodes_of_[from][node] = st.run_id();
+    heard_[{node, st.run_id()}] = st;
+  }
+  // Started after the run began (a monitor, a late telemetry): the one plant
+  // running names the run, once no plant gathering peers appeared meanwhile
+  // (a second bench's components see their own plant start within that time).
+  if (run_id() == 0 && !plants_.empty()) {
+    const auto now = std::chrono::steady_clock::now();
+    if (!first_plant_heard_) first_plant_heard_ = now;
+    std::optional<std::uint64_t> running;
+    int runs = 0;
+    for (const auto& [run, plant] : plants_)
+      if (plant.state() == msg::ComponentState::RUNNING) {
+        running = plant.run_id();
+        ++runs;
+      }
+    if (runs == 1 && now - *first_plant_heard_ >= std::chrono::seconds(2)) set_run_id(*running);
+  }
+  // The statuses of this run (the run may have been learned just now).
+  if (heard || latest_run_ != run_id()) {
+    latest_run_ = run_id();
+    latest_.clear();
+    for (const auto& [key, status] : heard_)
+      if (key.second == latest_run_) latest_[key.first] = status;
   }
   return latest_;
+}
+
+std::optional<msg::Status> PeerWatch::other_run_plant() {
+  poll();
+  for (const auto& [run, st] : plants_)
+    if (st.run_id() != run_id() && (st.state() == msg::ComponentState::READY || st.state() == msg::ComponentState::RUNNING)) return st;
+  return std::nullopt;
+}
+
+std::vector<ParticipantKey> PeerWatch::participants_of(const std::vector<std::string>& nodes) {
+  poll();
+  std::vector<ParticipantKey> out;
+  for (const auto& [key, published] : nodes_of_)
+    for (const auto& [node, run] : published)
+      if (run == run_id() && std::find(nodes.begin(), nodes.end(), node) != nodes.end()) {
+        out.push_back(key);
+        break;
+      }
+  return out;
 }
 
 int PeerWatch::drive_readers(const std::string& topic_suffix, const std::vector<ParticipantKey>& matched) {
@@ -193,8 +335,10 @@ int PeerWatch::drive_readers(const std::string& topic_suffix, const std::vector<
   for (const auto& key : matched) {
     auto it = nodes_of_.find(key);
     if (it == nodes_of_.end()) continue;  // a monitor, a tool, or a node whose status has not arrived yet
-    for (const auto& node : it->second)
-      if (reads(topic_suffix, node) && node_present(node)) {
+    for (const auto& [node, run] : it->second)
+      // Before this process knows its run every node counts (its run is told
+      // by the plant it matches); after, only the nodes of the run.
+      if (reads(topic_suffix, node) && node_present(node) && (run_id() == 0 || run == run_id())) {
         ++n;
         break;
       }
@@ -208,18 +352,23 @@ std::string PeerWatch::not_ready(const std::vector<std::string>& nodes) {
   for (const auto& n : nodes) {
     auto it = latest_.find(n);
     if (it != latest_.end() && it->second.state() != msg::ComponentState::STARTING) continue;
-    out += (out.empty() ? "" : ", ") + n + (it == latest_.end() ? " (no status)" : " (STARTING)");
+    out += (out.empty() ? "" : ", ") + n + (it == latest_.end() ? " (no status for run " + run_id_text(run_id()) + ")" : " (STARTING)");
   }
   return out;
 }
 
-bool PeerWatch::wait_ready(const std::vector<std::string>& nodes, std::chrono::milliseconds timeout) {
+bool PeerWatch::wait_ready(const std::vector<std::string>& nodes, std::chrono::milliseconds timeout, const std::function<bool()>& abort) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
     if (not_ready(nodes).empty()) return true;
-    if (std::chrono::steady_clock::now() >= deadline || stop_requested()) return false;
+    if (std::chrono::steady_clock::now() >= deadline || stop_requested() || (abort && abort())) return false;
     reader_.wait(std::chrono::milliseconds(20));
   }
+}
+
+std::string describe_run(const msg::Status& plant) {
+  return "run " + run_id_text(plant.run_id()) + " on host " + (plant.host().size() == 0 ? std::string("?") : plant.host().to_string()) + ", " +
+         state_name(plant.state()) + ", started " + utc_text(plant.started_unix_ms());
 }
 
 const char* state_name(msg::ComponentState s) {
@@ -255,7 +404,7 @@ std::optional<std::uint64_t> PeerWatch::plant_finished() {
 
 ParameterServer::ParameterServer(Participant& p, const config::ScenarioConfig& s, const std::string& node)
     : node_(node),
-      requests_(p.reader<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(s.drive), TopicClass::Event)),
+      requests_(p.reader<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(s.drive), TopicClass::Request)),
       acks_(p.writer<msg::ParameterAck>(topic_name<msg::ParameterAck>(s.drive), TopicClass::Event)) {}
 
 void ParameterServer::poll(const Handler& handler, const Lister& lister) {
@@ -267,9 +416,17 @@ void ParameterServer::poll(const Handler& handler, const Lister& lister) {
       acks_.write(it->second);
       continue;
     }
+    // Not yet told its run (a component started after the run began learns
+    // it from the plant within seconds): no answer, the tool asks again.
+    if (run_id() == 0) continue;
     const std::string name = req.name().to_string();
     core::ParameterResult r;
-    if (name == "*") {
+    if (req.run_id() != run_id()) {
+      // Operator state belongs to its run: a request of an earlier run, or of
+      // a tool that did not name this one, changes nothing.
+      r.reason = "the request names run " + run_id_text(req.run_id()) + "; this is run " + run_id_text(run_id()) +
+                 " (tools read it from the plant's status)";
+    } else if (name == "*") {
       r.accepted = true;
       for (const auto& [n, v] : lister()) r.reason += (r.reason.empty() ? "" : ", ") + n + "=" + std::to_string(v);
     } else {
@@ -277,6 +434,7 @@ void ParameterServer::poll(const Handler& handler, const Lister& lister) {
     }
     msg::ParameterAck ack;
     ack.request_id(req.request_id());
+    ack.run_id(run_id());
     ack.node(node_);
     ack.name(name);
     ack.accepted(r.accepted);
@@ -511,13 +669,14 @@ void MeasurementFollower::finish(const std::string& node, bool ok, const std::fu
   status_.drain(3s);
 }
 
-bool wait_matched(const std::vector<std::pair<std::function<int()>, int>>& matched, std::chrono::milliseconds timeout) {
+bool wait_matched(const std::vector<std::pair<std::function<int()>, int>>& matched, std::chrono::milliseconds timeout,
+                  const std::function<bool()>& abort) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {
     bool all = true;
     for (const auto& [m, want] : matched) all = all && m() >= want;
     if (all) return true;
-    if (std::chrono::steady_clock::now() >= deadline || stop_requested()) return false;
+    if (std::chrono::steady_clock::now() >= deadline || stop_requested() || (abort && abort())) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
 }

@@ -12,16 +12,42 @@ using namespace std::chrono_literals;
 
 ParameterClient::ParameterClient(Participant& p, const std::string& drive)
     : p_(p),
-      w_(p.writer<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(drive), TopicClass::Event)),
-      r_(p.reader<msg::ParameterAck>(topic_name<msg::ParameterAck>(drive), TopicClass::Event)) {}
+      w_(p.writer<msg::ParameterRequest>(topic_name<msg::ParameterRequest>(drive), TopicClass::Request)),
+      r_(p.reader<msg::ParameterAck>(topic_name<msg::ParameterAck>(drive), TopicClass::Event)),
+      status_(p.reader<msg::Status>(topic_name<msg::Status>(drive), TopicClass::State)) {}
+
+bool RunTracker::update(const msg::Status& st) {
+  if (st.node().to_string() != "plant" || st.run_id() == 0) return false;
+  const auto state = st.state();
+  const bool end = state == msg::ComponentState::FINISHED || state == msg::ComponentState::FAULT || state == msg::ComponentState::STOPPED;
+  if (st.run_id() == run_) {
+    ended_ = ended_ || end;
+    return false;
+  }
+  if (run_ != 0 && !ended_ && state != msg::ComponentState::RUNNING) return false;
+  run_ = st.run_id();
+  ended_ = end;
+  return true;
+}
+
+std::uint64_t ParameterClient::current_run() {
+  msg::Status st;
+  while (status_.take(st)) run_.update(st);
+  return run_.current();
+}
 
 ParameterAnswer ParameterClient::request(const std::string& node, const std::string& name, double value, std::chrono::milliseconds timeout,
                                          const std::function<bool()>& stop) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   wait_matched({{[this] { return w_.matched(); }, 1}, {[this] { return r_.matched(); }, 1}}, timeout);
+  // The plant's status (transient-local) arrives with the match; without one
+  // there is no run to address.
+  if (named_run_ == 0)
+    wait_matched({{[this] { return current_run() != 0 ? 1 : 0; }, 1}}, std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()));
   const std::uint64_t id = std::random_device{}() | (static_cast<std::uint64_t>(std::random_device{}()) << 32);
   msg::ParameterRequest req;
   req.request_id(id);
+  req.run_id(named_run_ != 0 ? named_run_ : current_run());
   req.node(node);
   req.name(name);
   req.value(value);
@@ -29,6 +55,7 @@ ParameterAnswer ParameterClient::request(const std::string& node, const std::str
   auto next_send = std::chrono::steady_clock::now();
   while (std::chrono::steady_clock::now() < deadline && !(stop && stop())) {
     if (std::chrono::steady_clock::now() >= next_send) {
+      if (req.run_id() == 0 && named_run_ == 0) req.run_id(current_run());
       w_.write(req);
       next_send += 500ms;
     }
@@ -47,7 +74,7 @@ ParameterAnswer ParameterClient::request(const std::string& node, const std::str
 
 std::string ParameterClient::matching() const {
   return std::to_string(p_.discovered_participants()) + " participants discovered (" + std::to_string(p_.present_participants()) +
-         " still there), requests matched " + std::to_string(w_.matched()) + " readers, answers matched " + std::to_string(r_.matched_writers()) + " writers";
+         " still there), requests matched " + std::to_string(w_.matched()) + " readers, answers matched " + std::to_string(r_.matched_writers()) + " writers, " + (named_run_ != 0 || run_.current() != 0 ? "run " + run_id_text(named_run_ != 0 ? named_run_ : run_.current()) : std::string("no plant status heard (no run)"));
 }
 
 bool FaultResetAnswer::accepted() const {

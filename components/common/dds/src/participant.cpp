@@ -232,6 +232,7 @@ std::string Participant::writer_profile(TopicClass cls) const {
     case TopicClass::Loop: return options_.qos.loop_writer;
     case TopicClass::State: return options_.qos.state_writer;
     case TopicClass::Event: return options_.qos.event_writer;
+    case TopicClass::Request: return options_.qos.event_writer;
     case TopicClass::Monitor: return options_.qos.loop_writer;
     case TopicClass::Record: return options_.qos.loop_writer;
   }
@@ -243,6 +244,7 @@ std::string Participant::reader_profile(TopicClass cls) const {
     case TopicClass::Loop: return options_.qos.loop_reader;
     case TopicClass::State: return options_.qos.state_reader;
     case TopicClass::Event: return options_.qos.event_reader;
+    case TopicClass::Request: return options_.qos.event_reader;
     case TopicClass::Monitor: return options_.qos.monitor_reader;
     case TopicClass::Record: return options_.qos.record_reader;
   }
@@ -296,6 +298,10 @@ fdds::DataWriter* Participant::make_writer(fdds::Topic* t, TopicClass cls, Match
     q.liveliness() = overlay.liveliness();
     if (options_.qos.ownership_strength >= 0) q.ownership_strength().value = static_cast<uint32_t>(options_.qos.ownership_strength);
   }
+  // Operator requests are volatile whatever the event profile says: a tool's
+  // (or a dashboard's) transient-local history replayed its old requests into
+  // every later run on the domain.
+  if (cls == TopicClass::Request) q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   fdds::DataWriter* w = publisher_->create_datawriter(t, q, listener, fdds::StatusMask::publication_matched());
   if (!w) throw DdsError("cannot create writer on '" + t->get_name() + "' with profile '" + profile + "'" + permission_hint("publish"));
   return w;
@@ -336,6 +342,8 @@ fdds::DataReader* Participant::make_reader(fdds::TopicDescription* t, const std:
   // now (fastdds-findings.md); this keeps a lab's own profile file from
   // turning it back on for the recorder.
   if (cls == TopicClass::Record) q.data_sharing().off();
+  // A volatile writer does not match a reader that requests more (make_writer).
+  if (cls == TopicClass::Request) q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
   fdds::DataReader* r = subscriber_->create_datareader(t, q);
   if (!r) throw DdsError("cannot create reader on '" + topic_name + "' with profile '" + profile + "'" + permission_hint("subscribe"));
   return r;

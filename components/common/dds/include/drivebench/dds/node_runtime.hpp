@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
@@ -60,38 +61,74 @@ void install_stop_handlers();
 /// This machine's host name (gethostname), "" if unknown.
 std::string host_name();
 
+/// The run this process serves: a random 64-bit id, one per run of the bench.
+/// The plant chooses it at start (choose_run_id); every other component takes
+/// the id of the plant that is gathering its peers (a plant Status in STARTING
+/// or READY, see PeerWatch::poll), so a component never joins a run already
+/// under way on its own. DRIVEBENCH_RUN_ID (16 hex digits) gives the id to a
+/// process instead: a standby plant joining a running bench (plant swap) names
+/// the run it joins. Status, Event, ParameterRequest and ParameterAck carry
+/// it. 0: not known yet.
+std::uint64_t run_id();
+/// The plant: DRIVEBENCH_RUN_ID when set, else a new random id; the process's
+/// status reporters publish their last status again with it.
+std::uint64_t choose_run_id();
+/// "3f2a09c1d4e5b6a7": the id as tools and messages show it.
+std::string run_id_text(std::uint64_t id);
+/// A run id from its text (1 to 16 hex digits, not 0); nullopt otherwise.
+std::optional<std::uint64_t> parse_run_id(const std::string& text);
+
 /// Participant of `node` for the scenario's drive and QoS.
 ParticipantOptions participant_options(const config::ScenarioConfig& s, const std::string& node);
 
-/// Publishes this node's Status (durable) and Events.
+/// Publishes this node's Status (durable) and Events, each with the run id.
 class StatusReporter {
  public:
   StatusReporter(Participant& p, const config::ScenarioConfig& s, const std::string& node);
+  ~StatusReporter();
+  StatusReporter(const StatusReporter&) = delete;
+  StatusReporter& operator=(const StatusReporter&) = delete;
   void publish(msg::ComponentState state, std::uint64_t last_seq = 0, std::uint64_t steps = 0,
                std::uint64_t late = 0, std::uint64_t faults = 0, const std::string& detail = "");
   void event(msg::Severity severity, std::uint32_t code, std::uint64_t seq, const std::string& text);
   /// Waits until everything published was acknowledged by the readers.
   void drain(std::chrono::milliseconds timeout);
+  /// The last status again, now with the run id (the process learned it).
+  void republish();
 
  private:
   std::string node_;
   std::string config_text_;
   std::string host_;
+  std::uint64_t started_unix_ms_ = 0;
+  std::mutex last_m_;
+  std::optional<msg::Status> last_;  ///< what publish() wrote last
   Writer<msg::Status> status_;
   Writer<msg::Event> events_;
 };
 
 /// "STARTING", "READY", ... as the Status IDL spells them.
 const char* state_name(msg::ComponentState s);
+/// "run 3f2a09c1d4e5b6a7 on host lab1, RUNNING, started 2026-12-25 12:40:01 UTC"
+/// (`plant`: a plant's Status).
+std::string describe_run(const msg::Status& plant);
 
-/// Follows the Status of the other nodes of the drive.
+/// Follows the Status of the other nodes of the drive: those of this run
+/// (once the run id is known, see run_id()), and any plant of another run.
 class PeerWatch {
  public:
   PeerWatch(Participant& p, const config::ScenarioConfig& s);
-  /// Reads new status samples; returns the latest status per node.
+  /// Reads new status samples; returns the latest status per node of this run.
   const std::map<std::string, msg::Status>& poll();
-  /// Waits until every node in `nodes` reported READY (or later states).
-  bool wait_ready(const std::vector<std::string>& nodes, std::chrono::milliseconds timeout);
+  /// Waits until every node in `nodes` reported READY (or later states) for
+  /// this run; false on timeout, on SIGINT/SIGTERM or when `abort()` holds.
+  bool wait_ready(const std::vector<std::string>& nodes, std::chrono::milliseconds timeout, const std::function<bool()>& abort = {});
+  /// A plant of another run that is READY or RUNNING on this drive (a second
+  /// bench started on the same domain and drive would end its run).
+  std::optional<msg::Status> other_run_plant();
+  /// The participants that published a status of this run as one of `nodes`
+  /// (the plant binds its command inputs to them at start).
+  std::vector<ParticipantKey> participants_of(const std::vector<std::string>& nodes);
   /// The nodes of `nodes` not yet past STARTING, each with what was heard of
   /// it ("logger (STARTING)", "estimator (no status)"); empty when all are ready.
   std::string not_ready(const std::vector<std::string>& nodes);
@@ -109,8 +146,13 @@ class PeerWatch {
 
  private:
   Reader<msg::Status> reader_;
-  std::map<std::string, msg::Status> latest_;
-  std::map<ParticipantKey, std::set<std::string>> nodes_of_;  ///< participant -> the nodes it published a status for
+  std::map<std::string, msg::Status> latest_;  ///< node -> its latest status of this run
+  std::map<std::pair<std::string, std::uint64_t>, msg::Status> heard_;  ///< (node, run id) -> its latest status
+  std::uint64_t latest_run_ = 0;  ///< the run latest_ holds
+  std::map<std::string, msg::Status> plants_;  ///< run id (text) -> the latest plant status of that run
+  std::optional<std::chrono::steady_clock::time_point> first_plant_heard_;
+  /// participant -> the nodes it published a status for, each with its run id
+  std::map<ParticipantKey, std::map<std::string, std::uint64_t>> nodes_of_;
 };
 
 /// Nodes the plant waits for before step 0 in lockstep (from the environment
@@ -132,7 +174,10 @@ bool node_present(const std::string& node);
 std::vector<std::string> present_nodes();
 
 /// Answers runtime parameter requests addressed to this node (topic
-/// `<drive>/parameters`) on `<drive>/parameter_acks`. A request with name "*"
+/// `<drive>/parameters`) on `<drive>/parameter_acks`. Only a request that
+/// names this process's run is applied; one for another run (a tool of an
+/// earlier bench, an outsider that did not read the run id) is refused with
+/// the reason. A request with name "*"
 /// lists the node's tunables in the answer's reason. Requests are idempotent
 /// by id, so a requester may resend until it hears back (a request written
 /// while discovery is still matching can otherwise go unanswered).
@@ -278,8 +323,10 @@ class MeasurementFollower {
   bool plant_seen_ = false;  ///< lockstep: a writer of measurements was matched during the run
 };
 
-/// Waits until `matched()` of every entity reaches its wanted count (discovery).
-bool wait_matched(const std::vector<std::pair<std::function<int()>, int>>& matched, std::chrono::milliseconds timeout);
+/// Waits until `matched()` of every entity reaches its wanted count
+/// (discovery); false on timeout, on SIGINT/SIGTERM or when `abort()` holds.
+bool wait_matched(const std::vector<std::pair<std::function<int()>, int>>& matched, std::chrono::milliseconds timeout,
+                  const std::function<bool()>& abort = {});
 
 /// A writer and the number of the drive's readers it must match before the
 /// first sample (readers of monitors and tools do not count: PeerWatch::drive_readers).

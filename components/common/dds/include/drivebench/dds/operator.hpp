@@ -22,13 +22,36 @@ struct ParameterAnswer {
   std::string reason;   ///< refusal reason, or the listing for name "*"
 };
 
+/// Which run a drive is on, for operator tools, from the plants' Status
+/// samples: the first run heard, then any run whose plant reports RUNNING, or
+/// a new one once the current run's plant has ended (FINISHED, FAULT,
+/// STOPPED). A second bench refused at start never reports RUNNING, so it
+/// never takes over from the running one.
+class RunTracker {
+ public:
+  /// Takes one status sample (any node); true when the current run changed.
+  bool update(const msg::Status& st);
+  std::uint64_t current() const { return run_; }
+
+ private:
+  std::uint64_t run_ = 0;
+  bool ended_ = false;  ///< the current run's plant reported its end
+};
+
 /// Sends ParameterRequests on `<drive>/parameters` and waits for the matching
 /// ParameterAck on `<drive>/parameter_acks`. A random request id tells our
 /// answer from answers to other operators; the request is resent every 0.5 s
 /// until answered (the node answers a repeated id without applying it again).
+/// Each request names the drive's current run, read from the plant's Status
+/// (or the one given with name_run), and the requests' writer is volatile: a
+/// tool or a dashboard left open never replays a request into a later run.
 class ParameterClient {
  public:
   ParameterClient(Participant& p, const std::string& drive);
+  /// Requests name `run` from now on instead of the drive's current run.
+  void name_run(std::uint64_t run) { named_run_ = run; }
+  /// The drive's current run (RunTracker); 0 while no plant status arrived.
+  std::uint64_t current_run();
   /// `stop` (optional) ends the wait early with NoAnswer.
   ParameterAnswer request(const std::string& node, const std::string& name, double value, std::chrono::milliseconds timeout,
                           const std::function<bool()>& stop = {});
@@ -45,6 +68,9 @@ class ParameterClient {
   const Participant& p_;
   Writer<msg::ParameterRequest> w_;
   Reader<msg::ParameterAck> r_;
+  Reader<msg::Status> status_;
+  std::uint64_t named_run_ = 0;
+  RunTracker run_;
 };
 
 /// One node's answer to one request of a fault reset.

@@ -44,7 +44,9 @@ struct DdsError : std::runtime_error {
 /// Profile names per class of topic, chosen in the scenario config.
 using QosSelection = config::QosSelection;
 
-enum class TopicClass { Loop, State, Event, Monitor, Record };
+/// Request: operator requests, the event profiles but always volatile (a
+/// request never outlives its writer's run into a later one).
+enum class TopicClass { Loop, State, Event, Monitor, Record, Request };
 
 class Participant;
 class DataCallback;
@@ -110,11 +112,22 @@ class Reader {
     fdds::SampleInfo info;
     while (reader_->take_next_sample(&out, &info) == ReturnCode::RETCODE_OK) {
       if (!info.valid_data) continue;
-      for (std::size_t i = 0; i < from.size(); ++i) from[i] = info.publication_handle.value[i];
+      from = writer_of(info);
+      if (!admitted(from)) continue;
       return true;
     }
     return false;
   }
+  /// From now on only the samples written by these participants are taken
+  /// (take, take_latest, seq_at_hand, take_seq); the others are dropped and
+  /// counted (refused()), e.g. commands of a writer that is not the run's controller.
+  void admit_only(std::vector<ParticipantKey> writers) {
+    admitted_ = std::move(writers);
+    admit_all_ = false;
+  }
+  std::uint64_t refused() const { return refused_; }
+  /// The writer of the last refused sample.
+  const ParticipantKey& last_refused_writer() const { return last_refused_; }
   /// Takes everything unread and keeps the newest; false if nothing new.
   bool take_latest(Msg& out) {
     bool got = false;
@@ -180,10 +193,28 @@ class Reader {
   bool take_raw(Msg& out) {
     fdds::SampleInfo info;
     while (reader_->take_next_sample(&out, &info) == ReturnCode::RETCODE_OK) {
-      if (info.valid_data) return true;  // skip instance-state-only notifications
+      // skip instance-state-only notifications
+      if (info.valid_data && (admit_all_ || admitted(writer_of(info)))) return true;
     }
     return false;
   }
+  static ParticipantKey writer_of(const fdds::SampleInfo& info) {
+    ParticipantKey k{};
+    for (std::size_t i = 0; i < k.size(); ++i) k[i] = info.publication_handle.value[i];
+    return k;
+  }
+  bool admitted(const ParticipantKey& writer) {
+    if (admit_all_) return true;
+    for (const auto& a : admitted_)
+      if (a == writer) return true;
+    ++refused_;
+    last_refused_ = writer;
+    return false;
+  }
+  bool admit_all_ = true;
+  std::vector<ParticipantKey> admitted_;
+  std::uint64_t refused_ = 0;
+  ParticipantKey last_refused_{};
   fdds::DataReader* reader_ = nullptr;
   std::string topic_;
   Msg stash_{};  ///< take_seq's look-ahead, valid while stashed_
