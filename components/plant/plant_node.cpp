@@ -47,11 +47,19 @@ std::string describe_counts(const core::CommandCounts& c) {
          " future_seq=" + std::to_string(c.future_seq) + ")";
 }
 
+std::string participant_text(const ParticipantKey& k) {
+  char b[2 * sizeof(ParticipantKey) + 1] = {};
+  for (std::size_t i = 0; i < k.size(); ++i) std::snprintf(b + 2 * i, 3, "%02x", k[i]);
+  return b;
+}
+
 }  // namespace
 
 namespace drivebench::nodes {
 
 int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
+  // The plant names the run (or joins the one DRIVEBENCH_RUN_ID gives, as a standby).
+  const std::uint64_t run = choose_run_id();
   core::Plant plant(s.plant);
   const double dt = s.control_period;
   const bool lockstep = s.mode == config::TimingMode::Lockstep;
@@ -68,9 +76,25 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   auto load_r = p.reader<msg::LoadCommand>(topic_name<msg::LoadCommand>(s.drive), TopicClass::Loop);
   ParameterServer params(p, s, "plant");
   status.publish(msg::ComponentState::STARTING);
+  spdlog::info("run {}", run_id_text(run));
 
+  // A second bench started on this domain and drive by mistake: its plant
+  // must not start (its steps and its end would end the running bench's run).
+  // Its statuses name another run, which the running bench does not follow.
+  const auto other_bench = [&] { return peers.other_run_plant().has_value(); };
+  const auto refuse = [&] {
+    const std::string why = "another bench runs on domain " + std::to_string(s.domain) + ", drive " + s.drive + ": its plant is " +
+                            describe_run(*peers.other_run_plant()) + "; this plant (run " + run_id_text(run) +
+                            ") does not start (stop that bench, or use another domain or drive)";
+    spdlog::error("{}", why);
+    status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "refused: " + why);
+    status.drain(std::chrono::seconds(2));  // this bench's own peers end their runs on it
+    return kExitFailure;
+  };
   const auto timeout = std::chrono::milliseconds(static_cast<long>(args.ready_timeout * 1000));
-  if (!wait_matched({writer_match(meas_w, peers), writer_match(truth_w, peers), reader_match(cmd_r), reader_match(load_r)}, timeout)) {
+  const bool matched = wait_matched({writer_match(meas_w, peers), writer_match(truth_w, peers), reader_match(cmd_r), reader_match(load_r)}, timeout, other_bench);
+  if (other_bench()) return refuse();
+  if (!matched) {
     spdlog::error("no controller/load generator matched within {} s", args.ready_timeout);
     status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "peers not found");
     status.drain(std::chrono::seconds(2));  // the peers that did match end their runs on it
@@ -78,13 +102,27 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   }
   status.publish(msg::ComponentState::READY);
   const auto peer_list = lockstep_peers();
-  if (!peers.wait_ready(peer_list, timeout)) {
+  const bool ready = peers.wait_ready(peer_list, timeout, other_bench);
+  if (other_bench()) return refuse();
+  if (!ready) {
     const std::string missing = peers.not_ready(peer_list);
     spdlog::error("peers not ready within {} s: {}", args.ready_timeout, missing);
     status.publish(msg::ComponentState::FAULT, 0, 0, 0, 0, "peers not ready: " + missing);
     status.drain(std::chrono::seconds(2));
     return kExitTimeout;
   }
+  // Commands are taken only from the run's controller and load generator (the
+  // participants that reported READY for this run): an outsider's commands
+  // would feed the command timeout of a plant whose controller died. Ownership
+  // cannot do this: it arbitrates between writers by strength and hands over
+  // to the next one when the owner's liveliness is lost, which is exactly when
+  // an outsider must not take over. A run without a controller (a test harness
+  // commanding the plant) leaves the commands open.
+  const std::vector<std::string> commanders{"controller", "commissioning"}, brakes{"loadgen", "commissioning"};
+  const bool bind_commands = expected_writers("inverter_command", present_nodes()) > 0;
+  const bool bind_loads = expected_writers("load_command", present_nodes()) > 0;
+  if (bind_commands) cmd_r.admit_only(peers.participants_of(commanders));
+  if (bind_loads) load_r.admit_only(peers.participants_of(brakes));
   status.publish(msg::ComponentState::RUNNING);
   // Several plants may serve one drive (plant swap): the readers follow the strongest live one.
   spdlog::info("running: {} steps, ownership strength {}", s.steps(),
@@ -98,6 +136,10 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   std::uint32_t reported_faults = 0;
   core::CommandScreen screen;
   std::uint64_t reported_rejections = 0, status_at = 0;
+  bool foreign_reported = false;       // the first foreign command was reported as an event
+  std::uint64_t reported_foreign = 0;  // commands refused for their writer (not the run's controller / load generator)
+  const auto foreign = [&] { return cmd_r.refused() + load_r.refused(); };
+  const auto counts_text = [&] { return describe_counts(screen.counts()) + " foreign_commands=" + std::to_string(foreign()); };
   const std::uint64_t status_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(0.1 / dt));
   bool armed = false;                  // a first valid command arrived: the command timeout counts from then
   std::uint64_t last_fresh = 0;        // step of the newest fresh command
@@ -118,6 +160,19 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
                        " (first of its kind; counts in status)");
     }
     return core::is_content_fault(v);
+  };
+  // Real time: a controller (load generator) restarted into the run replaces
+  // the one that died. Once the bound writers have been silent for the command
+  // timeout, the participants that report that node for this run are bound
+  // again; an outsider, which reports no status of the run, never is.
+  std::uint64_t last_command_step = 0, last_load_step = 0, rebind_at = 0;
+  const std::uint64_t silent_after = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(s.plant.protection.command_timeout_steps));
+  const std::uint64_t rebind_every = std::max<std::uint64_t>(1, status_every / 10);
+  auto rebind = [&](std::uint64_t step) {
+    if (step < rebind_at) return;
+    rebind_at = step + rebind_every;
+    if (bind_commands && step - last_command_step > silent_after) cmd_r.admit_only(peers.participants_of(commanders));
+    if (bind_loads && step - last_load_step > silent_after) load_r.admit_only(peers.participants_of(brakes));
   };
   core::PlantInput input;  // real time: holds the last command received
   input.inverter.enable = false;
@@ -176,13 +231,22 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
       status.event(msg::Severity::ERROR, faults, k, "plant trip (fault bits 0x" + hex(faults) + "): " + describe_faults(faults & ~reported_faults) +
                                                       why + "; inverter disabled, the motor coasts until a fault reset");
       reported_faults = faults;
-      status.publish(msg::ComponentState::RUNNING, k, k + 1, late, faults, "tripped: " + describe_faults(faults) + "; " + describe_counts(screen.counts()));
+      status.publish(msg::ComponentState::RUNNING, k, k + 1, late, faults, "tripped: " + describe_faults(faults) + "; " + counts_text());
+    }
+    if (foreign() > 0 && !foreign_reported) {
+      foreign_reported = true;
+      const bool is_cmd = cmd_r.refused() > 0;
+      status.event(msg::Severity::WARNING, 110, k,
+                   std::string(is_cmd ? "inverter" : "load") + " command from a writer that is not this run's " + (is_cmd ? "controller" : "load generator") +
+                       " (participant " + participant_text(is_cmd ? cmd_r.last_refused_writer() : load_r.last_refused_writer()) + ") refused at step " +
+                       std::to_string(k) + "; such commands are ignored and counted in status (foreign_commands)");
     }
     // Rejection counters, visible in status while the run goes on.
-    if (screen.counts().rejected() != reported_rejections && k >= status_at) {
+    if ((screen.counts().rejected() != reported_rejections || foreign() != reported_foreign) && k >= status_at) {
       reported_rejections = screen.counts().rejected();
+      reported_foreign = foreign();
       status_at = k + status_every;
-      status.publish(msg::ComponentState::RUNNING, k, k + 1, late, faults, describe_counts(screen.counts()));
+      status.publish(msg::ComponentState::RUNNING, k, k + 1, late, faults, counts_text());
     }
   };
   if (lockstep) {
@@ -247,7 +311,9 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
       }
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
       bool fresh = false, bad = false;
+      rebind(k);
       while (cmd_r.take(cmd)) {
+        last_command_step = k;
         if (!screen_command(cmd, k)) continue;
         if (bad) continue;  // an invalid command this period wins: the plant trips on it
         const auto c = from_msg(cmd);
@@ -261,6 +327,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
         input.inverter = c;
       }
       while (load_r.take(load)) {
+        last_load_step = k;
         input.load_torque = load.torque();
         input.imposed_speed = load.speed();
       }
@@ -287,7 +354,7 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   // plant.end_run ends the run right after its answer: the tool that asked
   // must get it before this participant goes.
   params.drain(2s);
-  const std::string counts = describe_counts(screen.counts());
+  const std::string counts = counts_text();
   status.publish(exit_code == kExitOk ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, last, k, late, plant.measure().faults,
                  "late_commands=" + std::to_string(late) + " max_late_run=" + std::to_string(max_late_run) + " overruns=" + std::to_string(overruns) +
                      " " + counts);

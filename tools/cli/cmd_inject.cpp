@@ -7,6 +7,7 @@
 //   invalid_switching_state  switching kind, states (2, 0, 1), seq k
 //   stale_seq                a valid full-on duty, seq k - --offset (the past)
 //   future_seq               a valid full-on duty, seq k + --offset (the far future)
+//   well_formed              a valid full-on duty, seq k (what a controller would send)
 // The plant must reject and count each (docs/faults.md); the integration test
 // tests/integration/test_faults_garbage.cpp uses it.
 #include <chrono>
@@ -83,9 +84,9 @@ const bool registered = register_command(
        auto o = std::make_shared<InjectOptions>();
        app.require_subcommand(1);
        auto* c = app.add_subcommand("command", "one garbage InverterCommand per measurement, --count times");
-       c->add_option("kind", o->kind, "nan_duty | invalid_switching_state | stale_seq | future_seq")
+       c->add_option("kind", o->kind, "nan_duty | invalid_switching_state | stale_seq | future_seq | well_formed")
            ->required()
-           ->check(CLI::IsMember({"nan_duty", "invalid_switching_state", "stale_seq", "future_seq"}));
+           ->check(CLI::IsMember({"nan_duty", "invalid_switching_state", "stale_seq", "future_seq", "well_formed"}));
        c->add_option("--count", o->count, "commands to write (default 10)")->check(CLI::PositiveNumber);
        c->add_option("--offset", o->offset, "steps into the past / future for stale_seq / future_seq (default 1000000)");
        c->add_option("--timeout", o->timeout, "s to wait for the bench (exit 4)");
