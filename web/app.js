@@ -10,7 +10,7 @@ const RPM = 60 / (2 * Math.PI);
 const MAX_POINTS = 1500;  // 30 s at 50 Hz
 const LOCUS_POINTS = 400;
 
-const db = (window.drivebench = { telemetry: [], status: {}, events: [], plots: {}, answers: [], connected: false });
+const db = (window.drivebench = { telemetry: [], status: {}, events: [], plots: {}, answers: [], connected: false, run: null });
 
 const rpm = (v) => (v === null || v === undefined ? null : v * RPM);
 const same = (v) => (v === undefined ? null : v);
@@ -103,6 +103,17 @@ function onTelemetry(t) {
   scheduleRedraw();
 }
 
+// A new run on the drive: the previous run's health and events are not its own.
+function onRun(r) {
+  db.run = r.run_id;
+  db.status = {};
+  db.events = [];
+  document.querySelector("#health tbody").innerHTML = "";
+  document.getElementById("events").innerHTML = "";
+  const el = document.getElementById("run");
+  if (el) el.textContent = "run " + r.run_id;
+}
+
 function onStatus(s) {
   db.status[s.node] = s;
   const body = document.querySelector("#health tbody");
@@ -144,6 +155,7 @@ function connect() {
     if (x.type === "telemetry") onTelemetry(x);
     else if (x.type === "status") onStatus(x);
     else if (x.type === "event") onEvent(x);
+    else if (x.type === "run") onRun(x);
     else if (x.type === "hello") document.getElementById("drive").textContent = x.drive + " (domain " + x.domain + ")";
   };
 }

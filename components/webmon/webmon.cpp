@@ -159,6 +159,8 @@ class Server {
   }
 
  private:
+  std::string run_json() const { return "{\"type\":\"run\",\"run_id\":" + json_string(dds::run_id_text(run_.current())) + "}"; }
+
   void broadcast(const std::string& text) {
     std::lock_guard lock(clients_m_);
     for (auto* c : clients_) mg_websocket_write(c, MG_WEBSOCKET_OPCODE_TEXT, text.data(), text.size());
@@ -173,6 +175,14 @@ class Server {
     }
     msg::Status s;
     while (status_.take(s)) {
+      bool new_run = false;
+      {
+        std::lock_guard lock(snapshot_m_);
+        new_run = run_.update(s);
+      }
+      if (new_run) start_run();
+      // A component that does not know its run yet is starting for this one.
+      if (s.run_id() != run_.current() && s.run_id() != 0) continue;
       const auto j = status_json(s);
       {
         std::lock_guard lock(snapshot_m_);
@@ -183,13 +193,29 @@ class Server {
     msg::Event e;
     while (events_.take(e)) {
       const auto j = event_json(e);
+      const bool shown = run_.current() == 0 || e.run_id() == run_.current();
       {
         std::lock_guard lock(snapshot_m_);
-        last_events_.push_back(j);
+        last_events_.emplace_back(e.run_id(), j);
         if (last_events_.size() > 100) last_events_.pop_front();
       }
-      broadcast(j);
+      if (shown) broadcast(j);
     }
+  }
+
+  /// A new run on the drive: the page drops the previous run's health and
+  /// events, and gets this run's events heard so far.
+  void start_run() {
+    const std::uint64_t run = run_.current();
+    std::vector<std::string> kept;
+    {
+      std::lock_guard lock(snapshot_m_);
+      last_status_.clear();
+      std::erase_if(last_events_, [run](const auto& e) { return e.first != run; });
+      for (const auto& [r, j] : last_events_) kept.push_back(j);
+    }
+    broadcast(run_json());
+    for (const auto& j : kept) broadcast(j);
   }
 
   /// The speed set-point goes to the scenario player, which ramps it in
@@ -274,8 +300,10 @@ class Server {
     std::vector<std::string> snapshot{"{\"type\":\"hello\",\"drive\":" + json_string(self->o_.drive) + ",\"domain\":" + std::to_string(self->o_.domain) + "}"};
     {
       std::lock_guard lock(self->snapshot_m_);
+      if (self->run_.current() != 0) snapshot.push_back(self->run_json());
       for (const auto& [n, j] : self->last_status_) snapshot.push_back(j);
-      snapshot.insert(snapshot.end(), self->last_events_.begin(), self->last_events_.end());
+      for (const auto& [run, j] : self->last_events_)
+        if (self->run_.current() == 0 || run == self->run_.current()) snapshot.push_back(j);
     }
     std::lock_guard lock(self->clients_m_);
     for (const auto& j : snapshot) mg_websocket_write(c, MG_WEBSOCKET_OPCODE_TEXT, j.data(), j.size());
@@ -301,7 +329,9 @@ class Server {
   std::set<mg_connection*> clients_;
   std::mutex snapshot_m_;
   std::map<std::string, std::string> last_status_;
-  std::deque<std::string> last_events_;
+  std::deque<std::pair<std::uint64_t, std::string>> last_events_;  ///< run id, event JSON
+  /// The drive's current run (written by the DDS thread; the page handlers read it).
+  dds::RunTracker run_;
   std::uint64_t windows_ = 0;
   std::atomic<bool> stopping_{false};
 };
