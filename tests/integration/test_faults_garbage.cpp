@@ -21,6 +21,11 @@ TEST(FaultsGarbage, GarbageCommandsAreRejectedCountedAndTheMotorStaysSafe) {
   const std::string scenario = fault_scenario(dir, "garbage", "90.0", 0);
   auto events = echo_events(dir, domain);
   FaultBench b(dir, scenario, domain);
+  // The controller runs but is not one of the plant's peers, so the plant binds
+  // no controller and screens the commands of every writer: the screen is what
+  // is judged here. With the controller among its peers the plant refuses an
+  // outsider's commands before they reach the screen (test_run_scope.cpp).
+  b.peers = "estimator,loadgen,logger";
   const StepWatch watch(dir, domain);
   b.start_all({"logger", "estimator", "loadgen", "controller", "plant"});
   ASSERT_TRUE(watch.wait_for_step(1.5 / kPeriod)) << b.logs();

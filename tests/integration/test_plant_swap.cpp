@@ -47,7 +47,9 @@ struct Bench {
   std::vector<std::unique_ptr<Background>> others;  ///< logger, estimator, controller, loadgen
 
   Bench(const std::string& d, int dom, const std::string& scenario) : dir(d), domain(std::to_string(dom)) {
-    env = {"DRIVEBENCH_PEERS=estimator,controller,loadgen,logger", "DRIVEBENCH_DOMAIN=" + domain};
+    // Every process of the bench names one run: the plants serve the same run
+    // (a plant of another run would be refused as a second bench).
+    env = {"DRIVEBENCH_PEERS=estimator,controller,loadgen,logger", "DRIVEBENCH_DOMAIN=" + domain, "DRIVEBENCH_RUN_ID=" + std::to_string(5000 + dom)};
     for (const std::string name : {"logger", "estimator", "controller", "loadgen"}) {
       std::vector<std::string> argv{bin("drivebench-" + name), "--config", scenario, "--ready-timeout", "60"};
       if (name == "logger") argv.insert(argv.end(), {"--out", dir + "/run.h5"});
