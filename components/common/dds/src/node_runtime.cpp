@@ -641,6 +641,9 @@ bool MeasurementFollower::next(msg::Measurements& m) {
       if (on_silence_ && !silence_reported_ && silence_after_.count() > 0) until(silence_after_);
       if (lost_after_.count() > 0) until(lost_after_);
     }
+    // Started after the run began: the run is learned from the statuses,
+    // which are otherwise read here only while no measurement comes.
+    if (run_id() == 0) peers_.poll();
     if (reader_.wait(wait_for) && take_newest(m)) return true;
     std::optional<std::uint64_t> last;
     if (final_seq_.load() == kNotFinished && (last = peers_.plant_finished())) final_seq_.store(*last);

@@ -74,7 +74,7 @@ ParameterAnswer ParameterClient::request(const std::string& node, const std::str
 
 std::string ParameterClient::matching() const {
   return std::to_string(p_.discovered_participants()) + " participants discovered (" + std::to_string(p_.present_participants()) +
-         " still there), requests matched " + std::to_string(w_.matched()) + " readers, answers matched " + std::to_string(r_.matched_writers()) + " writers, " + (named_run_ != 0 || run_.current() != 0 ? "run " + run_id_text(named_run_ != 0 ? named_run_ : run_.current()) : std::string("no plant status heard (no run)"));
+         " still there), requests matched " + std::to_string(w_.matched()) + " readers, answers matched " + std::to_string(r_.matched_writers()) + " writers, " + (named_run_ != 0 || run_.current() != 0 ? "run " + run_id_text(named_run_ != 0 ? named_run_ : run_.current()) : std::string("run not known yet"));
 }
 
 bool FaultResetAnswer::accepted() const {
