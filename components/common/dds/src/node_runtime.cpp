@@ -352,7 +352,7 @@ std::string PeerWatch::not_ready(const std::vector<std::string>& nodes) {
   for (const auto& n : nodes) {
     auto it = latest_.find(n);
     if (it != latest_.end() && it->second.state() != msg::ComponentState::STARTING) continue;
-    out += (out.empty() ? "" : ", ") + n + (it == latest_.end() ? " (no status for run " + run_id_text(run_id()) + ")" : " (STARTING)");
+    out += (out.empty() ? "" : ", ") + n + (it == latest_.end() ? " (no status)" : " (STARTING)");
   }
   return out;
 }
