@@ -162,7 +162,8 @@ TEST(RunScope, ASecondBenchOnTheSameDriveIsRefusedAndTheFirstRunsOn) {
   FaultBench b(dir, scenario, domain);
   const StepWatch watch(dir, domain);
   b.start_all(kBench);
-  ASSERT_TRUE(watch.wait_for_step(1.0 / kPeriod)) << b.logs();
+  // Well under way (a component that starts within 2 s of a plant counts as its bench's).
+  ASSERT_TRUE(watch.wait_for_step(3.0 / kPeriod)) << b.logs();
   std::smatch m;
   const std::string plant_log = b["plant"].output();
   ASSERT_TRUE(std::regex_search(plant_log, m, std::regex("run ([0-9a-f]{16})"))) << plant_log;

@@ -268,7 +268,8 @@ void StatusReporter::drain(std::chrono::milliseconds timeout) {
 }
 
 PeerWatch::PeerWatch(Participant& p, const config::ScenarioConfig& s)
-    : reader_(p.reader<msg::Status>(topic_name<msg::Status>(s.drive), TopicClass::State)) {}
+    : started_unix_ms_(unix_ms()),
+      reader_(p.reader<msg::Status>(topic_name<msg::Status>(s.drive), TopicClass::State)) {}
 
 const std::map<std::string, msg::Status>& PeerWatch::poll() {
   msg::Status st;
@@ -298,7 +299,13 @@ const std::map<std::string, msg::Status>& PeerWatch::poll() {
         running = plant.run_id();
         ++runs;
       }
-    if (runs == 1 && now - *first_plant_heard_ >= std::chrono::seconds(2)) set_run_id(*running);
+    // A plant that started with this component (not seconds before it) is its
+    // bench's, even when its status reached RUNNING before any other was read
+    // (a component the plant does not wait for, keep-last 1 per node).
+    bool started_with_me = false;
+    for (const auto& [run, plant] : plants_)
+      started_with_me = started_with_me || (plant.run_id() == running && plant.started_unix_ms() + 2000 >= started_unix_ms_);
+    if (runs == 1 && (started_with_me || now - *first_plant_heard_ >= std::chrono::seconds(2))) set_run_id(*running);
   }
   // The statuses of this run (the run may have been learned just now).
   if (heard || latest_run_ != run_id()) {

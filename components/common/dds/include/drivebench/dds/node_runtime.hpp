@@ -64,8 +64,10 @@ std::string host_name();
 /// The run this process serves: a random 64-bit id, one per run of the bench.
 /// The plant chooses it at start (choose_run_id); every other component takes
 /// the id of the plant that is gathering its peers (a plant Status in STARTING
-/// or READY, see PeerWatch::poll), so a component never joins a run already
-/// under way on its own. DRIVEBENCH_RUN_ID (16 hex digits) gives the id to a
+/// or READY, see PeerWatch::poll), or of the one plant running that started
+/// at most 2 s before it (a component the plant does not wait for), or, later,
+/// once 2 s passed without a plant starting: a second bench's components see
+/// their own plant start within that time. DRIVEBENCH_RUN_ID (16 hex digits) gives the id to a
 /// process instead: a standby plant joining a running bench (plant swap) names
 /// the run it joins. Status, Event, ParameterRequest and ParameterAck carry
 /// it. 0: not known yet.
@@ -145,6 +147,7 @@ class PeerWatch {
   int drive_readers(const std::string& topic_suffix, const std::vector<ParticipantKey>& matched);
 
  private:
+  std::uint64_t started_unix_ms_;
   Reader<msg::Status> reader_;
   std::map<std::string, msg::Status> latest_;  ///< node -> its latest status of this run
   std::map<std::pair<std::string, std::uint64_t>, msg::Status> heard_;  ///< (node, run id) -> its latest status
