@@ -10,6 +10,8 @@
 #include <spdlog/spdlog.h>
 #include <time.h>
 
+#include <thread>
+
 #include "drivebench/core/command_screen.hpp"
 #include "drivebench/core/inverter.hpp"
 #include "plant_node.hpp"
@@ -103,6 +105,14 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   status.publish(msg::ComponentState::READY);
   const auto peer_list = lockstep_peers();
   const bool ready = peers.wait_ready(peer_list, timeout, other_bench);
+  // This bench's peers can be ready before the statuses of a bench already
+  // running arrive (discovery of the older participants under load): wait,
+  // at most 1.5 s, until every participant discovered has been heard from (a
+  // monitor or a tool never is: it costs the 1.5 s).
+  for (const auto settle_end = std::chrono::steady_clock::now() + std::chrono::milliseconds(1500);
+       ready && !other_bench() && peers.participants_heard() < static_cast<std::size_t>(p.present_participants()) + 1 &&
+       std::chrono::steady_clock::now() < settle_end && !stop_requested();)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   if (other_bench()) return refuse();
   if (!ready) {
     const std::string missing = peers.not_ready(peer_list);

@@ -114,6 +114,11 @@ TEST(RunScope, OutsiderCommandsNeitherDriveThePlantNorHoldOffItsTrip) {
   }
   const double killed_at = watch.seq();
   b.kill_hard("controller");
+  // A stall may have tripped the plant just before the kill: its latch is
+  // cleared (the plant's alone: the controller is gone), so that the trip
+  // judged below happens with the outsider writing and no controller.
+  const auto plant_reset = run_process({bin("drivebench"), "param", "set", "plant.fault_reset", "1", "--domain", domain, "--timeout", "30"});
+  ASSERT_EQ(plant_reset.exit_code, 0) << plant_reset.output;
 
   // The newest command-timeout trip (bit 4), published in the step it happened.
   auto trip_after_kill = [&]() -> std::optional<EchoedEvent> {
@@ -183,10 +188,11 @@ TEST(RunScope, ASecondBenchOnTheSameDriveIsRefusedAndTheFirstRunsOn) {
   const double after_second = watch.seq();
   ASSERT_TRUE(watch.wait_for_steps(2.0 / kPeriod)) << b.logs();
   end_and_finish(b, kBench);
-  // The controller followed the plant past the second bench's attempt.
-  std::smatch steps;
-  const std::string controller_log = b["controller"].output();
-  ASSERT_TRUE(std::regex_search(controller_log, steps, std::regex(R"(controller: steps=(\d+))"))) << controller_log;
-  EXPECT_GT(std::stod(steps[1]), after_second) << b.logs();
+  // The controller kept commanding the plant past the second bench's attempt
+  // (its commands recorded by the first bench's logger).
+  record::H5Reader r(dir + "/run.h5");
+  const auto commanded = r.read_u64("drive0/inverter_command", "seq");
+  ASSERT_FALSE(commanded.empty());
+  EXPECT_GT(static_cast<double>(commanded.back()), after_second + 1.0 / kPeriod) << b.logs();
   EXPECT_EQ(plant_count(b["plant"].output(), "foreign_commands"), 0) << b["plant"].output();
 }

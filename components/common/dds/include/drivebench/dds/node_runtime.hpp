@@ -128,6 +128,11 @@ class PeerWatch {
   /// A plant of another run that is READY or RUNNING on this drive (a second
   /// bench started on the same domain and drive would end its run).
   std::optional<msg::Status> other_run_plant();
+  /// How many participants (this one's included) published a status so far.
+  std::size_t participants_heard() {
+    poll();
+    return nodes_of_.size();
+  }
   /// The participants that published a status of this run as one of `nodes`
   /// (the plant binds its command inputs to them at start).
   std::vector<ParticipantKey> participants_of(const std::vector<std::string>& nodes);
