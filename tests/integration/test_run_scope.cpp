@@ -107,18 +107,16 @@ TEST(RunScope, OutsiderCommandsNeitherDriveThePlantNorHoldOffItsTrip) {
                       dir + "/outsider.log");
   const std::string refused = "code: 110\nseq: \\d+\ntext: inverter command from a writer that is not this run's controller";
   ASSERT_TRUE(wait_for_text(*events, refused)) << events->output() << outsider.output() << b.logs();
-  // A stall of the live loop can trip the plant too: such a trip is reset first.
+  // A stall of the live loop can trip the plant too: such a trip is reset
+  // first. The step is read before the faults, so a trip after an untripped
+  // sample has a seq >= killed_at.
+  double killed_at = watch.seq();
   for (int i = 0; i < 3 && watch.faults() != 0.0; ++i) {
     run_process({bin("drivebench"), "fault", "reset", "--domain", domain, "--timeout", "30"});
     ASSERT_TRUE(watch.wait_for_steps(0.5 / kPeriod)) << b.logs();
+    killed_at = watch.seq();
   }
-  const double killed_at = watch.seq();
   b.kill_hard("controller");
-  // A stall may have tripped the plant just before the kill: its latch is
-  // cleared (the plant's alone: the controller is gone), so that the trip
-  // judged below happens with the outsider writing and no controller.
-  const auto plant_reset = run_process({bin("drivebench"), "param", "set", "plant.fault_reset", "1", "--domain", domain, "--timeout", "30"});
-  ASSERT_EQ(plant_reset.exit_code, 0) << plant_reset.output;
 
   // The newest command-timeout trip (bit 4), published in the step it happened.
   auto trip_after_kill = [&]() -> std::optional<EchoedEvent> {
