@@ -92,7 +92,7 @@ class EventListener : public fdds::DataReaderListener {
 
 constexpr int kTopics = static_cast<int>(LoopTopic::Count);
 /// Event code of a failed write of the run file (docs/faults.md).
-constexpr std::uint32_t kRecordingFailedEvent = 30;
+constexpr std::uint32_t kRecordingFailedEvent = 50;  // 30 and 31 are the controller's feedback-switch events
 
 }  // namespace
 

@@ -2,7 +2,7 @@
 //  - a SIGKILLed logger's or sim's file opens as it is and `drivebench recover` makes a copy that
 //    every HDF5 tool opens, with every row the writer had flushed;
 //  - with the output on a full filesystem the logger publishes the failure at the first failed
-//    write (event 30 and a FAULT status naming the file and the errno text), the loop runs on,
+//    write (event 50 and a FAULT status naming the file and the errno text), the loop runs on,
 //    and the file keeps the rows written before; `drivebench sim` exits 1 with the same message;
 //  - the logger ends when the plant is lost, closing its file;
 //  - each status carries a digest of the scenario, the file holds the text once.
@@ -208,7 +208,7 @@ TEST(RecordingSafety, SimOnAFullFilesystemExitsOneNamingTheCause) {
 }
 
 // Domain 171. The logger's output on a full filesystem: at the first failed write it publishes
-// event 30 and a FAULT status naming the file and the errno text; the loop is not disturbed (every
+// event 50 and a FAULT status naming the file and the errno text; the loop is not disturbed (every
 // other component finishes, no trip); the logger exits 6; the file keeps the rows written before,
 // equal to the sim's.
 TEST(RecordingSafety, LoggerOnAFullFilesystemPublishesTheFirstFailedWrite) {
@@ -250,7 +250,7 @@ TEST(RecordingSafety, LoggerOnAFullFilesystemPublishesTheFirstFailedWrite) {
   events->wait(20);
   // One event, at the first failed write.
   const std::string ev = events->output();
-  std::regex block(R"(node: logger\nseverity: ERROR\ncode: 30\nseq: \d+\ntext: ([^\n]*)\n)");
+  std::regex block(R"(node: logger\nseverity: ERROR\ncode: 50\nseq: \d+\ntext: ([^\n]*)\n)");
   const auto n_events = std::distance(std::sregex_iterator(ev.begin(), ev.end(), block), std::sregex_iterator());
   EXPECT_EQ(n_events, 1) << ev;
   std::smatch m;
