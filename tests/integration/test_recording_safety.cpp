@@ -209,7 +209,7 @@ TEST(RecordingSafety, SimOnAFullFilesystemExitsOneNamingTheCause) {
 
 // Domain 171. The logger's output on a full filesystem: at the first failed write it publishes
 // event 50 and a FAULT status naming the file and the errno text; the loop is not disturbed (every
-// other component finishes, no trip); the logger exits 6; the file keeps the rows written before,
+// other component finishes, no trip); the logger exits 7 (kExitRecording); the file keeps the rows written before,
 // equal to the sim's.
 TEST(RecordingSafety, LoggerOnAFullFilesystemPublishesTheFirstFailedWrite) {
   const std::string dir = temp_dir("rec-full-logger");
@@ -271,7 +271,7 @@ TEST(RecordingSafety, RunSaysTheRecordingFailedOnAFullFilesystem) {
   const std::string file = full + "/run.h5";
   const auto r = run_process({bin("drivebench"), "run", "--scenario", scen, "--out", file, "--domain", "174"});
   EXPECT_EQ(r.exit_code, 1) << r.output;
-  EXPECT_NE(r.output.find("component logger failed (exit code 6)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("component logger failed (exit code " + std::to_string(drivebench::dds::kExitRecording) + ")"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("the logger's recording failed: " + file + " keeps the rows of its last flush; the filesystem of " + full + " is full"),
             std::string::npos)
       << r.output;
