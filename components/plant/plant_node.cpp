@@ -351,13 +351,16 @@ int run_plant(const config::ScenarioConfig& s, const NodeArgs& args) {
   const std::uint64_t last = k == 0 ? 0 : k - 1;
   meas_w.wait_for_acknowledgments(5s);
   truth_w.wait_for_acknowledgments(5s);
-  // plant.end_run ends the run right after its answer: the tool that asked
-  // must get it before this participant goes.
-  params.drain(2s);
   const std::string counts = counts_text();
+  // The end is announced before the answers are drained: a follower that
+  // heard no measurement for its deadline while the plant drained (up to 2 s)
+  // would report measurements lost at the end of a finished run.
   status.publish(exit_code == kExitOk ? msg::ComponentState::FINISHED : msg::ComponentState::FAULT, last, k, late, plant.measure().faults,
                  "late_commands=" + std::to_string(late) + " max_late_run=" + std::to_string(max_late_run) + " overruns=" + std::to_string(overruns) +
                      " " + counts);
+  // plant.end_run ends the run right after its answer: the tool that asked
+  // must get it before this participant goes.
+  params.drain(2s);
   spdlog::info("finished: {} steps, {} late commands (longest run {}), {} overruns (at most {:.1f} ms behind), {}", k, late, max_late_run, overruns,
                static_cast<double>(max_behind_ns) * 1e-6, counts);
   std::printf("plant: steps=%llu late_commands=%llu max_late_run=%llu overruns=%llu max_behind_us=%lld faults=0x%x %s\n",
