@@ -24,7 +24,7 @@ def main():
         sys.exit(__doc__)
     # swmr=True also opens a file that a SWMR writer is still writing, or that a killed one
     # left behind (count no more rows than f["flushed_rows"] says); other tools need the copy
-    # `drivebench recover FILE` writes (never plain `h5clear -s`: it cuts the file).
+    # `drivebench recover FILE` writes (never `h5clear -s` without --increment: it cuts the file).
     with h5py.File(sys.argv[1], "r", swmr=True) as f:
         if "drivebench_layout" not in f.attrs:
             sys.exit(f"{sys.argv[1]}: not a drivebench file")

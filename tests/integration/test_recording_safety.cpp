@@ -148,7 +148,7 @@ std::string sha256_of(const std::string& file) {
 }  // namespace
 
 // Domain 170. SIGKILL the logger mid-run: the file opens as it is (SWMR), and the recovery the
-// docs and the reader's note give keeps every row (plain `h5clear -s` cut such a file from 2.2 MB
+// docs and the reader's note give keeps every row (`h5clear -s` without --increment cut such a file from 2.2 MB
 // to 48 KB and left it unreadable).
 TEST(RecordingSafety, KilledLoggersFileIsRecoveredWithEveryRow) {
   const std::string dir = temp_dir("rec-killed-logger");

@@ -100,7 +100,7 @@ TEST(H5Crash, SigkilledNonSwmrWriterIsRecoveredThroughH5clearOnACopy) {
   expect_killed(pid);
   const auto size_before = std::filesystem::file_size(path);
   H5Reader r(path);
-  EXPECT_NE(r.recovery_note().find("h5clear -s"), std::string::npos) << r.recovery_note();
+  EXPECT_NE(r.recovery_note().find("h5clear -s --increment"), std::string::npos) << r.recovery_note();
   expect_prefix(r, 7 * kFlushEvery);
   EXPECT_EQ(std::filesystem::file_size(path), size_before);  // the original is untouched
 }

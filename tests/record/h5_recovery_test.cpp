@@ -24,7 +24,7 @@ namespace {
 
 constexpr std::size_t kChunk = 4096;
 // Many chunks, so that the file grows far past the end-of-allocation its superblock held when
-// the writer entered SWMR mode (plain `h5clear -s` cuts the file back to that).
+// the writer entered SWMR mode (`h5clear -s` without --increment cuts the file back to that).
 constexpr std::size_t kFlushEvery = 3 * kChunk + 17;
 constexpr std::size_t kFlushes = 40;
 constexpr std::size_t kUnflushed = 100;

@@ -2,7 +2,7 @@
 // Makes the file of a killed writer readable by every HDF5 tool, without losing a row.
 //
 // A writer that did not close its file leaves the superblock's "open for write" status flags set,
-// so h5dump, h5py (without swmr=True), MATLAB and Octave refuse it. `h5clear -s` clears them, but
+// so h5dump, h5py (without swmr=True), MATLAB and Octave refuse it. `h5clear -s` (without --increment) clears them, but
 // it also keeps the end-of-allocation the superblock holds, which a SWMR writer updates only at
 // close: the tool then truncates the file to that stale size and cuts off everything written since
 // (2.2 MB of a killed logger's file became 48 KB, "addr overflow"). `h5clear -s --increment` moves
